@@ -1,0 +1,1 @@
+"""Studies of the models, importable as ``cosim.analysis.<name>``."""

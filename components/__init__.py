@@ -1,0 +1,1 @@
+"""The project's models, importable as ``cosim.components.<name>``."""

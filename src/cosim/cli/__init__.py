@@ -1,0 +1,57 @@
+"""Command line: ``main(argv) -> int`` with one module per subcommand group.
+
+Each module in ``SUBCOMMANDS`` defines ``register(subparsers)``, which adds its parser
+and sets ``func(args) -> int`` as the default. A :class:`~cosim.errors.CosimError`
+raised by a subcommand is printed as one line on stderr with exit status 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from cosim import __version__
+from cosim.errors import CosimError
+
+__all__ = ["main", "build_parser", "SUBCOMMANDS"]
+
+SUBCOMMANDS = (
+    "cosim.cli.plant",
+    "cosim.cli.build",
+    "cosim.cli.run",
+    "cosim.cli.regress",
+    "cosim.cli.linearize",
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="cosim",
+        description="FMI co-simulation toolkit: five-bar robot, CMAC adaptive control.",
+    )
+    parser.add_argument("--version", action="version", version=f"cosim {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in SUBCOMMANDS:
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not hasattr(args, "func"):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.func(args) or 0)
+    except CosimError as exc:
+        print(f"cosim: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("cosim: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,7 @@
+"""`cosim regress` (under construction: registers nothing yet)."""
+
+__all__ = ["register"]
+
+
+def register(subparsers) -> None:
+    return None

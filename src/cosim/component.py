@@ -1,0 +1,155 @@
+"""The component definition: one CasADi description that runs in-process and as an FMU.
+
+Every model of the project (plant, controllers, reference, disturbance) is a
+:class:`Component`. Its functions share one signature convention::
+
+    initial_state(p)            -> x0          state at t0 from the parameters
+    step(t, x, u, p, h)         -> x_next      advance the state by h with u held
+    output(t, x, u, p)          -> y           outputs from current state and inputs
+    status(t, x, u, p)          -> code        0 when valid, k > 0: status_messages[k-1]
+    derivative(t, x, u, p)      -> xdot        continuous components only (Model Exchange)
+
+``t`` is time in s, ``x`` the state (adaptive parameters of a controller are state),
+``u`` the inputs, ``p`` the parameters, each a dense column in the order of the
+corresponding variable tuple. A communication step of length ``h`` is split into
+``n = substep_count(h, max_step)`` equal substeps; both the in-process backend and the
+generic FMI wrapper apply exactly this rule, so the two agree to rounding.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import casadi as ca
+
+from cosim.errors import CosimError
+
+__all__ = ["Variable", "Component", "substep_count", "substep_times", "ComponentError"]
+
+VariableType = Literal["Real", "Integer"]
+
+
+class ComponentError(CosimError, ValueError):
+    """A component definition is inconsistent (wrong function shapes, duplicate names)."""
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One named scalar of a component.
+
+    ``start`` is the default value (parameters, inputs) or a nominal value (states,
+    outputs); ``unit`` is an SI unit string ("rad", "N.m", "" for dimensionless).
+    """
+
+    name: str
+    start: float = 0.0
+    unit: str = ""
+    description: str = ""
+    type: VariableType = "Real"
+
+
+def substep_count(h: float, max_step: float) -> int:
+    """Number of equal substeps a communication step ``h`` (s) is split into."""
+    if not h > 0.0:
+        raise ValueError(f"step size must be positive, got {h!r}")
+    # The 1e-9 slack keeps h = k * max_step (up to rounding) at exactly k substeps.
+    return max(1, math.ceil(h / max_step - 1e-9))
+
+
+def substep_times(t: float, h: float, max_step: float) -> list[tuple[float, float]]:
+    """(start time, length) of each substep of the step [t, t + h]."""
+    n = substep_count(h, max_step)
+    hs = h / n
+    return [(t + i * hs, hs) for i in range(n)]
+
+
+@dataclass(frozen=True)
+class Component:
+    """A component defined by CasADi functions; see the module docstring for signatures.
+
+    ``states`` name the state entries (exposed as FMU locals, or as continuous states
+    for a component with ``derivative``). ``max_step`` (s) bounds the substep length.
+    """
+
+    name: str
+    description: str
+    inputs: tuple[Variable, ...]
+    outputs: tuple[Variable, ...]
+    parameters: tuple[Variable, ...]
+    states: tuple[Variable, ...]
+    initial_state: ca.Function
+    step: ca.Function
+    output: ca.Function
+    status: ca.Function
+    status_messages: tuple[str, ...]
+    max_step: float
+    derivative: ca.Function | None = None
+    meta: tuple[tuple[str, str], ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        problems = self.problems()
+        if problems:
+            raise ComponentError(f"component {self.name!r}: " + "; ".join(problems))
+
+    # -- sizes ---------------------------------------------------------------------------
+    @property
+    def nx(self) -> int:
+        return len(self.states)
+
+    @property
+    def nu(self) -> int:
+        return len(self.inputs)
+
+    @property
+    def ny(self) -> int:
+        return len(self.outputs)
+
+    @property
+    def np(self) -> int:
+        return len(self.parameters)
+
+    @property
+    def is_continuous(self) -> bool:
+        return self.derivative is not None
+
+    def names(self, kind: str) -> tuple[str, ...]:
+        return tuple(v.name for v in getattr(self, kind))
+
+    def default_parameters(self) -> list[float]:
+        return [v.start for v in self.parameters]
+
+    # -- validation ----------------------------------------------------------------------
+    def problems(self) -> list[str]:
+        """Inconsistencies of this definition, as messages (empty when valid)."""
+        out: list[str] = []
+        if not self.name.isidentifier():
+            out.append(f"name must be a C identifier, got {self.name!r}")
+        seen: set[str] = set()
+        for kind in ("inputs", "outputs", "parameters", "states"):
+            for v in getattr(self, kind):
+                if v.name in seen and kind != "states":
+                    out.append(f"variable {v.name!r} declared twice")
+                seen.add(v.name)
+        nt, nx, nu, ny, np_ = 1, self.nx, self.nu, self.ny, self.np
+        expect = {
+            "initial_state": ([np_], [nx]),
+            "step": ([nt, nx, nu, np_, 1], [nx]),
+            "output": ([nt, nx, nu, np_], [ny]),
+            "status": ([nt, nx, nu, np_], [1]),
+        }
+        if self.derivative is not None:
+            expect["derivative"] = ([nt, nx, nu, np_], [nx])
+        for fname, (ins, outs) in expect.items():
+            f = getattr(self, fname)
+            got_in = [f.numel_in(i) for i in range(f.n_in())]
+            got_out = [f.numel_out(i) for i in range(f.n_out())]
+            if got_in != ins or got_out != outs:
+                out.append(
+                    f"{fname} has input sizes {got_in} and output sizes {got_out}, "
+                    f"expected {ins} and {outs}"
+                )
+        if not self.max_step > 0:
+            out.append(f"max_step must be positive, got {self.max_step!r}")
+        return out
