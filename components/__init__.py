@@ -1,1 +1,41 @@
-"""The project's models, importable as ``cosim.components.<name>``."""
+"""The project's models, importable as ``cosim.components.<name>``.
+
+Each model package defines ``component(**options) -> cosim.component.Component``.
+``CATALOG`` names them for ``cosim build`` and scenario files; :func:`load` imports one.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from cosim.errors import CosimError
+
+__all__ = ["CATALOG", "load", "UnknownComponentError"]
+
+# name -> module under cosim.components (kept in build order: plant first).
+CATALOG: tuple[str, ...] = (
+    "fivebar",
+    "cmac_sd",
+    "cmac_smc",
+    "rbf",
+    "pd",
+    "reference",
+    "disturbance",
+)
+
+
+class UnknownComponentError(CosimError, KeyError):
+    """A component name that is not in the catalog."""
+
+    def __str__(self) -> str:  # KeyError would quote the whole message
+        return str(self.args[0])
+
+
+def load(name: str, **options):
+    """The :class:`~cosim.component.Component` called ``name``, built with ``options``."""
+    if name not in CATALOG:
+        raise UnknownComponentError(
+            f"unknown component {name!r}; project components are: {', '.join(CATALOG)}"
+        )
+    module = importlib.import_module(f"cosim.components.{name}")
+    return module.component(**options)
