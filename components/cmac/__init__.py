@@ -1,0 +1,47 @@
+"""Shared CMAC core of the cmac_sd and cmac_smc controllers (not a component itself).
+
+:mod:`.network` has the receptive fields, output and adaptation laws as CasADi
+expressions, :mod:`.layout` the state layout and the projected Euler step,
+and :mod:`.controller` assembles a controller Component from them;
+:mod:`.tracking` holds the joint-space controller interface shared by all four controllers.
+"""
+
+from cosim.components.cmac.controller import CMAC_PARAMETERS, CmacDesign, build_cmac_component
+from cosim.components.cmac.layout import CmacLayout, ProjectionBounds, euler_projected
+from cosim.components.cmac.network import (
+    AdaptationRates,
+    adaptation_rates,
+    network_output,
+    receptive_fields,
+)
+from cosim.components.cmac.tracking import (
+    TORQUE_OUTPUTS,
+    TRACKING_INPUTS,
+    ControllerOptionsError,
+    TrackingErrors,
+    all_finite,
+    parse_options,
+    saturate,
+    tracking_errors,
+)
+
+__all__ = [
+    "CMAC_PARAMETERS",
+    "CmacDesign",
+    "build_cmac_component",
+    "CmacLayout",
+    "ProjectionBounds",
+    "euler_projected",
+    "AdaptationRates",
+    "adaptation_rates",
+    "network_output",
+    "receptive_fields",
+    "TORQUE_OUTPUTS",
+    "TRACKING_INPUTS",
+    "ControllerOptionsError",
+    "TrackingErrors",
+    "all_finite",
+    "parse_options",
+    "saturate",
+    "tracking_errors",
+]

@@ -1,0 +1,105 @@
+"""The joint-space tracking interface every controller of the project shares.
+
+Inputs (in this order): q1 q2 dq1 dq2 q1_ref q2_ref dq1_ref dq2_ref ddq1_ref ddq2_ref.
+The first two outputs are always tau1 tau2 (N.m). It lives with the CMAC core because
+cmac_sd and cmac_smc use it most; rbf and pd import it from here too.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+
+from cosim.component import Variable
+from cosim.errors import CosimError
+
+__all__ = [
+    "TRACKING_INPUTS",
+    "TORQUE_OUTPUTS",
+    "ControllerOptionsError",
+    "TrackingErrors",
+    "tracking_errors",
+    "saturate",
+    "all_finite",
+    "parse_options",
+]
+
+TRACKING_INPUTS: tuple[Variable, ...] = (
+    Variable("q1", 0.0, "rad", "measured angle of motor joint 1"),
+    Variable("q2", 0.0, "rad", "measured angle of motor joint 2"),
+    Variable("dq1", 0.0, "rad/s", "measured velocity of motor joint 1"),
+    Variable("dq2", 0.0, "rad/s", "measured velocity of motor joint 2"),
+    Variable("q1_ref", 0.0, "rad", "reference angle of joint 1"),
+    Variable("q2_ref", 0.0, "rad", "reference angle of joint 2"),
+    Variable("dq1_ref", 0.0, "rad/s", "reference velocity of joint 1"),
+    Variable("dq2_ref", 0.0, "rad/s", "reference velocity of joint 2"),
+    Variable("ddq1_ref", 0.0, "rad/s2", "reference acceleration of joint 1"),
+    Variable("ddq2_ref", 0.0, "rad/s2", "reference acceleration of joint 2"),
+)
+
+TORQUE_OUTPUTS: tuple[Variable, ...] = (
+    Variable("tau1", 0.0, "N.m", "torque command of motor 1 (saturated at tau_max)"),
+    Variable("tau2", 0.0, "N.m", "torque command of motor 2 (saturated at tau_max)"),
+)
+
+
+class ControllerOptionsError(CosimError, ValueError):
+    """An unknown or invalid option of a controller component."""
+
+
+@dataclass(frozen=True)
+class TrackingErrors:
+    """e = q_ref - q (eq. 12), its derivative, and the reference acceleration (2 x 1 each)."""
+
+    e: ca.SX
+    de: ca.SX
+    ddq_ref: ca.SX
+
+
+def tracking_errors(u: ca.SX) -> TrackingErrors:
+    """Split the 10 tracking inputs into e, de and ddq_ref."""
+    q, dq, q_ref, dq_ref, dd_ref = u[0:2], u[2:4], u[4:6], u[6:8], u[8:10]
+    return TrackingErrors(e=q_ref - q, de=dq_ref - dq, ddq_ref=dd_ref)
+
+
+def saturate(tau: ca.SX, tau_max: ca.SX) -> ca.SX:
+    """Actuator limit: each entry clipped to [-tau_max, tau_max]."""
+    return ca.fmin(ca.fmax(tau, -tau_max), tau_max)
+
+
+def all_finite(v: ca.SX) -> ca.SX:
+    """1 when every entry of v is finite, else 0 (NaN and inf fail |v| < inf)."""
+    if v.numel() == 0:
+        return ca.SX(1)
+    ok = ca.fabs(v) < ca.inf
+    out = ok[0]
+    for i in range(1, v.numel()):
+        out = ca.logic_and(out, ok[i])
+    return out
+
+
+def parse_options(cls, component_name: str, options: dict):
+    """Build the frozen options dataclass ``cls`` from keyword options; unknown keys and
+    non-positive max_step raise :class:`ControllerOptionsError`."""
+    known = {f.name for f in dataclasses.fields(cls)}
+    unknown = sorted(set(options) - known)
+    if unknown:
+        raise ControllerOptionsError(
+            f"component {component_name!r}: unknown option(s) {', '.join(unknown)}; "
+            f"known: {', '.join(sorted(known))}"
+        )
+    opts = cls(**options)
+    for f in dataclasses.fields(cls):
+        v = getattr(opts, f.name)
+        if f.type in ("int", int) and (not isinstance(v, int) or isinstance(v, bool) or v < 1):
+            raise ControllerOptionsError(
+                f"component {component_name!r}: option {f.name} must be a positive integer, got {v!r}"
+            )
+        if f.type in ("float", float) and not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ControllerOptionsError(
+                f"component {component_name!r}: option {f.name} must be a positive number, got {v!r}"
+            )
+    return opts
