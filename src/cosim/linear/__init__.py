@@ -1,0 +1,41 @@
+"""Linearisation of continuous components from exact CasADi Jacobians.
+
+- :mod:`~cosim.linear.operating_point`: where to linearise (default: the inputs that
+  hold the initial state still, e.g. the gravity-holding motor torques of the plant).
+- :mod:`~cosim.linear.statespace`: A, B, C, D as a python-control ``StateSpace`` with
+  the component's names; a python-control ``nlsys`` wrapper for cross-checks.
+- :mod:`~cosim.linear.properties`: poles, controllability and observability ranks.
+- :mod:`~cosim.linear.fmu_jacobian`: the same A, B read from a Model Exchange FMU's
+  directional derivatives through fmpy.
+"""
+
+from cosim.linear.operating_point import (
+    LinearizationError,
+    OperatingPoint,
+    hold_inputs,
+    operating_point,
+    parameter_vector,
+)
+from cosim.linear.properties import (
+    LinearProperties,
+    controllability_rank,
+    observability_rank,
+    properties,
+)
+from cosim.linear.statespace import LinearMatrices, Linearizer, as_nlsys, linearize
+
+__all__ = [
+    "LinearizationError",
+    "OperatingPoint",
+    "hold_inputs",
+    "operating_point",
+    "parameter_vector",
+    "LinearProperties",
+    "controllability_rank",
+    "observability_rank",
+    "properties",
+    "LinearMatrices",
+    "Linearizer",
+    "as_nlsys",
+    "linearize",
+]
