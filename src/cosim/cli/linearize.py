@@ -1,7 +1,149 @@
-"""`cosim linearize` (under construction: registers nothing yet)."""
+"""``cosim linearize``: linearise a continuous component (default: the five-bar plant).
 
-__all__ = ["register"]
+    cosim linearize [COMPONENT] [--q Q1 Q2] [--dq DQ1 DQ2] [--x NAME=VALUE ...]
+                    [--u VALUE... | --u NAME=VALUE ...] [--hold NAME ...]
+                    [--param NAME=VALUE ...] [--option KEY=VALUE ...] [--t T] [--json FILE]
+
+Without --q/--u the point is the component's initial state held by its leading inputs
+(the plant: the pose q1_0, q2_0 at rest, motor torques holding it against gravity).
+Prints A, B, C, D, the poles, and the controllability and observability ranks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from cosim.errors import CosimError
+
+__all__ = ["register", "LinearizeArgumentError"]
+
+
+class LinearizeArgumentError(CosimError, ValueError):
+    """A ``cosim linearize`` argument that cannot be used."""
+
+
+def _number(text: str, what: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise LinearizeArgumentError(f"{what} must be a number, got {text!r}") from None
+
+
+def _assignments(items, what: str) -> dict[str, float]:
+    out: dict[str, float] = {}
+    for item in items or ():
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            raise LinearizeArgumentError(f"{what} must be NAME=VALUE, got {item!r}")
+        out[name.strip()] = _number(value, f"{what} {name.strip()}")
+    return out
+
+
+def _option_value(text: str):
+    for cast in (int, float):
+        try:
+            return cast(text)
+        except ValueError:
+            pass
+    return text
+
+
+def _options(items) -> dict:
+    out = {}
+    for item in items or ():
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            raise LinearizeArgumentError(f"--option must be KEY=VALUE, got {item!r}")
+        out[name.strip()] = _option_value(value.strip())
+    return out
+
+
+def _states(component, args) -> dict[str, float] | None:
+    states: dict[str, float] = {}
+    names = component.names("states")
+    for flag, prefix in (("q", "q"), ("dq", "dq")):
+        values = getattr(args, flag)
+        if values is None:
+            continue
+        for i, text in enumerate(values, start=1):
+            name = f"{prefix}{i}"
+            if name not in names:
+                raise LinearizeArgumentError(
+                    f"--{flag} gives {len(values)} values but component "
+                    f"{component.name!r} has no state {name!r}; its states are: "
+                    f"{', '.join(names)}"
+                )
+            states[name] = _number(text, f"--{flag} value {i}")
+        wanted = [n for n in names if n.startswith(prefix) and n[len(prefix):].isdigit()]
+        if len(values) != len(wanted):
+            raise LinearizeArgumentError(
+                f"--{flag} needs {len(wanted)} values ({', '.join(wanted)}), got {len(values)}"
+            )
+    states.update(_assignments(args.x, "--x"))
+    return states or None
+
+
+def _inputs(args):
+    if not args.u:
+        return None
+    if all("=" in item for item in args.u):
+        return _assignments(args.u, "--u")
+    if any("=" in item for item in args.u):
+        raise LinearizeArgumentError("--u takes either all input values or NAME=VALUE items")
+    return [_number(v, f"--u value {i}") for i, v in enumerate(args.u, start=1)]
+
+
+def run(args) -> int:
+    from cosim.components import load
+    from cosim.linear import linearize, operating_point
+    from cosim.linear.report import report_dict, report_text
+
+    component = load(args.component, **_options(args.option))
+    if not component.is_continuous:
+        raise LinearizeArgumentError(
+            f"component {component.name!r} is discrete (no derivative): nothing to linearise"
+        )
+    point = operating_point(
+        component,
+        x=_states(component, args),
+        u=_inputs(args),
+        params=_assignments(args.param, "--param") or None,
+        hold=args.hold,
+        t=_number(args.t, "--t"),
+    )
+    sys = linearize(component, point)
+    print(report_text(component, point, sys))
+    if args.json:
+        path = Path(args.json)
+        try:
+            path.write_text(json.dumps(report_dict(component, point, sys), indent=2) + "\n")
+        except OSError as exc:
+            raise LinearizeArgumentError(f"{path}: cannot write JSON ({exc.strerror})") from None
+        print(f"wrote {path}")
+    return 0
 
 
 def register(subparsers) -> None:
-    return None
+    p = subparsers.add_parser(
+        "linearize",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        help="linearise a continuous component at an operating point",
+        description=__doc__.split("\n\n", 1)[1] if __doc__ else None,
+    )
+    p.add_argument("component", nargs="?", default="fivebar",
+                   help="catalog name of a continuous component (default: fivebar)")
+    p.add_argument("--q", nargs="+", metavar="Q", help="joint angles q1 q2 ... (rad)")
+    p.add_argument("--dq", nargs="+", metavar="DQ", help="joint velocities dq1 dq2 ... (rad/s)")
+    p.add_argument("--x", nargs="+", metavar="NAME=VALUE", help="any state by name")
+    p.add_argument("--u", nargs="+", metavar="U",
+                   help="all inputs in order (nothing held), or NAME=VALUE for some")
+    p.add_argument("--hold", nargs="*", metavar="NAME",
+                   help="inputs solved to hold the state (default: the fewest leading inputs;"
+                        " give --hold with no names to hold none)")
+    p.add_argument("--param", nargs="+", metavar="NAME=VALUE", help="parameter overrides")
+    p.add_argument("--option", nargs="+", metavar="KEY=VALUE", help="component build options")
+    p.add_argument("--t", default="0", help="time of the operating point (s)")
+    p.add_argument("--json", metavar="FILE", help="also write the result as JSON")
+    p.set_defaults(func=run)

@@ -9,6 +9,7 @@
   directional derivatives through fmpy.
 """
 
+from cosim.linear.fmu_jacobian import FmuJacobianError, fmu_matrices
 from cosim.linear.operating_point import (
     LinearizationError,
     OperatingPoint,
@@ -25,6 +26,8 @@ from cosim.linear.properties import (
 from cosim.linear.statespace import LinearMatrices, Linearizer, as_nlsys, linearize
 
 __all__ = [
+    "FmuJacobianError",
+    "fmu_matrices",
     "LinearizationError",
     "OperatingPoint",
     "hold_inputs",
