@@ -1,0 +1,217 @@
+"""In-process backend: a project :class:`~cosim.component.Component` as a :class:`Unit`.
+
+The CasADi functions are evaluated through CasADi function buffers bound once to numpy
+arrays (about 2 us a call instead of 10-50 us for an ordinary call). One communication
+step of length ``h`` is one call of a function that applies exactly the substeps of
+:func:`cosim.component.substep_times` (``step`` on each, then ``status`` at the end of
+each substep) and evaluates ``output`` at ``t + h``, as the generic FMI wrapper does, so
+the two backends agree to rounding. A non-zero status stops the step: the state is not
+advanced and the step reports ``fmi2Error`` with the component's status message.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping, Sequence
+
+import casadi as ca
+import numpy as np
+
+from cosim.component import Component, substep_times
+from cosim.master.unit import Port, Unit, UnitError, UnitVariable
+
+__all__ = ["InProcessUnit"]
+
+_FMI_OK = 0
+_FMI_ERROR = 3
+
+
+def _variables(component: Component) -> dict[str, UnitVariable]:
+    """Variables numbered inputs, outputs, parameters, states (value references 0..)."""
+    out: dict[str, UnitVariable] = {}
+    vr = 0
+    for kind, causality in (
+        ("inputs", "input"),
+        ("outputs", "output"),
+        ("parameters", "parameter"),
+        ("states", "local"),
+    ):
+        for v in getattr(component, kind):
+            if causality == "local" and v.name in out:
+                vr += 1
+                continue  # a state may share its name with an output
+            out[v.name] = UnitVariable(
+                v.name, vr, causality, v.type, v.start, v.unit, v.description
+            )
+            vr += 1
+    return out
+
+
+def _dependencies(component: Component) -> dict[str, tuple[str, ...]]:
+    """Structural feedthrough: output i depends on input j where d y_i / d u_j is not
+    structurally zero (CasADi Jacobian sparsity of ``output`` w.r.t. ``u``)."""
+    deps: dict[str, list[str]] = {y: [] for y in component.names("outputs")}
+    if component.nu:
+        rows, cols = component.output.jac_sparsity(0, 2).get_triplet()
+        for i, j in sorted(zip(rows, cols)):
+            deps[component.outputs[i].name].append(component.inputs[j].name)
+    return {y: tuple(us) for y, us in deps.items()}
+
+
+class _Buffer:
+    """A CasADi function evaluated in place on fixed numpy arrays."""
+
+    def __init__(self, fn: ca.Function, args: Sequence[np.ndarray], results: Sequence[np.ndarray]):
+        self._buf, _ = fn.buffer()
+        self._keep = (tuple(args), tuple(results))  # the buffer holds raw pointers
+        for i, a in enumerate(args):
+            self._buf.set_arg(i, memoryview(a))
+        for i, r in enumerate(results):
+            self._buf.set_res(i, memoryview(r))
+        self.eval = self._buf._eval
+
+
+class _InProcessPort(Port):
+    def __init__(self, unit: "InProcessUnit", inputs: Sequence[str], outputs: Sequence[str], h: float):
+        c = unit.component
+        self._unit = unit
+        self._h = h
+        index_u = {n: i for i, n in enumerate(c.names("inputs"))}
+        index_y = {n: i for i, n in enumerate(c.names("outputs"))}
+        self._in_idx = np.array([index_u[n] for n in inputs], dtype=np.intp)
+        self._out_idx = np.array([index_y[n] for n in outputs], dtype=np.intp)
+        self.inputs = np.zeros(len(inputs))
+        self.outputs = np.zeros(len(outputs))
+        self._steps = substep_times(0.0, h, c.max_step)  # lengths only; times from t below
+        self._x_next = np.zeros(c.nx)
+        self._codes = np.zeros(len(self._steps))
+        self._t = np.zeros(1)
+        u = unit._u
+        self._advance = _Buffer(
+            self._advance_function(c, h), (self._t, unit._x, u, unit._p),
+            (self._x_next, unit._y, self._codes),
+        )
+        self._output = _Buffer(c.output, (self._t, unit._x, u, unit._p), (unit._y,))
+        self._fresh = False  # unit._y matches the current time, state and inputs
+
+    @staticmethod
+    def _advance_function(c: Component, h: float) -> ca.Function:
+        t = ca.MX.sym("t")
+        x = ca.MX.sym("x", c.nx)
+        u = ca.MX.sym("u", c.nu)
+        p = ca.MX.sym("p", c.np)
+        xi = x
+        codes = []
+        n = len(substep_times(0.0, h, c.max_step))
+        hs = h / n
+        for i in range(n):
+            ti = t + i * hs  # the same sum as substep_times: t + (i * hs)
+            xi = c.step(ti, xi, u, p, hs)
+            codes.append(c.status(ti + hs, xi, u, p))
+        y = c.output(t + h, xi, u, p)
+        return ca.Function(f"{c.name}_advance", [t, x, u, p], [xi, y, ca.vertcat(*codes)])
+
+    def push(self) -> None:
+        self._unit._u[self._in_idx] = self.inputs
+        self._fresh = False
+
+    def step(self, t: float, h: float) -> int:
+        unit = self._unit
+        if h != self._h:
+            raise UnitError(f"{unit.name}: bound for steps of {self._h} s, asked for {h} s")
+        self._t[0] = t
+        self._advance.eval()
+        if self._codes.any():
+            i = int(np.flatnonzero(self._codes)[0])
+            unit._message = unit.status_message(int(self._codes[i]), t + (i + 1) * (h / len(self._codes)))
+            self._fresh = False
+            return _FMI_ERROR
+        unit._x[:] = self._x_next
+        unit._time = t + h
+        self._fresh = True
+        return _FMI_OK
+
+    def pull(self) -> None:
+        if not self._fresh:
+            self._t[0] = self._unit._time
+            self._output.eval()
+            self._fresh = True
+        np.take(self._unit._y, self._out_idx, out=self.outputs)
+
+
+class InProcessUnit(Unit):
+    """A :class:`~cosim.component.Component` evaluated in this process."""
+
+    backend = "inprocess"
+
+    def __init__(self, component: Component, name: str | None = None) -> None:
+        self.component = component
+        self.name = name or component.name
+        self._variables = _variables(component)
+        self._deps = _dependencies(component)
+        c = component
+        self._p = np.array(c.default_parameters(), dtype=float)
+        self._u = np.array([v.start for v in c.inputs], dtype=float)
+        self._x = np.zeros(c.nx)
+        self._y = np.zeros(c.ny)
+        self._time = 0.0
+        self._message = ""
+        self._initialized = False
+
+    @property
+    def variables(self) -> Mapping[str, UnitVariable]:
+        return self._variables
+
+    @property
+    def output_dependencies(self) -> Mapping[str, tuple[str, ...]]:
+        return self._deps
+
+    def status_message(self, code: int, t: float) -> str:
+        msgs = self.component.status_messages
+        text = msgs[code - 1] if 1 <= code <= len(msgs) else f"status code {code}"
+        return f"{text} (at t = {t:.6g} s)"
+
+    def instantiate(self, start_time: float, stop_time: float) -> None:
+        self._time = float(start_time)
+
+    def set_start(self, values: Mapping[str, float]) -> None:
+        c = self.component
+        p_index = {n: i for i, n in enumerate(c.names("parameters"))}
+        u_index = {n: i for i, n in enumerate(c.names("inputs"))}
+        for name, value in values.items():
+            if name in p_index:
+                self._p[p_index[name]] = float(value)
+            elif name in u_index:
+                self._u[u_index[name]] = float(value)
+            else:
+                raise UnitError(f"{self.name}: no parameter or input called {name!r}")
+
+    def initialize(self) -> None:
+        c = self.component
+        self._x[:] = np.asarray(c.initial_state(self._p), dtype=float).ravel()
+        code = int(c.status(self._time, self._x, self._u, self._p))
+        if code:
+            raise UnitError(
+                f"{self.name}: initialisation failed: {self.status_message(code, self._time)}"
+            )
+        self._initialized = True
+
+    def read(self, names: Sequence[str]) -> np.ndarray:
+        c = self.component
+        y = np.asarray(c.output(self._time, self._x, self._u, self._p), dtype=float).ravel()
+        values = dict(zip(c.names("outputs"), y))
+        values.update(zip(c.names("parameters"), self._p))
+        try:
+            return np.array([values[n] for n in names])
+        except KeyError as exc:
+            raise UnitError(f"{self.name}: no output or parameter called {exc.args[0]!r}") from None
+
+    def bind(self, inputs: Sequence[str], outputs: Sequence[str], step_size: float) -> Port:
+        if not self._initialized:
+            raise UnitError(f"{self.name}: bind() before initialize()")
+        return _InProcessPort(self, inputs, outputs, step_size)
+
+    def last_message(self) -> str:
+        return self._message
+
+    def close(self) -> None:
+        self._initialized = False

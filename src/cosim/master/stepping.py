@@ -1,0 +1,204 @@
+"""Running a :class:`~cosim.master.schedule.Schedule`: initialisation and the stepping loop.
+
+Communication points are ``t_k = t0 + k h`` (multiplied, never accumulated). The loop
+touches only the schedule's arrays and the units' :class:`~cosim.master.unit.Port`
+buffers. A step returning more than ``fmi2Warning`` stops the run: the result keeps
+every communication point recorded so far and names unit, time and FMI status.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, Mapping, Sequence
+
+import numpy as np
+
+from cosim.errors import CosimError
+from cosim.master.schedule import Link, Schedule
+from cosim.master.unit import StepError, Unit, UnitError, status_name
+
+__all__ = ["Experiment", "Recording", "simulate", "ExperimentError"]
+
+
+class ExperimentError(CosimError, ValueError):
+    """Inconsistent start time, step size or stop time."""
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """Fixed-step experiment: ``n_steps`` steps of ``step_size`` s from ``start_time`` s."""
+
+    start_time: float
+    step_size: float
+    n_steps: int
+
+    def __post_init__(self) -> None:
+        if not self.step_size > 0:
+            raise ExperimentError(f"step_size must be positive, got {self.step_size!r}")
+        if self.n_steps < 1:
+            raise ExperimentError(f"the experiment needs at least one step, got {self.n_steps}")
+
+    @classmethod
+    def between(cls, start_time: float, stop_time: float, step_size: float) -> "Experiment":
+        """The experiment from ``start_time`` to ``stop_time``, which must be a whole
+        number of steps away (to 1e-9 of a step)."""
+        if not step_size > 0:
+            raise ExperimentError(f"step_size must be positive, got {step_size!r}")
+        n = round((stop_time - start_time) / step_size)
+        if n < 1 or abs(n * step_size - (stop_time - start_time)) > 1e-9 * step_size:
+            raise ExperimentError(
+                f"stop_time - start_time = {stop_time - start_time!r} s is not a positive "
+                f"whole number of steps of {step_size!r} s"
+            )
+        return cls(float(start_time), float(step_size), int(n))
+
+    @property
+    def stop_time(self) -> float:
+        return self.start_time + self.n_steps * self.step_size
+
+    def time(self, k: int) -> float:
+        return self.start_time + k * self.step_size
+
+
+@dataclass(frozen=True, eq=False)
+class Recording:
+    """Recorded outputs: ``time`` (n,) s and ``values`` (n, len(names)).
+
+    ``failure`` is the :class:`StepError` that stopped the run early, else None."""
+
+    names: tuple[str, ...]
+    time: np.ndarray
+    values: np.ndarray
+    failure: StepError | None = None
+    meta: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def completed(self) -> bool:
+        return self.failure is None
+
+    def column(self, name: str) -> np.ndarray:
+        return self.values[:, self.names.index(name)]
+
+
+def _initialise(units: Sequence[Unit], schedule: Schedule, experiment: Experiment,
+                start_values: Sequence[Mapping[str, float]], initial_links: Sequence[Link]) -> None:
+    index = {n: i for i, n in enumerate(schedule.unit_names)}
+    for unit, values in zip(units, start_values):
+        unit.instantiate(experiment.start_time, experiment.stop_time)
+        if values:
+            unit.set_start(values)
+    # Units feeding initial links initialise first; order by dependency, then schedule order.
+    pending = [int(i) for i in schedule.order]
+    done: set[int] = set()
+    while pending:
+        for i in pending:
+            sources = {index[l.source.unit] for l in initial_links if index[l.target.unit] == i}
+            if sources <= done:
+                break
+        else:
+            names = ", ".join(schedule.unit_names[i] for i in pending)
+            raise UnitError(f"initial links form a cycle among {names}")
+        links = [l for l in initial_links if index[l.target.unit] == i]
+        if links:
+            values = {}
+            for l in links:
+                values[l.target.variable] = float(units[index[l.source.unit]].read([l.source.variable])[0])
+            units[i].set_start(values)
+        units[i].initialize()
+        done.add(i)
+        pending.remove(i)
+
+
+def simulate(
+    units: Sequence[Unit],
+    schedule: Schedule,
+    experiment: Experiment,
+    start_values: Sequence[Mapping[str, float]] | None = None,
+    initial_links: Sequence[Link] = (),
+    progress: Callable[[int, int], None] | None = None,
+) -> Recording:
+    """Run ``units`` (in the schedule's declaration order) through ``experiment``.
+
+    ``start_values[i]`` are parameters and input values set on unit ``i`` before
+    initialisation; ``initial_links`` set a parameter from another unit's output at the
+    start time (that unit is initialised first). ``progress(k, n)`` is called about a
+    hundred times. The units are closed on return.
+    """
+    if [u.name for u in units] != list(schedule.unit_names):
+        raise UnitError("units do not match the schedule's unit names")
+    start_values = start_values or [{} for _ in units]
+    h = experiment.step_size
+    n = experiment.n_steps
+    values = np.zeros(schedule.n_slots)
+    data = np.zeros((n + 1, len(schedule.record_slots)))
+    rec = schedule.record_slots
+    k_done = -1
+    failure: StepError | None = None
+    try:
+        _initialise(units, schedule, experiment, start_values, initial_links)
+        ports = [
+            units[u].bind(schedule.input_names[u], schedule.output_names[u], h)
+            for u in range(schedule.n_units)
+        ]
+        in_slots = [schedule.input_slots_of(u) for u in range(schedule.n_units)]
+        out_slots = [schedule.output_slots_of(u) for u in range(schedule.n_units)]
+        order = [int(u) for u in schedule.order]
+        # Outputs consistent at t0.
+        for _ in range(schedule.init_passes):
+            for u in order:
+                p = ports[u]
+                np.take(values, in_slots[u], out=p.inputs)
+                p.push()
+                p.pull()
+                values[out_slots[u]] = p.outputs
+        np.take(values, rec, out=data[0])
+        k_done = 0
+        plan = [(ports[u], in_slots[u], out_slots[u], u) for u in order]
+        every = max(1, n // 100)
+        take = np.take
+        if schedule.algorithm == "gauss_seidel":
+            for k in range(n):
+                t = experiment.start_time + k * h
+                for p, si, so, u in plan:
+                    take(values, si, out=p.inputs)
+                    p.push()
+                    code = p.step(t, h)
+                    if code > 1:
+                        raise _failed(units[u], t, code)
+                    p.pull()
+                    values[so] = p.outputs
+                take(values, rec, out=data[k + 1])
+                k_done = k + 1
+                if progress is not None and (k + 1) % every == 0:
+                    progress(k + 1, n)
+        else:  # jacobi
+            for k in range(n):
+                t = experiment.start_time + k * h
+                for p, si, so, u in plan:
+                    take(values, si, out=p.inputs)
+                    p.push()
+                for p, si, so, u in plan:
+                    code = p.step(t, h)
+                    if code > 1:
+                        raise _failed(units[u], t, code)
+                for p, si, so, u in plan:
+                    p.pull()
+                    values[so] = p.outputs
+                take(values, rec, out=data[k + 1])
+                k_done = k + 1
+                if progress is not None and (k + 1) % every == 0:
+                    progress(k + 1, n)
+    except StepError as exc:
+        failure = exc
+    finally:
+        for unit in units:
+            unit.close()
+    if k_done < 0:
+        raise failure if failure is not None else UnitError("initialisation failed")
+    kept = k_done + 1
+    time = experiment.start_time + np.arange(kept) * h
+    return Recording(schedule.record_names, time, data[:kept].copy(), failure)
+
+
+def _failed(unit: Unit, t: float, code: int) -> StepError:
+    return StepError(unit.name, t, status_name(code), unit.last_message())

@@ -1,0 +1,147 @@
+"""The unit interface: what the master needs from one co-simulation unit.
+
+A unit is an FMI 2.0 co-simulation slave (:class:`~cosim.master.fmu.FmuUnit`) or a
+project :class:`~cosim.component.Component` evaluated in-process
+(:class:`~cosim.master.inprocess.InProcessUnit`). The master talks to both through
+:class:`Unit` and, in the stepping loop, through the :class:`Port` a unit returns from
+:meth:`Unit.bind`: fixed arrays of value references with numpy buffers, prepared once,
+so one exchange costs a few C calls and no per-step Python bookkeeping.
+
+Life cycle (as in FMI 2.0): ``instantiate`` -> ``set_start`` -> ``initialize`` ->
+``bind`` -> (``Port.push`` / ``Port.step`` / ``Port.pull``)* -> ``close``.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from cosim.errors import CosimError
+
+__all__ = [
+    "UnitVariable",
+    "Unit",
+    "Port",
+    "UnitError",
+    "StepError",
+    "FMI_STATUS",
+    "status_name",
+]
+
+# fmi2Status codes; a doStep returning more than fmi2Warning did not complete the step.
+FMI_STATUS: tuple[str, ...] = (
+    "fmi2OK",
+    "fmi2Warning",
+    "fmi2Discard",
+    "fmi2Error",
+    "fmi2Fatal",
+    "fmi2Pending",
+)
+
+
+def status_name(code: int) -> str:
+    """The fmi2Status name of ``code`` (``"status 7"`` for a code outside FMI 2.0)."""
+    return FMI_STATUS[code] if 0 <= code < len(FMI_STATUS) else f"status {code}"
+
+
+class UnitError(CosimError, RuntimeError):
+    """A unit could not be loaded, instantiated or initialised (names the unit)."""
+
+
+class StepError(CosimError, RuntimeError):
+    """A communication step failed: names the unit, the time and the FMI status."""
+
+    def __init__(self, unit: str, time: float, status: str, detail: str = "") -> None:
+        self.unit = unit
+        self.time = time
+        self.status = status
+        self.detail = detail
+        tail = f": {detail}" if detail else ""
+        super().__init__(f"{unit}: step from t = {time:.6g} s failed with {status}{tail}")
+
+
+@dataclass(frozen=True)
+class UnitVariable:
+    """One scalar of a unit. ``causality`` uses FMI 2.0 words (input, output, parameter,
+    local, ...); ``type`` is Real, Integer, Boolean or String; ``unit`` an SI string."""
+
+    name: str
+    value_reference: int
+    causality: str
+    type: str = "Real"
+    start: float | None = None
+    unit: str = ""
+    description: str = ""
+
+
+class Port(ABC):
+    """The exchange of one unit in the stepping loop, bound to fixed variable lists.
+
+    ``inputs`` and ``outputs`` are float64 buffers in the order given to
+    :meth:`Unit.bind`. ``push`` hands ``inputs`` to the unit, ``step(t, h)`` advances
+    from the communication point ``t`` by ``h`` and returns the fmi2Status code,
+    ``pull`` fills ``outputs`` with the values at the unit's current time.
+    """
+
+    inputs: np.ndarray
+    outputs: np.ndarray
+
+    @abstractmethod
+    def push(self) -> None: ...
+
+    @abstractmethod
+    def step(self, t: float, h: float) -> int: ...
+
+    @abstractmethod
+    def pull(self) -> None: ...
+
+
+class Unit(ABC):
+    """One co-simulation unit. See the module docstring for the call order."""
+
+    name: str
+    #: kind of unit for reports: "fmu" or "inprocess"
+    backend: str
+
+    @property
+    @abstractmethod
+    def variables(self) -> Mapping[str, UnitVariable]:
+        """Every variable by name."""
+
+    @property
+    @abstractmethod
+    def output_dependencies(self) -> Mapping[str, tuple[str, ...]]:
+        """For each output, the inputs it depends on directly (feedthrough)."""
+
+    def names(self, causality: str) -> tuple[str, ...]:
+        return tuple(v.name for v in self.variables.values() if v.causality == causality)
+
+    @abstractmethod
+    def instantiate(self, start_time: float, stop_time: float) -> None: ...
+
+    @abstractmethod
+    def set_start(self, values: Mapping[str, float]) -> None:
+        """Set parameters or input values by name before :meth:`initialize`."""
+
+    @abstractmethod
+    def initialize(self) -> None:
+        """Enter and leave initialisation mode; the unit is then at the start time."""
+
+    @abstractmethod
+    def read(self, names: Sequence[str]) -> np.ndarray:
+        """Current values of ``names`` (outputs or parameters), outside the loop."""
+
+    @abstractmethod
+    def bind(self, inputs: Sequence[str], outputs: Sequence[str], step_size: float) -> Port:
+        """The :class:`Port` exchanging ``inputs`` and ``outputs`` at steps of ``step_size``."""
+
+    @abstractmethod
+    def last_message(self) -> str:
+        """The unit's last log or status message (empty when none)."""
+
+    @abstractmethod
+    def close(self) -> None:
+        """Terminate and free the unit; safe to call twice and after a failure."""
