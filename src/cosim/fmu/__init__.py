@@ -1,0 +1,28 @@
+"""FMU toolchain: a :class:`~cosim.component.Component` to a standalone FMI 2.0 FMU.
+
+``build_fmu(component, out_dir) -> Path`` is the entry point; ``variable_table`` gives
+the names and value references an FMU of that component will have.
+"""
+
+from cosim.fmu.build import (
+    FmuBuildError,
+    FmuSources,
+    build_fmu,
+    default_fmu_dir,
+    generate_sources,
+    project_root,
+)
+from cosim.fmu.variables import FmuVariable, VariableTable, VariableTableError, variable_table
+
+__all__ = [
+    "FmuBuildError",
+    "FmuSources",
+    "build_fmu",
+    "default_fmu_dir",
+    "generate_sources",
+    "project_root",
+    "FmuVariable",
+    "VariableTable",
+    "VariableTableError",
+    "variable_table",
+]

@@ -1,0 +1,165 @@
+"""Build a standalone FMI 2.0 FMU (C only at run time) from a :class:`Component`.
+
+``build_fmu(component, out_dir)`` generates the sources (variable table ->
+modelDescription.xml and ``NAME_config.c``; CasADi -> ``NAME_casadi.c``), derives the
+instantiation token from a hash of all of them and of the compiler flags, compiles with
+the system C compiler and zips ``out_dir/NAME.fmu``. An existing FMU with the same token
+is left untouched (nothing changed), so rebuilding is cheap and the same input always
+gives a byte-identical FMU.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import fmpy
+
+from cosim.component import Component
+from cosim.errors import CosimError
+from cosim.fmu.archive import read_guid, write_fmu
+from cosim.fmu.codegen import casadi_source, config_source
+from cosim.fmu.model_description import GUID_PLACEHOLDER, model_description
+from cosim.fmu.variables import VariableTable, variable_table
+
+__all__ = ["FmuBuildError", "FmuSources", "generate_sources", "build_fmu",
+           "compile_binary", "project_root", "default_fmu_dir", "wrapper_dir",
+           "COMMON_FLAGS"]
+
+# -ffp-contract=off: no fused multiply-add, so the C code rounds like CasADi's VM.
+COMMON_FLAGS = ("-O2", "-fPIC", "-fvisibility=hidden", "-ffp-contract=off", "-std=c99")
+STRICT_FLAGS = ("-Wall", "-Wextra", "-Werror")  # the wrapper and the generated config
+FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+WRAPPER_FILES = ("fmi2_wrapper.c", "cosim_component.h")
+
+
+class FmuBuildError(CosimError, RuntimeError):
+    """Generating, compiling or packaging an FMU failed."""
+
+
+def project_root(start: Path | None = None) -> Path:
+    """The cosim checkout: the directory holding cosim's pyproject.toml, searched from
+    ``start`` (default: the working directory) upwards, else from this package."""
+    here = Path(__file__).resolve()
+    for origin in (Path(start or os.getcwd()).resolve(), here):
+        for d in (origin, *origin.parents):
+            toml = d / "pyproject.toml"
+            if toml.is_file() and 'name = "cosim"' in toml.read_text(errors="replace"):
+                return d
+    raise FmuBuildError(f"no cosim pyproject.toml above {Path(start or os.getcwd())} or {here}")
+
+
+def default_fmu_dir(start: Path | None = None) -> Path:
+    """``fmus/`` of the project root: where ``cosim build`` writes ``NAME.fmu``."""
+    return project_root(start) / "fmus"
+
+
+def wrapper_dir() -> Path:
+    """The folder with the generic ``fmi2_wrapper.c`` and ``cosim_component.h``."""
+    d = project_root(Path(__file__).parent) / "fmus"
+    if not (d / "fmi2_wrapper.c").is_file():
+        raise FmuBuildError(f"generic FMI wrapper {d / 'fmi2_wrapper.c'} not found")
+    return d
+
+
+@dataclass(frozen=True)
+class FmuSources:
+    """Everything that goes into ``sources/`` plus the modelDescription.xml text."""
+
+    table: VariableTable
+    guid: str
+    model_description: str
+    files: tuple[tuple[str, str], ...]  # (file name, text) in sources/
+
+    @property
+    def name(self) -> str:
+        return self.table.component.name
+
+    def compiled(self) -> tuple[str, ...]:
+        """The C files compiled (and listed in ``<SourceFiles>``)."""
+        return tuple(n for n, _ in self.files if n.endswith(".c"))
+
+
+def _compile_commands(cc: str, name: str, sources: tuple[str, ...]) -> list[list[str]]:
+    cmds = []
+    for src in sources:
+        strict = () if src.endswith("_casadi.c") else STRICT_FLAGS
+        cmds.append([cc, "-c", *COMMON_FLAGS, *strict, "-I.", src, "-o", src[:-2] + ".o"])
+    lib = f"{name}{_shared_suffix()}"
+    cmds.append([cc, "-shared", "-o", lib, *(s[:-2] + ".o" for s in sources), "-lm"])
+    return cmds
+
+
+def _shared_suffix() -> str:
+    return {"darwin": ".dylib", "win32": ".dll"}.get(sys.platform, ".so")
+
+
+def generate_sources(component: Component) -> FmuSources:
+    """Generate every source file and the modelDescription; the guid hashes them all."""
+    name = component.name
+    table = variable_table(component)
+    fmpy_c = Path(fmpy.__file__).parent / "c-code"
+    wdir = wrapper_dir()
+    files: dict[str, str] = {f: (wdir / f).read_text() for f in WRAPPER_FILES}
+    files.update({h: (fmpy_c / h).read_text() for h in FMI_HEADERS})
+    files[f"{name}_casadi.c"] = casadi_source(table)
+    files[f"{name}_config.c"] = config_source(table, GUID_PLACEHOLDER)
+    compiled = ("fmi2_wrapper.c", f"{name}_config.c", f"{name}_casadi.c")
+    md = model_description(table, compiled, GUID_PLACEHOLDER)
+    digest = hashlib.sha256()
+    digest.update(b"cosim-fmu/1\0")
+    for cmd in _compile_commands("cc", name, compiled):
+        digest.update(" ".join(cmd[1:]).encode() + b"\0")
+    digest.update(md.encode() + b"\0")
+    for fname in sorted(files):
+        digest.update(fname.encode() + b"\0" + files[fname].encode() + b"\0")
+    h = digest.hexdigest()
+    guid = f"{{{h[:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}}}"
+    files[f"{name}_config.c"] = config_source(table, guid)
+    md = md.replace(GUID_PLACEHOLDER, guid, 1)
+    return FmuSources(table, guid, md, tuple(sorted(files.items())))
+
+
+def _compiler() -> str:
+    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if not cc:
+        raise FmuBuildError("no C compiler found (set CC or install gcc)")
+    return cc
+
+
+def compile_binary(sources: FmuSources, workdir: Path) -> bytes:
+    """Compile the shared library in ``workdir`` (relative paths: reproducible objects)."""
+    for fname, text in sources.files:
+        (workdir / fname).write_text(text)
+    for cmd in _compile_commands(_compiler(), sources.name, sources.compiled()):
+        proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise FmuBuildError(
+                f"FMU {sources.name}: `{' '.join(cmd)}` failed:\n{proc.stderr.strip()}")
+    return (workdir / f"{sources.name}{_shared_suffix()}").read_bytes()
+
+
+def build_fmu(component: Component, out_dir: Path | str | None = None, *,
+              force: bool = False) -> Path:
+    """Build ``out_dir/NAME.fmu`` (default ``fmus/`` of the project) and return its path.
+
+    Skips compiling when the FMU there already has the guid of the current sources.
+    """
+    out_dir = Path(out_dir) if out_dir is not None else default_fmu_dir()
+    sources = generate_sources(component)
+    path = out_dir / f"{sources.name}.fmu"
+    if not force and read_guid(path) == sources.guid:
+        return path
+    with tempfile.TemporaryDirectory(prefix=f"cosim-fmu-{sources.name}-") as tmp:
+        binary = compile_binary(sources, Path(tmp))
+    entries = {"modelDescription.xml": sources.model_description.encode()}
+    entries[f"binaries/{fmpy.platform}/{sources.name}{_shared_suffix()}"] = binary
+    for fname, text in sources.files:
+        entries[f"sources/{fname}"] = text.encode()
+    return write_fmu(path, entries)

@@ -1,0 +1,176 @@
+"""C sources of one component: the CasADi functions and the wrapper configuration.
+
+Two generated files per component ``NAME``:
+
+* ``NAME_casadi.c``: CasADi's CodeGenerator output for ``NAME_initial_state``,
+  ``NAME_step``, ``NAME_output``, ``NAME_status``, ``NAME_derivative`` (continuous
+  components) and ``NAME_directional`` (forward-mode AD of output and derivative w.r.t.
+  x, u, p), every input and output a dense column; its symbols are given hidden
+  visibility and floating-point contraction is turned off in the file itself, so any
+  build of the sources (ours or ``fmpy compile``) rounds like CasADi's virtual machine;
+* ``NAME_config.c``: the ``cosim_component_config`` struct read by ``fmi2_wrapper.c``.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+import casadi as ca
+
+from cosim.fmu.variables import VariableTable
+
+__all__ = ["casadi_source", "config_source", "function_names"]
+
+_KIND = {"time": "COSIM_TIME", "parameter": "COSIM_PARAMETER", "input": "COSIM_INPUT",
+         "output": "COSIM_OUTPUT", "state": "COSIM_STATE", "derivative": "COSIM_DERIVATIVE"}
+
+# Order of the function slots in cosim_config (cosim_component.h).
+_SLOTS = ("initial_state", "step", "output", "status", "derivative", "directional")
+
+_PREAMBLE = """\
+/* cosim: hidden visibility for everything in this file; no FMA contraction. */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC optimize("fp-contract=off")
+#endif
+#if defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#endif
+#if defined(__GNUC__)
+#pragma GCC visibility push(hidden)
+#endif
+"""
+
+
+def function_names(table: VariableTable) -> dict[str, str | None]:
+    """C name of each function slot (None where the component has no such function)."""
+    name = table.component.name
+    return {s: (None if s == "derivative" and not table.model_exchange else f"{name}_{s}")
+            for s in _SLOTS}
+
+
+def _symbols(fn_list: list[ca.Function]):
+    return ca.MX if any(not f.is_a("SXFunction") for f in fn_list) else ca.SX
+
+
+def _dense(name: str, fn: ca.Function) -> ca.Function:
+    """``fn`` renamed, with dense column inputs and outputs."""
+    sym = _symbols([fn])
+    args = [sym.sym(fn.name_in(i), fn.numel_in(i)) for i in range(fn.n_in())]
+    shaped = [ca.reshape(a, fn.size_in(i)) for i, a in enumerate(args)]
+    outs = [ca.densify(ca.vec(o)) for o in fn.call(shaped)]
+    return ca.Function(name, args, outs, fn.name_in(), fn.name_out())
+
+
+def _directional(name: str, table: VariableTable) -> ca.Function:
+    """(t, x, u, p, dx, du, dp) -> (dy[, dxdot]): forward-mode AD seeds."""
+    c = table.component
+    fns = [c.output] + ([c.derivative] if c.derivative is not None else [])
+    sym = _symbols(fns)
+    t, x, u, p = sym.sym("t"), sym.sym("x", c.nx), sym.sym("u", c.nu), sym.sym("p", c.np)
+    dx, du, dp = sym.sym("dx", c.nx), sym.sym("du", c.nu), sym.sym("dp", c.np)
+    known, seed = ca.vertcat(x, u, p), ca.vertcat(dx, du, dp)
+    outs = [ca.densify(ca.jtimes(ca.vec(f(t, x, u, p)), known, seed)) for f in fns]
+    out_names = ["dy", "dxdot"][: len(outs)]
+    return ca.Function(name, [t, x, u, p, dx, du, dp], outs,
+                       ["t", "x", "u", "p", "dx", "du", "dp"], out_names)
+
+
+def casadi_source(table: VariableTable) -> str:
+    """Text of ``NAME_casadi.c``."""
+    c = table.component
+    names = function_names(table)
+    fns = []
+    for slot in ("initial_state", "step", "output", "status", "derivative"):
+        if names[slot]:
+            fns.append(_dense(names[slot], getattr(c, slot)))
+    fns.append(_directional(names["directional"], table))
+    base = f"{c.name}_casadi"
+    opts = {"with_header": False, "casadi_int": "long long int", "casadi_real": "double",
+            "with_export": False}
+    with tempfile.TemporaryDirectory() as tmp:
+        gen = ca.CodeGenerator(f"{base}.c", opts)
+        for fn in fns:
+            gen.add(fn)
+        gen.generate(str(Path(tmp)) + "/")
+        text = (Path(tmp) / f"{base}.c").read_text()
+    lines = text.splitlines(keepends=True)
+    last_include = max(i for i, line in enumerate(lines) if line.startswith("#include"))
+    lines.insert(last_include + 1, _PREAMBLE)
+    lines.append("\n#if defined(__GNUC__)\n#pragma GCC visibility pop\n#endif\n")
+    return "".join(lines)
+
+
+def _c_string(s: str) -> str:
+    out = []
+    for b in s.encode("utf-8"):
+        ch = chr(b)
+        if ch in '\\"':
+            out.append("\\" + ch)
+        elif 32 <= b < 127 and ch != "?":  # "?" would risk trigraphs
+            out.append(ch)
+        else:
+            out.append(f"\\{b:03o}")
+    return '"' + "".join(out) + '"'
+
+
+def _c_double(x: float) -> str:
+    if x != x or x in (float("inf"), float("-inf")):
+        raise ValueError(f"non-finite value {x!r} cannot be a start value")
+    return repr(float(x))
+
+
+def config_source(table: VariableTable, guid: str) -> str:
+    """Text of ``NAME_config.c`` (the variable table and function pointers)."""
+    c = table.component
+    names = function_names(table)
+    out = [f"/* Generated by cosim build: configuration of component {c.name}. */",
+           '#include "cosim_component.h"', ""]
+    for fname in names.values():
+        if fname is None:
+            continue
+        out += [
+            f"COSIM_HIDDEN int {fname}(const double **arg, double **res, cosim_int *iw, "
+            "double *w, int mem);",
+            f"COSIM_HIDDEN int {fname}_work(cosim_int *sz_arg, cosim_int *sz_res, "
+            "cosim_int *sz_iw, cosim_int *sz_w);",
+            f"COSIM_HIDDEN int {fname}_checkout(void);",
+            f"COSIM_HIDDEN void {fname}_release(int mem);",
+            f"COSIM_HIDDEN void {fname}_incref(void);",
+            f"COSIM_HIDDEN void {fname}_decref(void);",
+        ]
+    out += ["", "static const cosim_variable variables[] = {"]
+    for v in table.variables:
+        typ = "COSIM_REAL" if v.type == "Real" else "COSIM_INTEGER"
+        start = _c_double(v.start if v.start is not None else 0.0)
+        out.append(f"    {{{_c_string(v.name)}, {_KIND[v.kind]}, {typ}, {v.index}, "
+                   f"{v.state_index}, {start}}}, /* vr {v.value_reference} */")
+    out.append("};")
+    messages = list(c.status_messages) or [""]
+    out += ["", "static const char *const status_messages[] = {"]
+    out += [f"    {_c_string(m)}," for m in messages]
+    out += ["};", ""]
+
+    def slot(s: str) -> str:
+        f = names[s]
+        if f is None:
+            return "    {0, 0, 0, 0, 0, 0},"
+        return (f"    {{{f}, {f}_work, {f}_checkout, {f}_release, {f}_incref, "
+                f"{f}_decref}},")
+
+    out += [
+        "const cosim_config cosim_component_config = {",
+        f"    {_c_string(c.name)},",
+        f"    {_c_string(guid)},",
+        f"    {c.nx}, {c.nu}, {c.ny}, {c.np},",
+        f"    {_c_double(c.max_step)},",
+        f"    {1 if table.model_exchange else 0},",
+        f"    {len(table.variables)},",
+        "    variables,",
+        f"    {len(c.status_messages)},",
+        "    status_messages,",
+        *[slot(s) for s in _SLOTS],
+        "};",
+        "",
+    ]
+    return "\n".join(out)

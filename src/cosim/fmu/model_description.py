@@ -1,0 +1,110 @@
+"""modelDescription.xml (FMI 2.0) from a :class:`~cosim.fmu.variables.VariableTable`.
+
+Written by hand rather than through an XML library so that the text (attribute order,
+number formatting) is fixed: the instantiation token is a hash of it.
+"""
+
+from __future__ import annotations
+
+from xml.sax.saxutils import quoteattr
+
+from cosim import __version__
+from cosim.fmu.variables import FmuVariable, VariableTable
+
+__all__ = ["model_description", "GUID_PLACEHOLDER"]
+
+GUID_PLACEHOLDER = "{00000000-0000-0000-0000-000000000000}"
+
+
+def _number(x: float, integer: bool) -> str:
+    if integer:
+        if x != int(x):
+            raise ValueError(f"Integer start value {x!r} is not integral")
+        return str(int(x))
+    return repr(float(x))  # shortest text that round-trips
+
+
+def _attrs(**kw) -> str:
+    return "".join(f" {k}={quoteattr(str(v))}" for k, v in kw.items() if v is not None)
+
+
+def _variable(v: FmuVariable, index_of: dict[int, int]) -> list[str]:
+    head = _attrs(name=v.name, valueReference=v.value_reference,
+                  description=v.description or None, causality=v.causality,
+                  variability=v.variability, initial=v.initial)
+    integer = v.type == "Integer"
+    inner = _attrs(
+        unit=(v.unit or None) if not integer else None,
+        start=None if v.start is None else _number(v.start, integer),
+        derivative=None if v.derivative_of is None else index_of[v.derivative_of],
+    )
+    return [f"    <ScalarVariable{head}>", f"      <{v.type}{inner}/>", "    </ScalarVariable>"]
+
+
+def _unknown(index: int, deps: tuple[int, ...] | None, index_of: dict[int, int]) -> str:
+    if deps is None:
+        return f'      <Unknown index="{index}"/>'
+    dep = " ".join(str(index_of[vr]) for vr in deps)
+    kinds = " ".join("dependent" for _ in deps)
+    return f'      <Unknown index="{index}" dependencies="{dep}" dependenciesKind="{kinds}"/>'
+
+
+def model_description(table: VariableTable, source_files: tuple[str, ...],
+                      guid: str = GUID_PLACEHOLDER) -> str:
+    """The modelDescription.xml text; ``source_files`` go into ``<SourceFiles>``."""
+    c = table.component
+    ident = c.name
+    index_of = {v.value_reference: k + 1 for k, v in enumerate(table.variables)}
+    files = ["    <SourceFiles>"] + [f"      <File name={quoteattr(f)}/>" for f in source_files]
+    files.append("    </SourceFiles>")
+    caps = _attrs(modelIdentifier=ident, needsExecutionTool="false",
+                  canGetAndSetFMUstate="true", canSerializeFMUstate="true",
+                  providesDirectionalDerivative="true")
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>']
+    lines.append("<fmiModelDescription" + _attrs(
+        fmiVersion="2.0", modelName=ident, guid=guid, description=c.description or None,
+        generationTool=f"cosim {__version__}", variableNamingConvention="flat",
+        numberOfEventIndicators=0) + ">")
+    if table.model_exchange:
+        lines += [f"  <ModelExchange{caps}>", *files, "  </ModelExchange>"]
+    lines += [f"  <CoSimulation{caps}"
+              + _attrs(canHandleVariableCommunicationStepSize="true",
+                       canInterpolateInputs="false", maxOutputDerivativeOrder=0) + ">",
+              *files, "  </CoSimulation>"]
+    units = sorted({v.unit for v in table.variables if v.unit and v.type == "Real"})
+    lines.append("  <UnitDefinitions>")
+    lines += [f"    <Unit name={quoteattr(u)}/>" for u in units]
+    lines.append("  </UnitDefinitions>")
+    lines.append("  <LogCategories>")
+    lines.append('    <Category name="logStatusError" description="errors: bad calls and failed steps"/>')
+    lines.append('    <Category name="logCalls" description="every fmi2 call (debug logging)"/>')
+    lines.append("  </LogCategories>")
+    lines.append('  <DefaultExperiment startTime="0.0"/>')
+    lines.append("  <ModelVariables>")
+    for v in table.variables:
+        lines += _variable(v, index_of)
+    lines.append("  </ModelVariables>")
+    lines.append("  <ModelStructure>")
+    outputs = table.of_kind("output")
+    lines.append("    <Outputs>")
+    for v, deps in zip(outputs, table.output_dependencies):
+        lines.append(_unknown(index_of[v.value_reference], deps, index_of))
+    lines.append("    </Outputs>")
+    derivatives = table.of_kind("derivative")
+    if derivatives:
+        lines.append("    <Derivatives>")
+        for v, deps in zip(derivatives, table.derivative_dependencies):
+            lines.append(_unknown(index_of[v.value_reference], deps, index_of))
+        lines.append("    </Derivatives>")
+    # Initial unknowns: outputs, and for Model Exchange the states and derivatives;
+    # their values depend on parameters through initial_state, so no dependency list
+    # is given (FMI 2.0: depends on all knowns).
+    initial = [v for v in table.variables
+               if v.kind == "output" or (table.model_exchange and v.kind in ("state", "derivative"))]
+    lines.append("    <InitialUnknowns>")
+    for v in sorted(initial, key=lambda v: index_of[v.value_reference]):
+        lines.append(_unknown(index_of[v.value_reference], None, index_of))
+    lines.append("    </InitialUnknowns>")
+    lines.append("  </ModelStructure>")
+    lines.append("</fmiModelDescription>")
+    return "\n".join(lines) + "\n"

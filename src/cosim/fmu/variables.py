@@ -1,0 +1,200 @@
+"""The variable table of a component: one list that generates modelDescription.xml and C.
+
+Order, value references and dependencies all come from the component definition:
+
+* value reference = position in the table: ``time`` (0), the parameters, the inputs, the
+  outputs, the states that are not outputs, then (continuous components) the state
+  derivatives ``der(NAME)``, each group in the component's declaration order;
+* a state whose name equals an output's name is ONE variable, the output: its value is
+  the state itself (the build checks that ``output`` returns exactly that state entry),
+  it is the continuous state of Model Exchange, and reading it needs no evaluation;
+* output and derivative dependencies are the structural sparsity of the CasADi Jacobians
+  of ``output`` and ``derivative`` w.r.t. the inputs and (continuous components) states.
+"""
+
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass
+from typing import Literal
+
+import casadi as ca
+
+from cosim.component import Component
+from cosim.errors import CosimError
+
+__all__ = ["FmuVariable", "VariableTable", "variable_table", "VariableTableError"]
+
+Kind = Literal["time", "parameter", "input", "output", "state", "derivative"]
+
+
+class VariableTableError(CosimError, ValueError):
+    """A component cannot be mapped onto FMI variables (e.g. a state/output name clash)."""
+
+
+@dataclass(frozen=True)
+class FmuVariable:
+    """One ScalarVariable. ``index`` is the position in its vector (p, u, y, x or xdot);
+    ``state_index`` >= 0 marks an output that is the state ``x[state_index]``."""
+
+    name: str
+    value_reference: int
+    kind: Kind
+    index: int
+    type: str
+    causality: str
+    variability: str
+    initial: str | None
+    start: float | None
+    unit: str
+    description: str
+    state_index: int = -1
+    derivative_of: int | None = None  # value reference of the state (derivatives only)
+
+    @property
+    def is_state(self) -> bool:
+        return self.kind == "state" or self.state_index >= 0
+
+
+@dataclass(frozen=True)
+class VariableTable:
+    """All variables of one FMU plus the ModelStructure dependencies (value references)."""
+
+    component: Component
+    variables: tuple[FmuVariable, ...]
+    output_dependencies: tuple[tuple[int, ...], ...]  # per output, vrs of knowns
+    derivative_dependencies: tuple[tuple[int, ...], ...]  # per state, vrs of knowns
+
+    @property
+    def model_exchange(self) -> bool:
+        return self.component.is_continuous
+
+    def by_name(self, name: str) -> FmuVariable:
+        for v in self.variables:
+            if v.name == name:
+                return v
+        raise VariableTableError(f"component {self.component.name!r} has no variable {name!r}")
+
+    def of_kind(self, kind: Kind) -> tuple[FmuVariable, ...]:
+        return tuple(v for v in self.variables if v.kind == kind)
+
+    def state_variables(self) -> tuple[FmuVariable, ...]:
+        """The variable holding each state entry, in state order."""
+        found = {v.state_index if v.kind == "output" else v.index: v
+                 for v in self.variables if v.is_state}
+        return tuple(found[i] for i in range(self.component.nx))
+
+    def value_references(self) -> dict[str, int]:
+        return {v.name: v.value_reference for v in self.variables}
+
+
+def _real_or_integer(v) -> str:
+    if v.type not in ("Real", "Integer"):
+        raise VariableTableError(f"variable {v.name!r}: unsupported type {v.type!r}")
+    return v.type
+
+
+def _per_second(unit: str) -> str:
+    """Unit of a time derivative: "rad" -> "rad/s", "rad/s" -> "rad/s2", "" -> "1/s"."""
+    if not unit:
+        return "1/s"
+    if unit.endswith("/s"):
+        return unit + "2"
+    return unit + "/s"
+
+
+def _check_output_is_state(c: Component, j: int, i: int) -> None:
+    """Output j must be exactly state i (structurally and numerically)."""
+    out = c.output
+    name = c.outputs[j].name
+    for k, arg in enumerate(("t", "x", "u", "p")):
+        sp = out.jac_sparsity(0, k)
+        row = [col for col in range(sp.size2()) if sp.has_nz(j, col)]
+        expected = [i] if arg == "x" else []
+        if row != expected:
+            raise VariableTableError(
+                f"component {c.name!r}: output {name!r} shares its name with a state but "
+                f"does not equal that state (it depends on {arg} entries {row})"
+            )
+    rng = random.Random(0)
+    for _ in range(3):
+        x = [rng.uniform(-2.0, 2.0) for _ in range(c.nx)]
+        u = [rng.uniform(-2.0, 2.0) for _ in range(c.nu)]
+        p = c.default_parameters()
+        y = out(0.5, x, u, p)
+        if float(y[j]) != x[i]:
+            raise VariableTableError(
+                f"component {c.name!r}: output {name!r} shares its name with a state but "
+                f"returns {float(y[j])!r} where the state is {x[i]!r}"
+            )
+
+
+def _dependencies(fn: ca.Function, row: int, knowns: list[tuple[int, int, int]]) -> tuple[int, ...]:
+    """vrs of the knowns (input slot, entry, vr) that output 0 row ``row`` depends on."""
+    deps = []
+    for slot, entry, vr in knowns:
+        if fn.jac_sparsity(0, slot).has_nz(row, entry):
+            deps.append(vr)
+    return tuple(sorted(deps))
+
+
+def variable_table(c: Component) -> VariableTable:
+    """The FMI variable table of component ``c`` (see the module docstring for the rules)."""
+    continuous = c.is_continuous
+    rows: list[FmuVariable] = []
+
+    def add(**kw) -> FmuVariable:
+        v = FmuVariable(value_reference=len(rows), **kw)
+        rows.append(v)
+        return v
+
+    add(name="time", kind="time", index=0, type="Real", causality="independent",
+        variability="continuous", initial=None, start=None, unit="s",
+        description="simulation time")
+    for k, v in enumerate(c.parameters):
+        add(name=v.name, kind="parameter", index=k, type=_real_or_integer(v),
+            causality="parameter", variability="fixed", initial="exact",
+            start=float(v.start), unit=v.unit, description=v.description)
+    for k, v in enumerate(c.inputs):
+        t = _real_or_integer(v)
+        add(name=v.name, kind="input", index=k, type=t, causality="input",
+            variability="continuous" if t == "Real" else "discrete", initial=None,
+            start=float(v.start), unit=v.unit, description=v.description)
+    state_of = {v.name: i for i, v in enumerate(c.states)}
+    if len(state_of) != c.nx:
+        raise VariableTableError(f"component {c.name!r}: duplicate state names")
+    state_var = "continuous" if continuous else "discrete"
+    for k, v in enumerate(c.outputs):
+        t = _real_or_integer(v)
+        i = state_of.get(v.name, -1)
+        if i >= 0:
+            _check_output_is_state(c, k, i)
+        variability = state_var if i >= 0 else ("continuous" if t == "Real" else "discrete")
+        add(name=v.name, kind="output", index=k, type=t, causality="output",
+            variability=variability, initial="calculated", start=None, unit=v.unit,
+            description=v.description, state_index=i)
+    output_names = {v.name for v in c.outputs}
+    for i, v in enumerate(c.states):
+        if v.name in output_names:
+            continue
+        add(name=v.name, kind="state", index=i, type="Real", causality="local",
+            variability=state_var, initial="calculated", start=None, unit=v.unit,
+            description=v.description)
+    table = VariableTable(c, tuple(rows), (), ())
+    states = table.state_variables()
+    if continuous:
+        for i, s in enumerate(states):
+            unit = _per_second(s.unit)
+            add(name=f"der({s.name})", kind="derivative", index=i, type="Real",
+                causality="local", variability="continuous", initial="calculated",
+                start=None, unit=unit, description=f"time derivative of {s.name}",
+                derivative_of=s.value_reference)
+
+    # knowns: (function input slot, entry, vr); the slots are t=0, x=1, u=2, p=3
+    knowns = [(2, v.index, v.value_reference) for v in rows if v.kind == "input"]
+    if continuous:
+        knowns += [(1, i, s.value_reference) for i, s in enumerate(states)]
+    out_deps = tuple(_dependencies(c.output, j, knowns) for j in range(c.ny))
+    der_deps = (tuple(_dependencies(c.derivative, i, knowns) for i in range(c.nx))
+                if continuous else ())
+    return VariableTable(c, tuple(rows), out_deps, der_deps)
