@@ -49,8 +49,8 @@ def _robust_term(ds, delta, P):
 
 
 _PARAMETERS = (
-    Variable("zeta1", 0.1, "", "robust-term parameter of joint 1, R = diag(zeta1, zeta2) (not in Table II)"),
-    Variable("zeta2", 0.1, "", "robust-term parameter of joint 2 (not in Table II)"),
+    Variable("zeta1", 0.07, "", "robust-term parameter of joint 1, R = diag(zeta1, zeta2) (not in Table II)"),
+    Variable("zeta2", 0.07, "", "robust-term parameter of joint 2 (not in Table II)"),
 )
 
 _SIGNALS = (

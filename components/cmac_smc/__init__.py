@@ -45,7 +45,7 @@ def _switching_term(s, delta, P):
     return P["K"] * ca.sign(s)
 
 
-_PARAMETERS = (Variable("K", 0.3, "N.m", "switching gain of K sign(s) (not in the paper)"),)
+_PARAMETERS = (Variable("K", 0.5, "N.m", "switching gain of K sign(s) (not in the paper)"),)
 
 _SIGNALS = (
     Variable("s1", 0.0, "rad/s", "sliding variable of joint 1, edot + lambda e"),

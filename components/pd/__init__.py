@@ -33,8 +33,8 @@ class PdOptions:
 
 
 PARAMETERS: tuple[Variable, ...] = (
-    Variable("Kp", 50.0, "N.m/rad", "proportional gain (both joints)"),
-    Variable("Kd", 0.25, "N.m.s/rad", "derivative gain (both joints)"),
+    Variable("Kp", 105.0, "N.m/rad", "proportional gain (both joints)"),
+    Variable("Kd", 0.525, "N.m.s/rad", "derivative gain (both joints)"),
     Variable("lambda", 200.0, "1/s", "slope of the reported s = edot + lambda e"),
     Variable("tau_max", 1.0, "N.m", "actuator torque limit per motor"),
 )

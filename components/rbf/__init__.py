@@ -38,7 +38,7 @@ class RbfOptions:
 PARAMETERS: tuple[Variable, ...] = (
     Variable("lambda", 200.0, "1/s", "slope of s = edot + lambda e (same surface as the CMACs)"),
     Variable("gamma", 0.25, "", "weight learning rate Gamma (scalar times identity)"),
-    Variable("Kv", 0.25, "N.m.s/rad", "gain of the robust term Kv s"),
+    Variable("Kv", 0.525, "N.m.s/rad", "gain of the robust term Kv s"),
     Variable("width", 1.2, "", "width b of every Gaussian node"),
     Variable("c_min", -1.0, "", "centre of the first node along every input"),
     Variable("c_max", 1.0, "", "centre of the last node along every input"),
