@@ -1,7 +1,71 @@
-"""`cosim build` (under construction: registers nothing yet)."""
+"""`cosim build [NAME...] [--out DIR] [--force]`: write ``fmus/NAME.fmu`` for components.
 
-__all__ = ["register"]
+Without names, every component of ``cosim.components.CATALOG`` whose package exists is
+built (the others are reported as skipped); a component that exists and fails to build
+is an error. Unchanged FMUs (same guid) are not rebuilt.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import time
+from pathlib import Path
+
+from cosim.errors import CosimError
+
+__all__ = ["register", "run"]
 
 
 def register(subparsers) -> None:
-    return None
+    parser = subparsers.add_parser(
+        "build", help="generate, compile and zip the components' FMI 2.0 FMUs",
+        description="Build fmus/NAME.fmu (FMI 2.0 Co-Simulation; Model Exchange too for "
+                    "continuous components) for the named components, or for all.")
+    parser.add_argument("names", nargs="*", metavar="NAME",
+                        help="components to build (default: the whole catalog)")
+    parser.add_argument("--out", type=Path, default=None, metavar="DIR",
+                        help="output folder (default: fmus/ of the project root)")
+    parser.add_argument("--force", action="store_true",
+                        help="rebuild even when the FMU is up to date")
+    parser.set_defaults(func=run)
+
+
+def _exists(name: str) -> bool:
+    try:
+        return importlib.util.find_spec(f"cosim.components.{name}") is not None
+    except ModuleNotFoundError:
+        return False
+
+
+def run(args) -> int:
+    from cosim.components import CATALOG, load
+    from cosim.fmu import build_fmu, default_fmu_dir
+    from cosim.fmu.archive import read_guid
+    from cosim.fmu.build import FmuBuildError
+
+    out_dir = args.out if args.out is not None else default_fmu_dir()
+    names = list(args.names) or list(CATALOG)
+    for name in names:
+        if name not in CATALOG:
+            load(name)  # raises UnknownComponentError naming the catalog
+    for name in names:
+        if not _exists(name):
+            if args.names:
+                raise FmuBuildError(f"component {name!r}: package cosim.components.{name} "
+                                    "does not exist yet")
+            print(f"skip {name}: package cosim.components.{name} does not exist yet")
+            continue
+        start = time.perf_counter()
+        try:
+            component = load(name)
+            path = out_dir / f"{name}.fmu"
+            before = read_guid(path)
+            built = build_fmu(component, out_dir, force=args.force)
+        except CosimError as exc:
+            raise FmuBuildError(f"component {name!r}: {exc}") from exc
+        except Exception as exc:  # a broken component definition: name it, one line
+            raise FmuBuildError(f"component {name!r}: {type(exc).__name__}: {exc}") from exc
+        guid = read_guid(built)
+        state = "up to date" if (before == guid and not args.force) else "built"
+        print(f"{state} {built} ({time.perf_counter() - start:.2f} s)")
+    return 0
