@@ -88,3 +88,40 @@ def toy_fmus(tmp_path_factory):
     out = tmp_path_factory.mktemp("toy_fmus")
     return {"oscillator": build_fmu(oscillator(), out),
             "accumulator": build_fmu(accumulator(), out)}
+
+
+@pytest.fixture
+def open_fmu(tmp_path):
+    """``open_fmu(path, kind="cs") -> (fmu, messages)``: an instantiated fmpy FMU2Slave
+    (or FMU2Model for kind="me") whose log messages are collected as (status, text)."""
+    from fmpy import calloc, extract, free, read_model_description
+    from fmpy.fmi2 import (FMU2Model, FMU2Slave, fmi2CallbackAllocateMemoryTYPE,
+                           fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                           fmi2CallbackLoggerTYPE)
+
+    opened = []
+
+    def open_(path, kind="cs", instance="inst"):
+        messages = []
+
+        def log(env, name, status, category, message):
+            messages.append((status, message.decode()))
+
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = fmi2CallbackLoggerTYPE(log)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        folder = extract(str(path), str(tmp_path / f"unzip{len(opened)}"))
+        md = read_model_description(folder)
+        cls = FMU2Slave if kind == "cs" else FMU2Model
+        fmu = cls(guid=md.guid, unzipDirectory=folder,
+                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName=instance)
+        fmu.instantiate(callbacks=callbacks)
+        fmu._keep = (callbacks, log)  # keep the ctypes callbacks alive
+        opened.append(fmu)
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        return fmu, messages, vr
+
+    yield open_
+    for fmu in opened:
+        fmu.freeInstance()
