@@ -1,0 +1,241 @@
+"""From a scenario variant to runnable units: backend choice, loading, variable checks.
+
+Backend of a project component (key ``backend``, per scenario or per unit):
+
+* ``inprocess``: the CasADi functions in this process (no compiler needed);
+* ``fmu``: the component built into an FMU by :func:`cosim.fmu.build_fmu` (cached:
+  rebuilt only when its sources change) and run through fmpy; needs a C compiler;
+* ``auto`` (default): ``fmu`` where a C compiler exists, else ``inprocess``.
+
+Units given by ``fmu: PATH`` always run as FMUs. Variables are checked against what
+the loaded units declare: unknown parameters, inputs and connection ends, inputs fed
+twice or not at all, initial links, recorded and metric signals; each problem names the
+file, line and key where it was written.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import json
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping
+
+from cosim.errors import CosimError
+from cosim.master import (
+    AlgebraicLoopError,
+    Endpoint,
+    Experiment,
+    FmuUnit,
+    InProcessUnit,
+    Link,
+    Schedule,
+    ScheduleError,
+    Unit,
+    UnitInterface,
+    build_schedule,
+)
+from cosim.scenario.located import Problem, ScenarioError
+from cosim.scenario.schema import Scenario, UnitSpec, Variant
+
+__all__ = ["Assembly", "assemble", "resolve_backend", "have_c_compiler", "system_problems"]
+
+
+def have_c_compiler() -> bool:
+    return bool(os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc"))
+
+
+def resolve_backend(spec: UnitSpec, scenario: Scenario) -> str:
+    """``"fmu"`` or ``"inprocess"`` for ``spec`` (see the module docstring)."""
+    if spec.fmu is not None:
+        return "fmu"
+    wanted = spec.backend or scenario.backend
+    if wanted == "auto":
+        return "fmu" if have_c_compiler() else "inprocess"
+    if wanted == "fmu" and not have_c_compiler():
+        where = spec.located("backend") if spec.backend else scenario.where
+        raise ScenarioError(
+            Problem(where, f"backend 'fmu' for {spec.name!r} needs a C compiler; none found")
+        )
+    return wanted
+
+
+def _component(spec: UnitSpec):
+    """The Component of ``spec`` (catalog name or ``module:function``)."""
+    from cosim import components
+
+    options = dict(spec.options)
+    where = spec.located("options") if spec.options else spec.where
+    try:
+        if ":" in spec.component:
+            module, _, fn = spec.component.partition(":")
+            factory = getattr(importlib.import_module(module), fn)
+            return factory(**options)
+        return components.load(spec.component, **options)
+    except components.UnknownComponentError as exc:
+        raise ScenarioError(Problem(spec.where, str(exc))) from None
+    except (ImportError, AttributeError) as exc:
+        raise ScenarioError(Problem(spec.where, f"cannot load {spec.component!r}: {exc}")) from None
+    except (CosimError, TypeError, ValueError) as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ScenarioError(Problem(where, f"component {spec.component!r}: {msg}")) from None
+
+
+def _fmu_cache_dir(spec: UnitSpec) -> Path:
+    from cosim.fmu import default_fmu_dir
+
+    if not spec.options:
+        return default_fmu_dir()  # the same FMU as `cosim build`
+    key = json.dumps(sorted(spec.options), sort_keys=True, default=repr)
+    digest = hashlib.sha256(f"{spec.component}\0{key}".encode()).hexdigest()[:12]
+    return default_fmu_dir() / "options" / f"{spec.component.replace(':', '_')}-{digest}"
+
+
+def _open(spec: UnitSpec, backend: str) -> Unit:
+    if spec.fmu is not None:
+        try:
+            return FmuUnit(spec.fmu, spec.name)
+        except CosimError as exc:
+            raise ScenarioError(Problem(spec.where, str(exc))) from None
+    component = _component(spec)
+    if backend == "inprocess":
+        return InProcessUnit(component, spec.name)
+    from cosim.fmu import FmuBuildError, build_fmu
+
+    try:
+        path = build_fmu(component, _fmu_cache_dir(spec))
+    except FmuBuildError as exc:
+        raise ScenarioError(Problem(spec.where, f"building the FMU failed: {exc}")) from None
+    return FmuUnit(path, spec.name)
+
+
+def system_problems(
+    scenario: Scenario, variant: Variant, units: Mapping[str, Unit]
+) -> list[Problem]:
+    """Variable-level problems of ``variant`` given its loaded ``units``."""
+    problems: list[Problem] = []
+    specs = {s.name: s for s in scenario.units_of(variant)}
+
+    def var(end: Endpoint, causality: tuple[str, ...]) -> str | None:
+        unit = units.get(end.unit)
+        if unit is None:
+            return f"no component called {end.unit!r} (components: {', '.join(units)})"
+        v = unit.variables.get(end.variable)
+        kind = " or ".join(causality)
+        if v is None or v.causality not in causality:
+            choices = ", ".join(unit.names(causality[0]))
+            return f"{end.unit!r} has no {kind} {end.variable!r} ({causality[0]}s: {choices or 'none'})"
+        return None
+
+    fed: dict[Endpoint, Link] = {}
+    for ls in scenario.connections:
+        msg = var(ls.link.source, ("output",)) or var(ls.link.target, ("input",))
+        if msg:
+            problems.append(Problem(ls.where, msg))
+        elif ls.link.target in fed:
+            problems.append(Problem(ls.where, f"input {ls.link.target} is already fed by {fed[ls.link.target].source}"))
+        else:
+            fed[ls.link.target] = ls.link
+    for ls in scenario.initial:
+        msg = var(ls.link.source, ("output",)) or var(ls.link.target, ("parameter",))
+        if msg:
+            problems.append(Problem(ls.where, msg))
+            continue
+        if units[ls.link.source.unit].output_dependencies.get(ls.link.source.variable):
+            problems.append(Problem(ls.where, f"{ls.link.source} depends on inputs; an initial link needs an output that does not"))
+    for name, spec in specs.items():
+        unit = units[name]
+        for pname, _ in spec.parameters:
+            v = unit.variables.get(pname)
+            if v is None or v.causality != "parameter":
+                choices = ", ".join(unit.names("parameter"))
+                problems.append(Problem(spec.located(f"parameters.{pname}"),
+                                        f"{name!r} has no parameter {pname!r} (parameters: {choices or 'none'})"))
+        given = set()
+        for iname, _ in spec.inputs:
+            v = unit.variables.get(iname)
+            where = spec.located(f"inputs.{iname}")
+            if v is None or v.causality != "input":
+                choices = ", ".join(unit.names("input"))
+                problems.append(Problem(where, f"{name!r} has no input {iname!r} (inputs: {choices or 'none'})"))
+            elif Endpoint(name, iname) in fed:
+                problems.append(Problem(where, f"input {name}.{iname} is connected and also given a value"))
+            given.add(iname)
+        for iname in unit.names("input"):
+            if Endpoint(name, iname) not in fed and iname not in given:
+                problems.append(Problem(spec.where, f"input {name}.{iname} is not connected (connect it or give it a value under 'inputs')"))
+    for end, where in scenario.record or ():
+        msg = var(end, ("output",))
+        if msg:
+            problems.append(Problem(where, msg))
+    for end, where in scenario.metrics.signals():
+        msg = var(end, ("output",))
+        if msg:
+            problems.append(Problem(where, msg))
+    return problems
+
+
+@dataclass
+class Assembly:
+    """Everything :func:`cosim.master.simulate` needs for one variant."""
+
+    variant: Variant
+    units: list[Unit]
+    backends: dict[str, str]
+    schedule: Schedule
+    experiment: Experiment
+    start_values: list[dict[str, float]]
+    initial_links: tuple[Link, ...]
+
+    def close(self) -> None:
+        for u in self.units:
+            u.close()
+
+
+def _record(scenario: Scenario, units: list[Unit]) -> list[Endpoint]:
+    if scenario.record is None:
+        ends = [Endpoint(u.name, y) for u in units for y in u.names("output")]
+    else:
+        ends = [e for e, _ in scenario.record]
+    for e, _ in scenario.metrics.signals():
+        if e not in ends:
+            ends.append(e)
+    return ends
+
+
+def assemble(scenario: Scenario, variant: Variant) -> Assembly:
+    """Load and check the units of ``variant``; raises :class:`ScenarioError`."""
+    specs = scenario.units_of(variant)
+    units: list[Unit] = []
+    backends: dict[str, str] = {}
+    try:
+        for spec in specs:
+            backend = resolve_backend(spec, scenario)
+            units.append(_open(spec, backend))
+            backends[spec.name] = backend
+        problems = system_problems(scenario, variant, {u.name: u for u in units})
+        if problems:
+            raise ScenarioError(problems)
+        links = [ls.link for ls in scenario.connections]
+        try:
+            schedule = build_schedule(
+                [UnitInterface.of(u) for u in units], links, scenario.algorithm,
+                _record(scenario, units),
+            )
+        except AlgebraicLoopError as exc:
+            raise ScenarioError(Problem(scenario.connections_where, str(exc))) from None
+        except ScheduleError as exc:
+            raise ScenarioError(Problem(scenario.connections_where, str(exc))) from None
+        experiment = Experiment.between(scenario.start_time, scenario.stop_time, scenario.step_size)
+    except BaseException:
+        for u in units:
+            u.close()
+        raise
+    start_values = [dict(s.parameters) | dict(s.inputs) for s in specs]
+    return Assembly(
+        variant, units, backends, schedule, experiment, start_values,
+        tuple(ls.link for ls in scenario.initial),
+    )

@@ -1,0 +1,62 @@
+"""Running a scenario: every variant of the comparison set through the master.
+
+A failed step does not stop the comparison: the variant keeps what it recorded and its
+:class:`~cosim.master.unit.StepError`; the other variants still run.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+from cosim.master import Recording, simulate
+from cosim.scenario.assembly import assemble
+from cosim.scenario.schema import Scenario, Variant
+
+__all__ = ["VariantRun", "run_variant", "run_scenario"]
+
+
+@dataclass(frozen=True, eq=False)
+class VariantRun:
+    """One variant's recording, the backend of each unit and the wall time (s)."""
+
+    variant: Variant
+    recording: Recording
+    backends: dict[str, str] = field(default_factory=dict)
+    wall_time: float = 0.0
+    order: tuple[str, ...] = ()
+
+    @property
+    def name(self) -> str:
+        return self.variant.name
+
+    @property
+    def label(self) -> str:
+        return self.variant.label
+
+
+def run_variant(
+    scenario: Scenario, variant: Variant, progress: Callable[[int, int], None] | None = None
+) -> VariantRun:
+    """Assemble and simulate ``variant``; assembly problems raise ScenarioError."""
+    t0 = time.perf_counter()
+    a = assemble(scenario, variant)
+    rec = simulate(a.units, a.schedule, a.experiment, a.start_values, a.initial_links, progress)
+    return VariantRun(variant, rec, a.backends, time.perf_counter() - t0, a.schedule.order_names())
+
+
+def run_scenario(
+    scenario: Scenario,
+    progress: Callable[[Variant], Callable[[int, int], None] | None] | None = None,
+    only: tuple[str, ...] = (),
+) -> tuple[VariantRun, ...]:
+    """Run the comparison set (or the variants named in ``only``) in order.
+
+    ``progress(variant)`` returns the per-step progress callback of that variant."""
+    runs = []
+    for v in scenario.comparison():
+        if only and v.name not in only:
+            continue
+        runs.append(run_variant(scenario, v, progress(v) if progress else None))
+    return tuple(runs)

@@ -1,0 +1,283 @@
+"""Loading a scenario file: YAML -> :class:`~cosim.scenario.schema.Scenario`.
+
+Format (every key except ``stop_time``, ``step_size``, ``components`` is optional)::
+
+    name: uncertain                 # default: the file name without .yaml
+    description: ...
+    start_time: 0.0                 # s
+    stop_time: 10.0                 # s, a whole number of steps after start_time
+    step_size: 0.001                # s, the communication step h
+    algorithm: gauss_seidel         # gauss_seidel | jacobi
+    backend: auto                   # auto | fmu | inprocess (project components)
+    components:
+      plant:
+        component: fivebar          # catalog name, or "package.module:function"
+        options: {mode: 1}          # component(**options)
+        parameters: {q1_0: 1.2}     # set before initialisation
+        inputs: {tau_d1: 0.0}       # constant value; such an input needs no connection
+        backend: inprocess          # per-unit override
+      other:
+        fmu: ../fmus/other.fmu      # any FMI 2.0 CS FMU, relative to this file
+    initial:                        # parameter <- output at start_time
+      - reference.q1_ref -> plant.q1_0
+    connections:
+      - plant.q1 -> controller.q1
+    record: [plant.q1, controller.tau1]   # default: every output of every unit
+    variants:                       # the comparison set; default: the system once
+      cmac_sd:
+        label: CMAC with signed distance
+        components: {controller: {component: cmac_sd}}   # replaces the unit
+    metrics:
+      joints:
+        A: {position: plant.q1, reference: reference.q1_ref, torque: controller.tau1}
+      path: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref}
+
+:func:`scenario_problems` returns every problem found; :func:`load_scenario` raises the
+first as a one-line :class:`~cosim.scenario.located.ScenarioError` (file:line: key: ...).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+from cosim.master.schedule import ALGORITHMS, Endpoint, Link
+from cosim.scenario.located import NodeReader, Problem, ScenarioError, compose_file
+from cosim.scenario.schema import (
+    BACKENDS,
+    JointMetrics,
+    LinkSpec,
+    MetricsSpec,
+    PathMetrics,
+    Scenario,
+    UnitSpec,
+    Variant,
+)
+
+__all__ = ["load_scenario", "scenario_problems", "parse_endpoint"]
+
+_TOP = (
+    "name",
+    "description",
+    "start_time",
+    "stop_time",
+    "step_size",
+    "algorithm",
+    "backend",
+    "components",
+    "initial",
+    "connections",
+    "record",
+    "variants",
+    "metrics",
+)
+_UNIT = ("component", "fmu", "options", "parameters", "inputs", "backend")
+
+
+def parse_endpoint(text: str) -> Endpoint | None:
+    """``unit.variable`` (the variable may itself contain dots), or None."""
+    unit, dot, var = text.strip().partition(".")
+    if not dot or not unit.isidentifier() or not var:
+        return None
+    return Endpoint(unit, var)
+
+
+def _endpoint(r: NodeReader, node: yaml.Node, key: str) -> Endpoint | None:
+    s = r.string(node, key)
+    if s is None:
+        return None
+    end = parse_endpoint(s)
+    if end is None:
+        r.problem(node, key, f"expected unit.variable, got {s!r}")
+    return end
+
+
+def _links(r: NodeReader, node: yaml.Node, key: str) -> tuple[LinkSpec, ...]:
+    out = []
+    for i, item in enumerate(r.sequence(node, key) or []):
+        k = f"{key}[{i}]"
+        s = r.string(item, k)
+        if s is None:
+            continue
+        parts = s.split("->")
+        ends = [parse_endpoint(p) for p in parts] if len(parts) == 2 else [None]
+        if None in ends:
+            r.problem(item, k, f"expected 'unit.output -> unit.input', got {s!r}")
+            continue
+        out.append(LinkSpec(Link(ends[0], ends[1]), r.where(item, k)))
+    return tuple(out)
+
+
+def _values(r: NodeReader, node: yaml.Node, key: str, where: list) -> tuple[tuple[str, float], ...]:
+    out = []
+    for name, (knode, vnode) in (r.mapping(node, key) or {}).items():
+        v = r.number(vnode, f"{key}.{name}")
+        if v is not None:
+            out.append((name, v))
+            where.append((f"{key.rsplit('.', 1)[-1]}.{name}", r.where(knode, f"{key}.{name}")))
+    return tuple(out)
+
+
+def _unit(r: NodeReader, name: str, knode: yaml.Node, node: yaml.Node, key: str, base: Path):
+    if not name.isidentifier():
+        r.problem(knode, key, f"unit names must be identifiers, got {name!r}")
+        return None
+    m = r.mapping(node, key, _UNIT)
+    if m is None:
+        return None
+    kinds = [k for k in ("component", "fmu") if k in m]
+    if len(kinds) != 1:
+        r.problem(node, key, "give exactly one of 'component' or 'fmu'")
+        return None
+    wheres: list = []
+    component = fmu = backend = None
+    options: tuple = ()
+    if "component" in m:
+        component = r.string(m["component"][1], f"{key}.component")
+    else:
+        s = r.string(m["fmu"][1], f"{key}.fmu")
+        fmu = (base / s).resolve() if s is not None else None
+        for k in ("options", "backend"):
+            if k in m:
+                r.problem(m[k][0], f"{key}.{k}", f"{k!r} applies to project components only")
+    if "options" in m and component is not None:
+        opts = r.mapping(m["options"][1], f"{key}.options")
+        if opts is not None:
+            options = tuple((k, r.value(v)) for k, (_, v) in opts.items())
+            wheres.append(("options", r.where(m["options"][0], f"{key}.options")))
+    if "backend" in m and component is not None:
+        backend = r.string(m["backend"][1], f"{key}.backend", BACKENDS)
+    params = _values(r, m["parameters"][1], f"{key}.parameters", wheres) if "parameters" in m else ()
+    inputs = _values(r, m["inputs"][1], f"{key}.inputs", wheres) if "inputs" in m else ()
+    if component is None and fmu is None:
+        return None
+    return UnitSpec(
+        name, component, fmu, options, params, inputs, backend, r.where(knode, key), tuple(wheres)
+    )
+
+
+def _units(r: NodeReader, node: yaml.Node, key: str, base: Path) -> tuple[UnitSpec, ...]:
+    out = []
+    for name, (knode, vnode) in (r.mapping(node, key) or {}).items():
+        u = _unit(r, name, knode, vnode, f"{key}.{name}", base)
+        if u is not None:
+            out.append(u)
+    return tuple(out)
+
+
+def _variants(r: NodeReader, node: yaml.Node, base: Path) -> tuple[Variant, ...]:
+    out = []
+    for name, (knode, vnode) in (r.mapping(node, "variants") or {}).items():
+        key = f"variants.{name}"
+        if not name.isidentifier():
+            r.problem(knode, key, f"variant names must be identifiers, got {name!r}")
+            continue
+        m = r.mapping(vnode, key, ("label", "components"))
+        if m is None:
+            continue
+        label = r.string(m["label"][1], f"{key}.label") if "label" in m else name
+        units = _units(r, m["components"][1], f"{key}.components", base) if "components" in m else ()
+        out.append(Variant(name, label or name, units, r.where(knode, key)))
+    return tuple(out)
+
+
+def _metrics(r: NodeReader, node: yaml.Node) -> MetricsSpec:
+    m = r.mapping(node, "metrics", ("joints", "path"))
+    if m is None:
+        return MetricsSpec()
+    joints = []
+    if "joints" in m:
+        for name, (knode, vnode) in (r.mapping(m["joints"][1], "metrics.joints") or {}).items():
+            key = f"metrics.joints.{name}"
+            fields = ("position", "reference", "torque")
+            jm = r.mapping(vnode, key, fields, fields)
+            if jm is None or any(f not in jm for f in fields):
+                continue
+            ends = [_endpoint(r, jm[f][1], f"{key}.{f}") for f in fields]
+            if None not in ends:
+                joints.append(JointMetrics(name, *ends, where=r.where(knode, key)))
+    path = None
+    if "path" in m:
+        fields = ("x", "y", "x_ref", "y_ref")
+        pm = r.mapping(m["path"][1], "metrics.path", fields, fields)
+        if pm is not None and all(f in pm for f in fields):
+            ends = [_endpoint(r, pm[f][1], f"metrics.path.{f}") for f in fields]
+            if None not in ends:
+                path = PathMetrics(*ends, where=r.where(m["path"][0], "metrics.path"))
+    return MetricsSpec(tuple(joints), path)
+
+
+def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
+    root = compose_file(path)
+    r = NodeReader(str(path))
+    if root is None:
+        r.problem(None, "(top level)", "empty scenario file")
+        return None, r.problems
+    m = r.mapping(root, "", _TOP, ("stop_time", "step_size", "components"))
+    if m is None:
+        return None, r.problems
+    base = path.parent
+
+    def get(key, fn, default, *args):
+        return fn(m[key][1], key, *args) if key in m else default
+
+    name = get("name", r.string, path.stem)
+    if name is not None and not name.replace("-", "_").isidentifier():
+        r.problem(m["name"][1], "name", f"scenario names must be identifiers, got {name!r}")
+    description = get("description", r.string, "")
+    start = get("start_time", r.number, 0.0)
+    stop = get("stop_time", r.number, None)
+    step = get("step_size", r.number, None, True)
+    algorithm = get("algorithm", r.string, "gauss_seidel", ALGORITHMS)
+    backend = get("backend", r.string, "auto", BACKENDS)
+    units = _units(r, m["components"][1], "components", base) if "components" in m else ()
+    if "components" in m and not units and not r.problems:
+        r.problem(m["components"][1], "components", "no components")
+    connections = _links(r, m["connections"][1], "connections") if "connections" in m else ()
+    initial = _links(r, m["initial"][1], "initial") if "initial" in m else ()
+    record = None
+    if "record" in m:
+        items = r.sequence(m["record"][1], "record") or []
+        record = []
+        for i, item in enumerate(items):
+            end = _endpoint(r, item, f"record[{i}]")
+            if end is not None:
+                record.append((end, r.where(item, f"record[{i}]")))
+        record = tuple(record)
+    variants = _variants(r, m["variants"][1], base) if "variants" in m else ()
+    metrics = _metrics(r, m["metrics"][1]) if "metrics" in m else MetricsSpec()
+    if None not in (start, stop, step) and not stop > start:
+        r.problem(m["stop_time"][1], "stop_time", f"must be after start_time ({start!r}), got {stop!r}")
+    elif None not in (start, stop, step):
+        n = round((stop - start) / step)
+        if abs(n * step - (stop - start)) > 1e-9 * step:
+            r.problem(
+                m["stop_time"][1], "stop_time",
+                f"stop_time - start_time = {stop - start!r} s is not a whole number of steps of {step!r} s",
+            )
+    if r.problems or None in (name, description, start, stop, step, algorithm, backend):
+        return None, r.problems
+    where = r.where(root, "(top level)")
+    cwhere = r.where(m["connections"][0], "connections") if "connections" in m else where
+    scenario = Scenario(
+        path, name, description, start, stop, step, algorithm, backend, units,
+        connections, initial, record, variants, metrics, where, cwhere,
+    )
+    return scenario, r.problems
+
+
+def scenario_problems(path: str | Path) -> list[Problem]:
+    """Every structural problem of the scenario file at ``path`` (empty when valid)."""
+    try:
+        return _parse(Path(path))[1]
+    except ScenarioError as exc:
+        return exc.problems
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """The :class:`Scenario` at ``path``; raises :class:`ScenarioError` (one line)."""
+    scenario, problems = _parse(Path(path))
+    if problems or scenario is None:
+        raise ScenarioError(problems or [f"{path}: cannot read scenario"])
+    return scenario

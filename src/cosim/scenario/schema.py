@@ -1,0 +1,154 @@
+"""The scenario data model: frozen dataclasses, each element knowing where it was written.
+
+A scenario is a system of named units (project components or FMUs by path), the
+connections among them, an experiment (start, stop, step, algorithm), what to record,
+the metrics to compute and a comparison set of *variants*: the same system once per
+variant, a variant replacing whole unit definitions (typically the controller).
+See ``scenarios/README.md`` (or :mod:`cosim.scenario.loader`) for the YAML form.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from cosim.master.schedule import Endpoint, Link
+from cosim.scenario.located import Where
+
+__all__ = [
+    "BACKENDS",
+    "UnitSpec",
+    "LinkSpec",
+    "Variant",
+    "JointMetrics",
+    "PathMetrics",
+    "MetricsSpec",
+    "Scenario",
+]
+
+BACKENDS = ("auto", "fmu", "inprocess")
+_NOWHERE = Where("", 0, "")
+
+
+@dataclass(frozen=True)
+class UnitSpec:
+    """One unit: ``component`` (catalog name or ``module:function``) built with
+    ``options``, or ``fmu`` (a path). ``parameters`` and ``inputs`` are values set before
+    initialisation; an input given a value need not be connected. ``backend`` (project
+    components only) overrides the scenario's backend."""
+
+    name: str
+    component: str | None = None
+    fmu: Path | None = None
+    options: tuple[tuple[str, Any], ...] = ()
+    parameters: tuple[tuple[str, float], ...] = ()
+    inputs: tuple[tuple[str, float], ...] = ()
+    backend: str | None = None
+    where: Where = field(default=_NOWHERE, compare=False)
+    key_where: tuple[tuple[str, Where], ...] = field(default=(), compare=False)
+
+    def located(self, key: str) -> Where:
+        """Where ``parameters.NAME``, ``inputs.NAME`` or ``options`` was written."""
+        return dict(self.key_where).get(key, self.where)
+
+    @property
+    def source(self) -> str:
+        return f"component {self.component}" if self.component else f"FMU {self.fmu}"
+
+
+@dataclass(frozen=True)
+class LinkSpec:
+    """``source -> target`` as written, with its place in the file."""
+
+    link: Link
+    where: Where = field(default=_NOWHERE, compare=False)
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A member of the comparison set: unit definitions replacing or adding to the base."""
+
+    name: str
+    label: str
+    units: tuple[UnitSpec, ...] = ()
+    where: Where = field(default=_NOWHERE, compare=False)
+
+
+@dataclass(frozen=True)
+class JointMetrics:
+    """One joint of the metrics table: measured position, its reference, the torque."""
+
+    name: str
+    position: Endpoint
+    reference: Endpoint
+    torque: Endpoint
+    where: Where = field(default=_NOWHERE, compare=False)
+
+
+@dataclass(frozen=True)
+class PathMetrics:
+    """Task-space path and reference (m) for the path error and figure."""
+
+    x: Endpoint
+    y: Endpoint
+    x_ref: Endpoint
+    y_ref: Endpoint
+    where: Where = field(default=_NOWHERE, compare=False)
+
+
+@dataclass(frozen=True)
+class MetricsSpec:
+    joints: tuple[JointMetrics, ...] = ()
+    path: PathMetrics | None = None
+
+    def signals(self) -> tuple[tuple[Endpoint, Where], ...]:
+        out = []
+        for j in self.joints:
+            out += [(j.position, j.where), (j.reference, j.where), (j.torque, j.where)]
+        if self.path is not None:
+            p = self.path
+            out += [(e, p.where) for e in (p.x, p.y, p.x_ref, p.y_ref)]
+        return tuple(out)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A validated scenario file (structure only; variables are checked on assembly)."""
+
+    path: Path
+    name: str
+    description: str
+    start_time: float
+    stop_time: float
+    step_size: float
+    algorithm: str
+    backend: str
+    units: tuple[UnitSpec, ...]
+    connections: tuple[LinkSpec, ...]
+    initial: tuple[LinkSpec, ...] = ()
+    record: tuple[tuple[Endpoint, Where], ...] | None = None  # None: every output
+    variants: tuple[Variant, ...] = ()
+    metrics: MetricsSpec = MetricsSpec()
+    where: Where = field(default=_NOWHERE, compare=False)
+    connections_where: Where = field(default=_NOWHERE, compare=False)
+
+    def variant_names(self) -> tuple[str, ...]:
+        return tuple(v.name for v in self.comparison())
+
+    def comparison(self) -> tuple[Variant, ...]:
+        """The variants to run: the declared ones, or the base system alone."""
+        return self.variants or (Variant(self.name, self.name, (), self.where),)
+
+    def variant(self, name: str) -> Variant:
+        for v in self.comparison():
+            if v.name == name:
+                return v
+        raise KeyError(name)
+
+    def units_of(self, variant: Variant) -> tuple[UnitSpec, ...]:
+        """The base units with the variant's replacements, in declaration order."""
+        replaced = {u.name: u for u in variant.units}
+        out = [replaced.pop(u.name, u) for u in self.units]
+        out += [u for u in variant.units if u.name in replaced]
+        return tuple(out)
