@@ -13,6 +13,7 @@ from cosim.linear.fmu_jacobian import FmuJacobianError, fmu_matrices
 from cosim.linear.operating_point import (
     LinearizationError,
     OperatingPoint,
+    OperatingPointSolver,
     hold_inputs,
     operating_point,
     parameter_vector,
@@ -30,6 +31,7 @@ __all__ = [
     "fmu_matrices",
     "LinearizationError",
     "OperatingPoint",
+    "OperatingPointSolver",
     "hold_inputs",
     "operating_point",
     "parameter_vector",

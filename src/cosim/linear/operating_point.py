@@ -23,6 +23,7 @@ from cosim.errors import CosimError
 __all__ = [
     "LinearizationError",
     "OperatingPoint",
+    "OperatingPointSolver",
     "operating_point",
     "parameter_vector",
     "hold_inputs",
@@ -128,6 +129,7 @@ def hold_inputs(
     p: Sequence[float],
     held: Sequence[str],
     max_iterations: int = 50,
+    functions=None,
 ) -> list[float]:
     """Inputs ``u`` with the ``held`` ones solved so the rows they act on are zero.
 
@@ -146,7 +148,7 @@ def hold_inputs(
     if not held:
         return [float(v) for v in u]
     idx = [names.index(n) for n in held]
-    fun, jac = _derivative_and_input_jacobian(component)
+    fun, jac = functions or _derivative_and_input_jacobian(component)
     u_now = np.array(u, dtype=float)
     f0 = np.asarray(fun(t, x, u_now, p)).ravel()
     j0 = np.asarray(jac(t, x, u_now, p))[:, idx]
@@ -188,13 +190,13 @@ def _derivative_and_input_jacobian(component: Component):
 
 
 def _default_held(
-    component: Component, t, x, u, p, candidates: Sequence[str]
+    component: Component, t, x, u, p, candidates: Sequence[str], functions=None
 ) -> tuple[str, ...]:
     """The fewest leading ``candidates`` whose d(derivative)/du columns reach full rank.
 
     Full rank means the rank of all inputs' columns on the rows any input acts on.
     """
-    _, jac = _derivative_and_input_jacobian(component)
+    _, jac = functions or _derivative_and_input_jacobian(component)
     j = np.asarray(jac(t, x, u, p))
     rows = np.flatnonzero(np.max(np.abs(j), axis=1) > 0.0)
     if rows.size == 0:
@@ -227,6 +229,27 @@ def _check_status(component: Component, t, x, u, p) -> None:
     )
 
 
+class OperatingPointSolver:
+    """:func:`operating_point` for one component, its functions built once (for grids)."""
+
+    def __init__(self, component: Component) -> None:
+        _require_continuous(component)
+        self.component = component
+        self._functions = _derivative_and_input_jacobian(component)
+
+    def __call__(
+        self,
+        *,
+        x: Mapping[str, float] | Sequence[float] | None = None,
+        u: Mapping[str, float] | Sequence[float] | None = None,
+        params: Mapping[str, float] | Sequence[float] | None = None,
+        hold: Sequence[str] | None = None,
+        t: float = 0.0,
+    ) -> OperatingPoint:
+        """See :func:`operating_point`."""
+        return _solve(self.component, self._functions, x, u, params, hold, t)
+
+
 def operating_point(
     component: Component,
     *,
@@ -246,7 +269,10 @@ def operating_point(
     tau1, tau2, so the disturbance torques stay at zero). A point where the
     component's status is not 0 (e.g. the chain cannot close) is refused.
     """
-    _require_continuous(component)
+    return OperatingPointSolver(component)(x=x, u=u, params=params, hold=hold, t=t)
+
+
+def _solve(component, functions, x, u, params, hold, t) -> OperatingPoint:
     t = _finite(t, "time t")
     p = parameter_vector(component, params)
     x0 = [float(v) for v in np.asarray(component.initial_state(p)).ravel()]
@@ -258,10 +284,10 @@ def operating_point(
         else:
             given = set(u or {})
             free = [n for n in component.names("inputs") if n not in given]
-            hold = _default_held(component, t, xv, uv, p, free)
+            hold = _default_held(component, t, xv, uv, p, free, functions)
     held = tuple(hold)
     _check_status(component, t, xv, uv, p)
-    uv = hold_inputs(component, t, xv, uv, p, held)
+    uv = hold_inputs(component, t, xv, uv, p, held, functions=functions)
     xdot = np.asarray(component.derivative(t, xv, uv, p)).ravel()
     if not np.all(np.isfinite(xdot)):
         raise LinearizationError(

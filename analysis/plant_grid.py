@@ -1,0 +1,142 @@
+"""The five-bar plant sampled on a grid of motor angles, shared by the plant studies.
+
+A :class:`JointGrid` is an n x n grid of (q1, q2) over a box (default the full circle
+[-pi, pi) on both axes); :func:`grid_validity` evaluates the plant's status at rest on
+every grid point (0 valid; the codes of ``cosim.components.fivebar.validity``), vectorised
+with CasADi ``map``. Also the command-line frame every study shares (``--out``, ``--n``,
+``--param``) and the table writers (CSV with a header line, markdown).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from cosim.errors import CosimError
+
+__all__ = [
+    "StudyError",
+    "JointGrid",
+    "plant_and_parameters",
+    "grid_validity",
+    "study_parser",
+    "parse_assignments",
+    "write_csv",
+    "write_markdown_table",
+    "save_figure",
+]
+
+
+class StudyError(CosimError, ValueError):
+    """A study argument that cannot be used."""
+
+
+@dataclass(frozen=True)
+class JointGrid:
+    """n x n motor angles: q1 along columns, q2 along rows (rad)."""
+
+    n: int
+    q1_range: tuple[float, float] = (-math.pi, math.pi)
+    q2_range: tuple[float, float] = (-math.pi, math.pi)
+
+    def __post_init__(self) -> None:
+        if self.n < 2:
+            raise StudyError(f"grid size n must be at least 2, got {self.n}")
+
+    @property
+    def q1(self) -> np.ndarray:
+        return np.linspace(*self.q1_range, self.n)
+
+    @property
+    def q2(self) -> np.ndarray:
+        return np.linspace(*self.q2_range, self.n)
+
+    def points(self) -> np.ndarray:
+        """2 x n^2 array of (q1, q2), q1 fastest (row-major over the (q2, q1) image)."""
+        g1, g2 = np.meshgrid(self.q1, self.q2)
+        return np.vstack([g1.ravel(), g2.ravel()])
+
+    def image(self, values: np.ndarray) -> np.ndarray:
+        """A per-point vector as an n x n image (rows q2, columns q1)."""
+        return np.asarray(values).reshape(self.n, self.n)
+
+
+def parse_assignments(items: Sequence[str] | None, what: str = "--param") -> dict[str, float]:
+    out: dict[str, float] = {}
+    for item in items or ():
+        name, sep, value = item.partition("=")
+        try:
+            if not sep or not name:
+                raise ValueError
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise StudyError(f"{what} must be NAME=NUMBER, got {item!r}") from None
+    return out
+
+
+def plant_and_parameters(params: Mapping[str, float] | None = None):
+    """(plant Component, model Functions, parameter vector) with ``params`` applied."""
+    from cosim.components import fivebar
+    from cosim.linear import parameter_vector
+
+    plant = fivebar.component()
+    return plant, fivebar.model(), parameter_vector(plant, params)
+
+
+def grid_validity(plant, p: Sequence[float], q: np.ndarray) -> np.ndarray:
+    """Status code of the plant at rest at each column of q (2 x N): 0 valid."""
+    x = ca.MX.sym("x", plant.nx)
+    zero_t, zero_u = ca.DM(0), ca.DM.zeros(plant.nu)
+    f = ca.Function("status_at", [x], [plant.status(zero_t, x, zero_u, ca.DM(p))])
+    n = q.shape[1]
+    xs = np.vstack([q, np.zeros((plant.nx - 2, n))])
+    return np.asarray(f.map(n)(xs)).ravel().astype(int)
+
+
+def study_parser(prog: str, description: str, n_default: int) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=prog, description=description)
+    parser.add_argument("--out", required=True, help="directory for the figures and tables")
+    parser.add_argument("--n", type=int, default=n_default,
+                        help=f"grid points per axis (default {n_default})")
+    parser.add_argument("--param", nargs="+", metavar="NAME=VALUE",
+                        help="plant parameter overrides (e.g. mode=-1, Lm1=0.5)")
+    return parser
+
+
+def write_csv(path: Path, header: Sequence[str], rows) -> None:
+    with open(path, "w", newline="") as fh:
+        writer = csv.writer(fh, lineterminator="\n")
+        writer.writerow(header)
+        for row in rows:
+            writer.writerow([_cell(v) for v in row])
+
+
+def _cell(v) -> str:
+    if isinstance(v, float):
+        return repr(v) if math.isfinite(v) else ("nan" if math.isnan(v) else str(v))
+    return str(v)
+
+
+def write_markdown_table(header: Sequence[str], rows) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for row in rows:
+        lines.append("| " + " | ".join(_md(v) for v in row) + " |")
+    return "\n".join(lines)
+
+
+def _md(v) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v).replace("|", "\\|")
+
+
+def save_figure(fig, path: Path) -> None:
+    # fixed metadata so reruns give identical files
+    fig.savefig(path, dpi=110, metadata={"Software": None})
