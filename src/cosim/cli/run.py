@@ -1,7 +1,105 @@
-"""`cosim run` (under construction: registers nothing yet)."""
+"""`cosim run SCENARIO.yaml`: run every variant, write the results folder, print the table.
 
-__all__ = ["register"]
+    cosim run scenarios/uncertain.yaml [--out DIR] [--variant NAME ...] [--backend B]
+              [--algorithm A] [--stop-time T] [--no-figures] [--quiet]
+
+The results go to ``results/<scenario name>/`` (``--out`` to choose). A progress bar runs
+on stderr; ``--quiet`` prints nothing but errors. A variant whose step fails keeps what it
+recorded; every failure is reported as one line and the exit status is 1.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import sys
+import time
+from pathlib import Path
+
+from cosim.errors import CosimError
+from cosim.master import ALGORITHMS
+from cosim.scenario import BACKENDS, Scenario, load_scenario, run_scenario
+from cosim.results import format_table, scenario_title, write_results
+
+__all__ = ["register", "ProgressBar", "RunOptionError", "apply_overrides"]
+
+
+class RunOptionError(CosimError, ValueError):
+    """A command-line option that does not fit the scenario."""
+
+
+class ProgressBar:
+    """A one-line text progress bar on ``stream`` (stderr), one per variant."""
+
+    def __init__(self, label: str, stream=None, width: int = 30) -> None:
+        self.label = label
+        self.stream = stream or sys.stderr
+        self.width = width
+        self.start = time.perf_counter()
+
+    def __call__(self, k: int, n: int) -> None:
+        live = getattr(self.stream, "isatty", lambda: False)()
+        if not live and k < n:
+            return  # not a terminal: one line at the end, no carriage returns in logs
+        filled = int(self.width * k / n)
+        bar = "#" * filled + "." * (self.width - filled)
+        elapsed = time.perf_counter() - self.start
+        end = "\n" if k >= n else ""
+        prefix = "\r" if live else ""
+        self.stream.write(f"{prefix}{self.label:<28} [{bar}] {100 * k / n:5.1f}% {elapsed:6.1f} s{end}")
+        self.stream.flush()
+
+
+def apply_overrides(scenario: Scenario, args) -> Scenario:
+    changes = {}
+    if getattr(args, "backend", None):
+        changes["backend"] = args.backend
+    if getattr(args, "algorithm", None):
+        changes["algorithm"] = args.algorithm
+    if getattr(args, "stop_time", None) is not None:
+        if not args.stop_time > scenario.start_time:
+            raise RunOptionError(f"--stop-time {args.stop_time} is not after start_time {scenario.start_time}")
+        changes["stop_time"] = args.stop_time
+    for name in getattr(args, "variant", None) or ():
+        if name not in scenario.variant_names():
+            raise RunOptionError(
+                f"{scenario.path}: no variant {name!r}; variants: {', '.join(scenario.variant_names())}"
+            )
+    return dataclasses.replace(scenario, **changes) if changes else scenario
+
+
+def _run(args) -> int:
+    scenario = apply_overrides(load_scenario(args.scenario), args)
+    out = Path(args.out) if args.out else Path("results") / scenario.name
+    quiet = args.quiet
+
+    def progress(variant):
+        return None if quiet else ProgressBar(f"{variant.name}")
+
+    runs = run_scenario(scenario, progress, tuple(args.variant or ()))
+    doc = write_results(scenario, runs, out, figures=not args.no_figures)
+    if not quiet:
+        print(format_table(doc, scenario_title(scenario)), end="")
+        walls = ", ".join(f"{r.name} {r.wall_time:.1f} s" for r in runs)
+        backends = sorted({b for r in runs for b in r.backends.values()})
+        print(f"results in {out}/  (backend {'+'.join(backends)}; wall time {walls})")
+    failed = [r for r in runs if not r.recording.completed]
+    for r in failed:
+        print(f"cosim: error: variant {r.name}: {r.recording.failure} (kept {len(r.recording.time)} "
+              f"samples to t = {r.recording.time[-1]:.6g} s in {out / (r.name + '.csv')})", file=sys.stderr)
+    return 1 if failed else 0
 
 
 def register(subparsers) -> None:
-    return None
+    p = subparsers.add_parser(
+        "run", help="run a scenario file: every variant, results folder, table",
+        description=__doc__.split("\n\n")[0],
+    )
+    p.add_argument("scenario", help="scenario YAML file, e.g. scenarios/uncertain.yaml")
+    p.add_argument("--out", help="results folder (default results/<scenario name>)")
+    p.add_argument("--variant", action="append", metavar="NAME", help="run only this variant (repeatable)")
+    p.add_argument("--backend", choices=BACKENDS, help="override the scenario's backend")
+    p.add_argument("--algorithm", choices=ALGORITHMS, help="override the scenario's algorithm")
+    p.add_argument("--stop-time", type=float, metavar="T", help="override stop_time (s)")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no table")
+    p.set_defaults(func=_run)

@@ -1,0 +1,67 @@
+"""What a scenario run leaves: one results folder.
+
+    OUT/VARIANT.csv      recorded signals of each variant (time column first)
+    OUT/metrics.json     metrics per variant and joint (SI units; see metrics.py)
+    OUT/table.txt        the terminal table (Tables III/IV layout)
+    OUT/run.json         scenario file, backend of each unit, order, wall time, failures
+    OUT/figures/*.png    joints, errors, torques, path: every variant on shared axes
+
+The CSV and metrics files depend only on the scenario (bit-identical run to run);
+run.json also holds wall times.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+from typing import Sequence
+
+from cosim.results.csv import write_csv
+from cosim.results.figures import write_figures
+from cosim.results.metrics import metrics_document, write_metrics
+from cosim.results.table import format_table
+
+__all__ = ["write_results", "scenario_title"]
+
+
+def scenario_title(scenario) -> str:
+    return f"{scenario.name}: {scenario.description}" if scenario.description else scenario.name
+
+
+def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool = True) -> dict:
+    """Write the folder for ``runs`` of ``scenario``; returns the metrics document."""
+    out = Path(out_dir)
+    if out.exists():
+        for stale in list(out.glob("*.csv")) + [out / "figures"]:
+            if stale.is_dir():
+                shutil.rmtree(stale)
+            elif stale.exists():
+                stale.unlink()
+    out.mkdir(parents=True, exist_ok=True)
+    for r in runs:
+        write_csv(r.recording, out / f"{r.name}.csv")
+    doc = metrics_document(scenario.name, runs, scenario.metrics)
+    write_metrics(doc, out / "metrics.json")
+    (out / "table.txt").write_text(format_table(doc, scenario_title(scenario)), encoding="utf-8")
+    info = {
+        "scenario": str(scenario.path),
+        "algorithm": scenario.algorithm,
+        "step_size": scenario.step_size,
+        "stop_time": scenario.stop_time,
+        "variants": {
+            r.name: {
+                "label": r.label,
+                "backends": r.backends,
+                "order": list(r.order),
+                "wall_time_s": round(r.wall_time, 3),
+                "completed": r.recording.completed,
+                "failure": None if r.recording.failure is None else str(r.recording.failure),
+            }
+            for r in runs
+        },
+    }
+    (out / "run.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
+    if figures:
+        write_figures(runs, scenario.metrics, out / "figures", scenario.name)
+    return doc
