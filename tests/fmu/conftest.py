@@ -125,3 +125,16 @@ def open_fmu(tmp_path):
     yield open_
     for fmu in opened:
         fmu.freeInstance()
+
+
+@pytest.fixture(scope="session")
+def fivebar_fmu(tmp_path_factory):
+    """The plant FMU built once per session (skips while the plant package is missing)."""
+    import importlib.util
+
+    if importlib.util.find_spec("cosim.components.fivebar") is None:
+        pytest.skip("cosim.components.fivebar does not exist yet")
+    from cosim.components import load
+    from cosim.fmu import build_fmu
+
+    return build_fmu(load("fivebar"), tmp_path_factory.mktemp("plant"))
