@@ -1,0 +1,44 @@
+"""`cosim build`: the whole catalog (missing packages skipped), one name, up-to-date
+detection, errors as one line; every FMU it writes passes fmpy's validation."""
+
+import pytest
+from fmpy.validation import validate_fmu
+
+from cosim.cli import main
+from cosim.components import CATALOG
+
+pytestmark = pytest.mark.needs_cc
+
+
+def test_build_catalog_then_one_name(tmp_path, capsys):
+    assert main(["build", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    built = sorted(p.stem for p in tmp_path.glob("*.fmu"))
+    assert built and "fivebar" in built
+    for name in CATALOG:
+        if name in built:
+            assert f"built {tmp_path / name}.fmu" in out
+        else:
+            assert f"skip {name}: package cosim.components.{name} does not exist yet" in out
+    for path in tmp_path.glob("*.fmu"):
+        assert validate_fmu(str(path)) == [], path.name
+    assert main(["build", "--out", str(tmp_path), "fivebar"]) == 0
+    assert capsys.readouterr().out.startswith(f"up to date {tmp_path / 'fivebar'}.fmu")
+
+
+def test_unknown_component_is_a_one_line_error(tmp_path, capsys):
+    assert main(["build", "--out", str(tmp_path), "nosuch"]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("cosim: error: unknown component 'nosuch'") and err.count("\n") == 1
+
+
+def test_a_component_that_exists_but_fails_is_an_error(tmp_path, capsys, monkeypatch):
+    import cosim.components
+
+    def broken(name, **options):
+        raise ValueError(f"definition of {name} is broken")
+
+    monkeypatch.setattr(cosim.components, "load", broken)
+    assert main(["build", "--out", str(tmp_path), "fivebar"]) == 1
+    err = capsys.readouterr().err
+    assert "component 'fivebar': ValueError: definition of fivebar is broken" in err
