@@ -3,8 +3,8 @@
 The CasADi functions are evaluated through CasADi function buffers bound once to numpy
 arrays (about 2 us a call instead of 10-50 us for an ordinary call). One communication
 step of length ``h`` is one call of a function that applies exactly the substeps of
-:func:`cosim.component.substep_times` (``step`` on each, then ``status`` at the end of
-each substep) and evaluates ``output`` at ``t + h``, as the generic FMI wrapper does, so
+:func:`cosim.component.substep_times` (``step`` on each, then the finiteness of the
+state and ``status`` at the end of each substep) and evaluates ``output`` at ``t + h``, as the generic FMI wrapper does, so
 the two backends agree to rounding. A non-zero status stops the step: the state is not
 advanced and the step reports ``fmi2Error`` with the component's status message.
 """
@@ -106,7 +106,8 @@ class _InProcessPort(Port):
         for i in range(n):
             ti = t + i * hs  # the same sum as substep_times: t + (i * hs)
             xi = c.step(ti, xi, u, p, hs)
-            codes.append(c.status(ti + hs, xi, u, p))
+            finite = ca.sum1(ca.fabs(xi)) < ca.inf if c.nx else 1
+            codes.append(ca.if_else(finite, c.status(ti + hs, xi, u, p), -1))
         y = c.output(t + h, xi, u, p)
         return ca.Function(f"{c.name}_advance", [t, x, u, p], [xi, y, ca.vertcat(*codes)])
 
@@ -166,6 +167,8 @@ class InProcessUnit(Unit):
         return self._deps
 
     def status_message(self, code: int, t: float) -> str:
+        if code == -1:
+            return f"state is not finite (at t = {t:.6g} s)"
         msgs = self.component.status_messages
         text = msgs[code - 1] if 1 <= code <= len(msgs) else f"status code {code}"
         return f"{text} (at t = {t:.6g} s)"
