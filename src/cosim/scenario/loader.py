@@ -128,7 +128,7 @@ def _unit(r: NodeReader, name: str, knode: yaml.Node, node: yaml.Node, key: str,
         return None
     kinds = [k for k in ("component", "fmu") if k in m]
     if len(kinds) != 1:
-        r.problem(node, key, "give exactly one of 'component' or 'fmu'")
+        r.problem(knode, key, "give exactly one of 'component' or 'fmu'")
         return None
     wheres: list = []
     component = fmu = backend = None

@@ -1,0 +1,102 @@
+"""Assembly: variables checked against the loaded units, each problem with its line."""
+
+import pytest
+
+from cosim.scenario import ScenarioError, assemble, load_scenario
+
+BASE = """\
+stop_time: 0.01
+step_size: 0.001
+backend: inprocess
+components:
+  ref: {component: reference}
+  plant:
+    component: fivebar
+    inputs: {tau_d1: 0.0, tau_d2: 0.0}
+  ctrl: {component: pd}
+connections:
+  - plant.q1 -> ctrl.q1
+  - plant.q2 -> ctrl.q2
+  - plant.dq1 -> ctrl.dq1
+  - plant.dq2 -> ctrl.dq2
+  - ref.q1_ref -> ctrl.q1_ref
+  - ref.q2_ref -> ctrl.q2_ref
+  - ref.dq1_ref -> ctrl.dq1_ref
+  - ref.dq2_ref -> ctrl.dq2_ref
+  - ref.ddq1_ref -> ctrl.ddq1_ref
+  - ref.ddq2_ref -> ctrl.ddq2_ref
+  - ctrl.tau1 -> plant.tau1
+  - ctrl.tau2 -> plant.tau2
+"""
+
+
+def _assemble(tmp_path, text):
+    p = tmp_path / "s.yaml"
+    p.write_text(text)
+    s = load_scenario(p)
+    return p, s, assemble(s, s.comparison()[0])
+
+
+def _error(tmp_path, text):
+    with pytest.raises(ScenarioError) as exc:
+        _assemble(tmp_path, text)
+    msg = str(exc.value)
+    assert "\n" not in msg
+    return msg
+
+
+def test_base_system_assembles(tmp_path):
+    _, _, a = _assemble(tmp_path, BASE)
+    assert a.schedule.order_names() == ("ref", "plant", "ctrl")
+    assert set(a.backends.values()) == {"inprocess"}
+    a.close()
+
+
+def test_unknown_variable_names_the_line(tmp_path):
+    p = tmp_path / "s.yaml"
+    msg = _error(tmp_path, BASE.replace("plant.dq2 -> ctrl.dq2", "plant.dq3 -> ctrl.dq2"))
+    assert msg.startswith(f"{p}:14: connections[3]: 'plant' has no output 'dq3' (outputs: q1, q2")
+
+
+def test_unconnected_input(tmp_path):
+    p = tmp_path / "s.yaml"
+    msg = _error(tmp_path, BASE.replace("  - ctrl.tau2 -> plant.tau2\n", ""))
+    assert msg.startswith(f"{p}:6: components.plant: input plant.tau2 is not connected")
+
+
+def test_unknown_parameter_and_input(tmp_path):
+    p = tmp_path / "s.yaml"
+    msg = _error(tmp_path, BASE.replace("  ctrl: {component: pd}", "  ctrl:\n    component: pd\n    parameters: {Kq: 1}"))
+    assert msg.startswith(f"{p}:11: components.ctrl.parameters.Kq: 'ctrl' has no parameter 'Kq' (parameters: Kp, Kd")
+    msg = _error(tmp_path, BASE.replace("tau_d1: 0.0,", "tau_d3: 0.0, tau_d1: 0.0,"))
+    assert f"{p}:8: components.plant.inputs.tau_d3: 'plant' has no input 'tau_d3'" in msg
+
+
+def test_algebraic_loop_names_the_loop(tmp_path):
+    # pd feeds disturbance (feedthrough q -> tau_d) which feeds pd (feedthrough q -> tau)
+    text = BASE.replace("  - plant.q1 -> ctrl.q1\n", "  - dist.tau_d1 -> ctrl.q1\n")
+    text += "  - ctrl.tau1 -> dist.q1\n  - plant.q2 -> dist.q2\n"
+    text = text.replace("  ctrl: {component: pd}", "  ctrl: {component: pd}\n  dist: {component: disturbance}")
+    p = tmp_path / "s.yaml"
+    msg = _error(tmp_path, text)
+    assert msg.startswith(f"{p}:11: connections: algebraic loop: ")
+    assert msg.endswith("ctrl.tau1 -> dist.q1 -> dist.tau_d1 -> ctrl.q1 -> ctrl.tau1")
+
+
+def test_unknown_component_missing_fmu_bad_option(tmp_path):
+    p = tmp_path / "s.yaml"
+    msg = _error(tmp_path, BASE.replace("{component: pd}", "{component: pid}"))
+    assert msg.startswith(f"{p}:9: components.ctrl: unknown component 'pid'")
+    msg = _error(tmp_path, BASE.replace("{component: pd}", "{fmu: nowhere/pd.fmu}"))
+    assert msg.startswith(f"{p}:9: components.ctrl: ctrl: FMU not found: {tmp_path / 'nowhere' / 'pd.fmu'}")
+    msg = _error(tmp_path, BASE.replace("{component: pd}", "{component: pd, options: {gain: 2}}"))
+    assert msg.startswith(f"{p}:9: components.ctrl.options: component 'pd': ")
+    assert "unknown option" in msg
+
+
+def test_connected_input_given_a_value_and_bad_record(tmp_path):
+    p = tmp_path / "s.yaml"
+    msg = _error(tmp_path, BASE.replace("tau_d1: 0.0,", "tau1: 0.0, tau_d1: 0.0,"))
+    assert "components.plant.inputs.tau1: input plant.tau1 is connected and also given a value" in msg
+    msg = _error(tmp_path, BASE + "record: [plant.q9]\n")
+    assert msg.startswith(f"{p}:23: record[0]: 'plant' has no output 'q9'")
