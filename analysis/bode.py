@@ -20,6 +20,7 @@ from pathlib import Path
 import control
 import numpy as np
 
+from cosim.errors import CosimError
 from cosim.analysis.plant_grid import (
     StudyError,
     parse_assignments,
@@ -110,7 +111,7 @@ def main(argv=None) -> int:
     try:
         poses = tuple(_parse_pose(s) for s in args.pose) if args.pose else DEFAULT_POSES
         files = write_bode(Path(args.out), poses, parse_assignments(args.param) or None)
-    except StudyError as exc:  # includes LinearizationError (a pose that cannot close)
+    except CosimError as exc:  # e.g. a pose that cannot close, an unknown parameter
         print(f"bode: error: {exc}", file=sys.stderr)
         return 1
     for f in files:

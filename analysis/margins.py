@@ -33,6 +33,7 @@ import casadi as ca
 import numpy as np
 from scipy.linalg import expm
 
+from cosim.errors import CosimError
 from cosim.analysis.plant_grid import (
     StudyError,
     parse_assignments,
@@ -288,7 +289,7 @@ def main(argv=None) -> int:
     try:
         files = write_margins(Path(args.out), tuple(args.q) if args.q else None, args.h,
                               parse_assignments(args.param) or None)
-    except StudyError as exc:
+    except CosimError as exc:
         print(f"margins: error: {exc}", file=sys.stderr)
         return 1
     for f in files:

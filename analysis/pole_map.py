@@ -23,6 +23,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
+from cosim.errors import CosimError
 from cosim.analysis.plant_grid import (
     JointGrid,
     StudyError,
@@ -197,7 +198,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         files = write_pole_map(Path(args.out), args.n, parse_assignments(args.param) or None)
-    except StudyError as exc:
+    except CosimError as exc:
         print(f"pole_map: error: {exc}", file=sys.stderr)
         return 1
     for f in files:

@@ -1,0 +1,69 @@
+"""`cosim linearize`: printed matrices, JSON for scripts, one-line errors."""
+
+import json
+
+import numpy as np
+import pytest
+
+from cosim.cli import main
+
+fivebar = pytest.importorskip("cosim.components.fivebar")
+
+
+def test_default_pose_prints_matrices_poles_and_ranks(capsys):
+    assert main(["linearize"]) == 0
+    out = capsys.readouterr().out
+    for text in ("A = d derivative / d state", "B =", "C =", "D =", "poles (1/s):",
+                 "controllability rank: 4 of 4", "observability rank:   4 of 4",
+                 "equilibrium: yes", "tau1=", "q1=1.8"):
+        assert text in out
+
+
+def test_json_agrees_with_the_library(tmp_path, capsys):
+    from cosim.linear import linearize, operating_point
+
+    path = tmp_path / "lin.json"
+    assert main(["linearize", "--q", "1.9", "1.2", "--dq", "0.1", "0", "--param", "Lm1=0.5",
+                 "--json", str(path)]) == 0
+    data = json.loads(path.read_text())
+    plant = fivebar.component()
+    point = operating_point(plant, x={"q1": 1.9, "q2": 1.2, "dq1": 0.1, "dq2": 0.0},
+                            params={"Lm1": 0.5})
+    sys = linearize(plant, point)
+    for name in "ABCD":
+        np.testing.assert_array_equal(np.array(data[name]), np.asarray(getattr(sys, name)))
+    assert data["states"] == ["q1", "q2", "dq1", "dq2"]
+    assert data["inputs"] == ["tau1", "tau2", "tau_d1", "tau_d2"]
+    assert data["operating_point"]["held_inputs"] == ["tau1", "tau2"]
+    assert data["operating_point"]["parameters"]["Lm1"] == 0.5
+    assert not data["operating_point"]["is_equilibrium"]  # dq1 != 0: q1 still moves
+    assert len(data["poles"]) == 4 and data["controllability_rank"] == 4
+
+
+def test_full_input_vector_holds_nothing(tmp_path):
+    path = tmp_path / "u.json"
+    assert main(["linearize", "--u", "0", "0", "0", "0", "--json", str(path)]) == 0
+    data = json.loads(path.read_text())
+    assert data["operating_point"]["held_inputs"] == []
+    assert list(data["operating_point"]["inputs"].values()) == [0.0, 0.0, 0.0, 0.0]
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["--q", "3.1", "0.1"], "cannot close"),
+        (["--q", "1.0"], "--q needs 2 values (q1, q2), got 1"),
+        (["--q", "a", "1"], "--q value 1 must be a number"),
+        (["--param", "nosuch=1"], "has no parameter 'nosuch'"),
+        (["--param", "Lm1"], "--param must be NAME=VALUE"),
+        (["--u", "tau1=1", "2"], "either all input values or NAME=VALUE"),
+        (["--hold", "tau9"], "no input 'tau9' to hold"),
+        (["pd"], "discrete (no derivative)"),
+        (["nosuch"], "unknown component 'nosuch'"),
+        (["--t", "x"], "--t must be a number"),
+    ],
+)
+def test_bad_input_is_one_line_error(capsys, argv, message):
+    assert main(["linearize", *argv]) == 1
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1 and err.startswith("cosim: error:")
