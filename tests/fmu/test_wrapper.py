@@ -227,3 +227,43 @@ def test_model_exchange_agrees_with_co_simulation(toy_fmus):
     for name in ("pos", "vel"):
         assert np.max(np.abs(cs[name] - me[name])) < 1e-7
     assert np.max(np.abs(cs["vel"])) > 0.1
+
+
+def test_discrete_directional_derivatives(open_fmu, toy_fmus):
+    fmu, log, vr = open_fmu(toy_fmus["accumulator"])
+    _init(fmu, vr, sign=-1)
+    fmu.doStep(0.0, 0.05)
+    # y = sign * (s + K e): dy/de = sign*K, dy/ds = sign; s_out = s
+    got = fmu.getDirectionalDerivative([vr["y"], vr["s_out"]], [vr["e"]], [1.0])
+    assert got == [-2.0, 0.0]
+    got = fmu.getDirectionalDerivative([vr["y"], vr["s_out"], vr["s"]], [vr["s"]], [1.0])
+    assert got == [-1.0, 1.0, 1.0]
+    _expect_error(log, lambda: fmu.getDirectionalDerivative([vr["e"]], [vr["s"]], [1.0]),
+                  "e is not an unknown")
+
+
+def test_debug_logging_traces_calls_when_asked(open_fmu, toy_fmus):
+    fmu, log, vr = open_fmu(toy_fmus["accumulator"])
+    _init(fmu, vr)
+    fmu.doStep(0.0, 0.01)
+    assert not any("fmi2DoStep" in m for _, m in log)  # off by default
+    fmu.setDebugLogging(True, ["logCalls"])
+    fmu.doStep(0.01, 0.01)
+    assert (0, "fmi2DoStep") in log
+    _expect_error(log, lambda: fmu.setDebugLogging(True, ["logEverything"]),
+                  "unknown log category logEverything")
+
+
+def test_two_fmus_in_one_process_keep_their_own_configuration(open_fmu, toy_fmus):
+    a, _, va = open_fmu(toy_fmus["oscillator"], instance="a")
+    b, _, vb = open_fmu(toy_fmus["accumulator"], instance="b")
+    alone, _, vo = open_fmu(toy_fmus["oscillator"], instance="alone")
+    for fmu, vr in ((a, va), (b, vb), (alone, vo)):
+        _init(fmu, vr)
+    for k in range(20):
+        b.setReal([vb["e"]], [0.5])
+        b.doStep(k * 0.05, 0.05)
+        a.doStep(k * 0.05, 0.05)
+        alone.doStep(k * 0.05, 0.05)
+    assert a.getReal([va["pos"], va["vel"]]) == alone.getReal([vo["pos"], vo["vel"]])
+    assert b.getReal([vb["s"]])[0] == pytest.approx(0.5 * 2.0 * 1.0, rel=1e-3)
