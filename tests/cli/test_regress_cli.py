@@ -1,0 +1,105 @@
+"""`cosim regress`: pass, fail naming scenario/variant/metric, --update, missing baseline."""
+
+import json
+from pathlib import Path
+
+from cosim.cli import main
+
+ROOT = Path(__file__).resolve().parents[2]
+
+TINY = """\
+name: tiny
+stop_time: 0.05
+step_size: 0.001
+backend: inprocess
+components:
+  reference: {component: reference}
+  controller: {component: pd}
+  plant: {component: fivebar, inputs: {tau_d1: 0.0, tau_d2: 0.0}}
+initial:
+  - reference.q1_ref -> plant.q1_0
+connections:
+  - plant.q1 -> controller.q1
+  - plant.q2 -> controller.q2
+  - plant.dq1 -> controller.dq1
+  - plant.dq2 -> controller.dq2
+  - reference.q1_ref -> controller.q1_ref
+  - reference.q2_ref -> controller.q2_ref
+  - reference.dq1_ref -> controller.dq1_ref
+  - reference.dq2_ref -> controller.dq2_ref
+  - reference.ddq1_ref -> controller.ddq1_ref
+  - reference.ddq2_ref -> controller.ddq2_ref
+  - controller.tau1 -> plant.tau1
+  - controller.tau2 -> plant.tau2
+variants:
+  pd: {label: PD}
+  pd_soft:
+    label: soft PD
+    components: {controller: {component: pd, parameters: {Kp: 20}}}
+metrics:
+  joints:
+    A: {position: plant.q1, reference: reference.q1_ref, torque: controller.tau1}
+"""
+
+
+def _setup(tmp_path):
+    s = tmp_path / "tiny.yaml"
+    s.write_text(TINY)
+    b = tmp_path / "baselines"
+    return s, b
+
+
+def test_update_then_pass(tmp_path, capsys):
+    s, b = _setup(tmp_path)
+    assert main(["regress", str(s), "--baselines", str(b), "--update"]) == 0
+    doc = json.loads((b / "tiny.json").read_text())
+    assert doc["scenario"] == "../tiny.yaml" and set(doc["metrics"]["variants"]) == {"pd", "pd_soft"}
+    assert main(["regress", "--baselines", str(b)]) == 0  # every baseline in the folder
+    assert "ok   tiny: 2 variants, 12 metrics" in capsys.readouterr().out
+
+
+def test_moved_metric_fails_naming_scenario_variant_metric(tmp_path, capsys):
+    s, b = _setup(tmp_path)
+    main(["regress", str(s), "--baselines", str(b), "--update", "--quiet"])
+    doc = json.loads((b / "tiny.json").read_text())
+    mse = doc["metrics"]["variants"]["pd_soft"]["joints"]["A"]["mse"]
+    doc["metrics"]["variants"]["pd_soft"]["joints"]["A"]["mse"] = mse * (1 + 1e-5)  # rel tolerance 1e-6
+    doc["tolerances"]["chattering"] = {"rel": 0.0, "abs": 0.0}
+    (b / "tiny.json").write_text(json.dumps(doc))
+    assert main(["regress", "--baselines", str(b), "--quiet"]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 1 and "Traceback" not in err[0]
+    assert err[0].startswith("cosim: regress: tiny / pd_soft / A.mse: ")
+    # --update keeps the edited tolerances and makes it pass again
+    assert main(["regress", str(s), "--baselines", str(b), "--update", "--quiet"]) == 0
+    assert json.loads((b / "tiny.json").read_text())["tolerances"]["chattering"] == {"rel": 0.0, "abs": 0.0}
+    assert main(["regress", "--baselines", str(b), "--quiet"]) == 0
+
+
+def test_tolerance_lets_small_moves_pass(tmp_path):
+    s, b = _setup(tmp_path)
+    main(["regress", str(s), "--baselines", str(b), "--update", "--quiet"])
+    doc = json.loads((b / "tiny.json").read_text())
+    doc["metrics"]["variants"]["pd"]["joints"]["A"]["mse"] *= 1 + 1e-7
+    (b / "tiny.json").write_text(json.dumps(doc))
+    assert main(["regress", "--baselines", str(b), "--quiet"]) == 0
+
+
+def test_missing_baseline_and_missing_variant(tmp_path, capsys):
+    s, b = _setup(tmp_path)
+    assert main(["regress", str(s), "--baselines", str(b)]) == 1
+    err = capsys.readouterr().err.strip()
+    assert err == f"cosim: error: {b / 'tiny.json'}: baseline not found (create it with cosim regress --update)"
+    main(["regress", str(s), "--baselines", str(b), "--update", "--quiet"])
+    doc = json.loads((b / "tiny.json").read_text())
+    doc["metrics"]["variants"]["rbf"] = doc["metrics"]["variants"]["pd"]
+    (b / "tiny.json").write_text(json.dumps(doc))
+    assert main(["regress", "--baselines", str(b), "--quiet"]) == 1
+    assert "cosim: regress: tiny / rbf: variant missing from the run" in capsys.readouterr().err
+
+
+def test_project_baselines_hold(capsys):
+    # The regression CI runs: nominal and uncertain, 4 variants each, 10 s at h = 1 ms.
+    assert main(["regress", "--quiet"]) == 0, capsys.readouterr().err
+    assert sorted(p.name for p in (ROOT / "scenarios" / "baselines").glob("*.json")) == [
+        "nominal.json", "uncertain.json"]
