@@ -39,6 +39,7 @@ __all__ = [
     "status_code",
     "mass_conditioning",
     "diagnose",
+    "margins",
     "check_configuration",
     "ConfigurationError",
 ]
@@ -73,7 +74,8 @@ def status_messages(tol: Tolerances) -> tuple[str, ...]:
     """The messages for status codes 1..5 (a code k maps to message k - 1)."""
     return (
         "invalid assembly mode: parameter 'mode' must be +1 or -1",
-        "five-bar state is not finite: q1, q2, dq1 or dq2 is NaN or infinite",
+        "five-bar state is not finite: q1, q2, dq1 or dq2 is NaN or infinite (the step left "
+        "the valid workspace: the loop could not close or crossed a closure singularity)",
         "five-bar loop cannot close: |P2 - P1| > L3 + L4 or |P2 - P1| < |L3 - L4| "
         "(P1, P2 the tips of links 1 and 2)",
         "near singularity of the closure Jacobian: links 3 and 4 nearly collinear "
@@ -99,7 +101,7 @@ def status_code(x, p, tol: Tolerances):
     mode_ok = ca.logic_or(s.mode == 1, s.mode == -1)
     finite = 1
     for i in range(x.numel()):
-        finite = ca.logic_and(finite, (x[i] - x[i]) == 0)  # false for NaN and +-inf
+        finite = ca.logic_and(finite, ca.fabs(x[i]) <= 1e300)  # false for NaN and +-inf
     tip1 = s.L1 * ca.vertcat(ca.cos(q[0]), ca.sin(q[0]))
     tip2 = ca.vertcat(s.L5, 0) + s.L2 * ca.vertcat(ca.cos(q[1]), ca.sin(q[1]))
     d2 = kin._dot(tip2 - tip1, tip2 - tip1)
@@ -129,6 +131,14 @@ def _measures() -> ca.Function:
     return ca.Function("fivebar_validity_measures", [q, p], [dist, cond[0], cond[1], mass_ratio])
 
 
+def margins(x, params) -> dict[str, float]:
+    """Distances to refusal at state x: |P2 - P1| (m), the closure measures, M's ratio."""
+    p = params.vector() if isinstance(params, FiveBarParameters) else [float(v) for v in params]
+    dist, cond, sin34, mass_ratio = (float(v) for v in _measures()([float(v) for v in x][0:2], p))
+    return {"tip_distance": dist, "closure_inverse_condition": cond,
+            "transmission_sine": sin34, "mass_ratio": mass_ratio}
+
+
 def diagnose(x, params: FiveBarParameters | list | tuple, tol: Tolerances = Tolerances()) -> str | None:
     """None when the state is valid, else a one-line message with the numbers that failed."""
     p = params.vector() if isinstance(params, FiveBarParameters) else [float(v) for v in params]
@@ -137,7 +147,8 @@ def diagnose(x, params: FiveBarParameters | list | tuple, tol: Tolerances = Tole
         return f"invalid assembly mode: parameter 'mode' must be +1 or -1, got {p[24]!r}"
     x = [float(v) for v in x]
     if not all(math.isfinite(v) for v in x):
-        return f"five-bar state is not finite: (q1, q2, dq1, dq2) = {tuple(x)}"
+        return (f"five-bar state is not finite: (q1, q2, dq1, dq2) = {tuple(x)} (the step left "
+                "the valid workspace: the loop could not close or crossed a closure singularity)")
     dist, cond, sin34, mass_ratio = (float(v) for v in _measures()(x[0:2], p))
     reach, inner = pp.L3 + pp.L4, abs(pp.L3 - pp.L4)
     where = f"at q = ({x[0]:.6g}, {x[1]:.6g}) rad"
