@@ -1,0 +1,49 @@
+"""`cosim plant simulate`, in process: final state printed, PNG written, one-line errors."""
+
+import re
+
+import numpy as np
+import pytest
+
+from cosim.cli import main
+from cosim.components.fivebar import FiveBarParameters
+from cosim.components.fivebar.demo import simulate_open_loop
+
+
+def test_simulate_prints_final_state_and_writes_png(tmp_path, capsys):
+    rc = main(["plant", "simulate", "--tau", "0.05", "0.1", "--time", "0.5",
+               "--param", "delta1=0.2", "--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert rc == 0
+    png = tmp_path / "fivebar.png"
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 10_000
+    q1 = float(re.search(r"q1 = (-?[0-9.]+) rad", out).group(1))
+    run = simulate_open_loop(FiveBarParameters(delta1=0.2), (0.05, 0.1, 0.0, 0.0), 0.5)
+    assert q1 == pytest.approx(run.states[-1, 0], abs=1e-6)
+    assert abs(run.states[-1, 0] - 1.8) > 0.01  # the torque moved the arm
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--param", "foo=1"], ["unknown five-bar parameter", "'foo'"]),
+    (["--param", "L1=abc"], ["L1", "not a number"]),
+    (["--param", "L1"], ["NAME=VALUE"]),
+    (["--param", "mode=3"], ["'mode'", "+1 or -1"]),
+    (["--time", "-1"], ["simulation time"]),
+    (["--param", "q1_0=2.6", "--param", "q2_0=0.4"], ["initial pose refused", "cannot close"]),
+    (["--tau", "0.3", "-0.3", "--param", "Lm1=0.01", "--param", "Lm2=0.01"],
+     ["refused at t =", "closure"]),
+])
+def test_bad_input_is_one_line_error(tmp_path, capsys, argv, words):
+    rc = main(["plant", "simulate", "--time", "0.5", "--out", str(tmp_path), *argv])
+    err = capsys.readouterr().err.strip()
+    assert rc == 1
+    assert err.startswith("cosim: error:") and "\n" not in err
+    for w in words:
+        assert w in err
+    assert not (tmp_path / "fivebar.png").exists()
+
+
+def test_simulation_is_deterministic():
+    a = simulate_open_loop(FiveBarParameters(), (0.05, 0.1, 0.0, 0.0), 0.2)
+    b = simulate_open_loop(FiveBarParameters(), (0.05, 0.1, 0.0, 0.0), 0.2)
+    assert np.array_equal(a.states, b.states)
