@@ -100,7 +100,7 @@ def plot_run(run: OpenLoopRun, path: Path) -> Path:
     ax_xy.set_aspect("equal")
     ax_xy.set_xlabel("x (m)")
     ax_xy.set_ylabel("y (m)")
-    ax_xy.set_title(f"assembly mode {p.mode:+d}, delta = {p.delta1:g}..{p.delta4:g} rad")
+    ax_xy.set_title(f"assembly mode {p.mode:+d}, delta = ({p.delta1:g}, {p.delta2:g}, {p.delta3:g}, {p.delta4:g}) rad")
     ax_xy.legend()
     ax_xy.grid(True)
     fig.tight_layout()

@@ -173,8 +173,8 @@ def gravity(q, p):
 
 def solve_2x2(a, b):
     """a^-1 b for a 2x2 matrix a (Cramer's rule; cheap and SX/MX friendly)."""
-    det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
-    return ca.vertcat(a[1, 1] * b[0] - a[0, 1] * b[1], a[0, 0] * b[1] - a[1, 0] * b[0]) / det
+    inv_det = 1 / (a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0])
+    return ca.vertcat(a[1, 1] * b[0] - a[0, 1] * b[1], a[0, 0] * b[1] - a[1, 0] * b[0]) * inv_det
 
 
 def forward_dynamics(q, dq, tau, p):

@@ -1,7 +1,7 @@
 """The plant's discrete step: classical RK4 over a fixed number of equal internal substeps.
 
 Why substeps: the motor viscosity makes the plant stiff-ish. The fastest mode is about
--Lm / lambda_min(M) (about -1.0e3 to -1.6e3 1/s with the defaults over the workspace; see
+-Lm / lambda_min(M) (up to about -1.6e3 1/s with the defaults over the workspace; see
 the readme), so one RK4 step of 1 ms sits at lambda h ~ -1.6, inaccurate for the fast
 mode and near RK4's stability limit (-2.79). With ``substeps`` = 4 (default) each RK4 step
 is 0.25 ms, lambda h ~ -0.4. The substep count is fixed at build time, so the step is

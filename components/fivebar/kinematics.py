@@ -104,10 +104,11 @@ def loop_geometry(q, p) -> LoopGeometry:
     d = tip2 - tip1
     d2 = _dot(d, d)
     k = ((s.L3 + s.L4) ** 2 - d2) * (d2 - (s.L3 - s.L4) ** 2)
-    v3 = ((s.L3**2 - s.L4**2 + d2) * d + s.mode * ca.sqrt(k) * _perp(d)) / (2 * d2)
+    # one division per evaluation; 1/L3, 1/L4 depend on p only (shared across RK stages)
+    v3 = ((s.L3**2 - s.L4**2 + d2) * d + s.mode * ca.sqrt(k) * _perp(d)) * (0.5 / d2)
     end = tip1 + v3
-    u3 = v3 / s.L3
-    u4 = (end - tip2) / s.L4
+    u3 = v3 * (1 / s.L3)
+    u4 = (end - tip2) * (1 / s.L4)
     return LoopGeometry(e1, e2, tip1, tip2, end, u3, u4, k)
 
 
@@ -170,8 +171,9 @@ def solve_passive(geo: LoopGeometry, p, r):
     Singular (division by zero) when links 3 and 4 are collinear.
     """
     s = unpack(p)
-    sin34 = _cross(geo.u3, geo.u4)  # sin(theta4 - theta3)
-    return ca.vertcat(_dot(r, geo.u4) / (s.L3 * sin34), _dot(r, geo.u3) / (s.L4 * sin34))
+    inv_sin34 = 1 / _cross(geo.u3, geo.u4)  # 1 / sin(theta4 - theta3), shared by all solves
+    return ca.vertcat(_dot(r, geo.u4) * (inv_sin34 * (1 / s.L3)),
+                      _dot(r, geo.u3) * (inv_sin34 * (1 / s.L4)))
 
 
 def passive_map(geo: LoopGeometry, p):
