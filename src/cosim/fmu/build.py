@@ -36,7 +36,11 @@ __all__ = ["FmuBuildError", "FmuSources", "generate_sources", "build_fmu",
 COMMON_FLAGS = ("-O2", "-fPIC", "-fvisibility=hidden", "-ffp-contract=off", "-std=c99")
 STRICT_FLAGS = ("-Wall", "-Wextra", "-Werror")  # the wrapper and the generated config
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
-WRAPPER_FILES = ("fmi2_wrapper.c", "cosim_component.h")
+# The generic wrapper, kept in fmus/ of the checkout and shipped as the package data of
+# cosim.fmu.wrapper_sources (setup.py): compiled unchanged into every FMU.
+WRAPPER_SOURCES = ("fmi2_wrapper.c", "fmi2_fmu_state.c", "fmi2_model_exchange.c")
+WRAPPER_HEADERS = ("cosim_component.h", "cosim_instance.h")
+WRAPPER_FILES = WRAPPER_SOURCES + WRAPPER_HEADERS
 
 
 class FmuBuildError(CosimError, RuntimeError):
@@ -110,7 +114,7 @@ def generate_sources(component: Component) -> FmuSources:
     files.update({h: (fmpy_c / h).read_text() for h in FMI_HEADERS})
     files[f"{name}_casadi.c"] = casadi_source(table)
     files[f"{name}_config.c"] = config_source(table, GUID_PLACEHOLDER)
-    compiled = ("fmi2_wrapper.c", f"{name}_config.c", f"{name}_casadi.c")
+    compiled = (*WRAPPER_SOURCES, f"{name}_config.c", f"{name}_casadi.c")
     md = model_description(table, compiled, GUID_PLACEHOLDER)
     digest = hashlib.sha256()
     digest.update(b"cosim-fmu/1\0")
