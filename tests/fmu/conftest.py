@@ -138,3 +138,41 @@ def fivebar_fmu(tmp_path_factory):
     from cosim.fmu import build_fmu
 
     return build_fmu(load("fivebar"), tmp_path_factory.mktemp("plant"))
+
+
+def edge_case(name: str, nx: int, nu: int, ny: int, np_: int, continuous: bool = False) -> Component:
+    """A toy with the given numbers of states, inputs, outputs and parameters (any may be
+    zero): x' = -x + sum(u) + sum(p) (explicit Euler steps when discrete), outputs
+    y_j = (j + 1) * (sum(x) + sum(u)), status always 0."""
+    t, h = ca.SX.sym("t"), ca.SX.sym("h")
+    x, u, p = ca.SX.sym("x", nx), ca.SX.sym("u", nu), ca.SX.sym("p", np_)
+    drive = ca.sum1(u) + ca.sum1(p)
+    xdot = -x + drive * ca.DM.ones(nx) if nx else ca.SX(0, 1)
+    y = ca.vertcat(*[(j + 1) * (ca.sum1(x) + ca.sum1(u)) for j in range(ny)]) if ny else ca.SX(0, 1)
+    args = dict(
+        name=name,
+        description=f"edge case: {nx} states, {nu} inputs, {ny} outputs, {np_} parameters",
+        inputs=tuple(Variable(f"u{k}", 0.5) for k in range(nu)),
+        outputs=tuple(Variable(f"y{k}") for k in range(ny)),
+        parameters=tuple(Variable(f"p{k}", 0.25) for k in range(np_)),
+        states=tuple(Variable(f"x{k}") for k in range(nx)),
+        initial_state=ca.Function("x0", [p], [ca.SX.ones(nx) if nx else ca.SX(0, 1)]),
+        step=ca.Function("step", [t, x, u, p, h], [x + h * xdot]),
+        output=ca.Function("output", [t, x, u, p], [y]),
+        status=ca.Function("status", [t, x, u, p], [ca.SX(0)]),
+        status_messages=(),
+        max_step=0.01,
+        derivative=ca.Function("derivative", [t, x, u, p], [xdot]) if continuous else None,
+    )
+    return Component(**args)
+
+
+# name -> (nx, nu, ny, np, continuous): every size that a component may lack
+EDGE_CASES = {
+    "no_inputs": (1, 0, 1, 1, False),       # like the reference generator
+    "stateless": (0, 1, 1, 1, False),       # like the pd controller
+    "no_outputs": (2, 1, 0, 1, False),
+    "no_parameters": (1, 1, 1, 0, False),
+    "nothing": (0, 0, 0, 0, False),
+    "free_decay": (2, 0, 1, 0, True),       # Model Exchange without inputs or parameters
+}

@@ -2,6 +2,7 @@
 in-process substep rule, errors that leave the host running, FMU state, directional
 derivatives, Model Exchange."""
 
+import ctypes
 import math
 
 import casadi as ca
@@ -267,3 +268,68 @@ def test_two_fmus_in_one_process_keep_their_own_configuration(open_fmu, toy_fmus
         alone.doStep(k * 0.05, 0.05)
     assert a.getReal([va["pos"], va["vel"]]) == alone.getReal([vo["pos"], vo["vel"]])
     assert b.getReal([vb["s"]])[0] == pytest.approx(0.5 * 2.0 * 1.0, rel=1e-3)
+
+
+def test_fmu_state_bytes_and_foreign_states_are_refused(open_fmu, toy_fmus):
+    cs, log, vr = open_fmu(toy_fmus["oscillator"], instance="cs")
+    me, me_log, _ = open_fmu(toy_fmus["oscillator"], kind="me", instance="me")
+    _init(cs, vr)
+    cs.doStep(0.0, 0.01)
+    blob = bytes(cs.serializeFMUstate(cs.getFMUstate()))
+    _expect_error(log, lambda: cs.deSerializeFMUstate(blob[:-1]), "expected", "bytes")
+    for at in (0, 8, 40, len(blob) - 1):  # magic, guid hash, machine state, last value
+        bad = bytearray(blob)
+        bad[at] ^= 0x10
+        _expect_error(log, lambda: cs.deSerializeFMUstate(bytes(bad)), "refused")
+    assert "corrupted" in log[-1][1]
+    me_state = me.getFMUstate()
+    _expect_error(log, lambda: cs.setFMUstate(me_state), "of a Model Exchange instance")
+    # fmpy binds only its interface's functions: call the other one through the library
+    buf = (ctypes.c_double * 2)()
+    assert cs.dll.fmi2GetDerivatives(ctypes.c_void_p(cs.component), buf, ctypes.c_size_t(2)) == ERROR
+    assert "fmi2GetDerivatives: a Model Exchange function" in log[-1][1]
+    assert me.dll.fmi2DoStep(ctypes.c_void_p(me.component), ctypes.c_double(0.0), ctypes.c_double(0.01),
+                             0) == ERROR
+    assert "fmi2DoStep: a Co-Simulation function" in me_log[-1][1]
+    _expect_error(log, lambda: cs.doStep(0.01, 1e300), "substeps", "the limit")
+    restored = cs.deSerializeFMUstate(blob)  # intact bytes still work
+    cs.setFMUstate(restored)
+    assert cs.getRealStatus(2) == 0.01
+    me.freeFMUstate(me_state)
+    cs.freeFMUstate(restored)
+
+
+def test_instantiate_refuses_missing_name_or_callbacks(toy_fmus, tmp_path):
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import (fmi2CallbackFunctions, fmi2CallbackLoggerTYPE,
+                           fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE)
+    from fmpy import calloc, free
+
+    folder = extract(str(toy_fmus["accumulator"]), str(tmp_path / "x"))
+    guid = read_model_description(folder).guid.encode()
+    lib = ctypes.CDLL(f"{folder}/binaries/linux64/accumulator.so")
+    lib.fmi2Instantiate.restype = ctypes.c_void_p
+    lib.fmi2Instantiate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p,
+                                    ctypes.c_char_p, ctypes.POINTER(fmi2CallbackFunctions),
+                                    ctypes.c_int, ctypes.c_int]
+    lib.fmi2FreeInstance.argtypes = [ctypes.c_void_p]
+    messages = []
+    logger = fmi2CallbackLoggerTYPE(lambda env, name, status, cat, msg: messages.append(msg))
+    full = fmi2CallbackFunctions(logger=logger,
+                                 allocateMemory=fmi2CallbackAllocateMemoryTYPE(calloc),
+                                 freeMemory=fmi2CallbackFreeMemoryTYPE(free))
+    no_free = fmi2CallbackFunctions(logger=logger, allocateMemory=full.allocateMemory)
+    no_logger = fmi2CallbackFunctions(allocateMemory=full.allocateMemory,
+                                      freeMemory=full.freeMemory)
+    cases = [(b"", full, b"instanceName must be a non-empty string"),
+             (None, full, b"instanceName must be a non-empty string"),
+             (b"a", no_free, b"allocateMemory and freeMemory are required"),
+             (b"a", no_logger, None)]
+    for name, callbacks, message in cases:
+        messages.clear()
+        assert lib.fmi2Instantiate(name, 1, guid, None, ctypes.byref(callbacks), 0, 0) is None
+        assert messages == ([] if message is None else [message]) or message in messages[0]
+    handle = lib.fmi2Instantiate(b"ok", 1, guid, None, ctypes.byref(full), 0, 0)
+    assert handle and not messages
+    lib.fmi2FreeInstance(handle)
+    lib.fmi2FreeInstance(None)

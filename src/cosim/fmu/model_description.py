@@ -71,10 +71,13 @@ def model_description(table: VariableTable, source_files: tuple[str, ...],
               + _attrs(canHandleVariableCommunicationStepSize="true",
                        canInterpolateInputs="false", maxOutputDerivativeOrder=0) + ">",
               *files, "  </CoSimulation>"]
+    # The schema wants at least one child in UnitDefinitions, Outputs, Derivatives and
+    # InitialUnknowns: an empty one is left out (a component may lack outputs or units).
     units = sorted({v.unit for v in table.variables if v.unit and v.type == "Real"})
-    lines.append("  <UnitDefinitions>")
-    lines += [f"    <Unit name={quoteattr(u)}/>" for u in units]
-    lines.append("  </UnitDefinitions>")
+    if units:
+        lines.append("  <UnitDefinitions>")
+        lines += [f"    <Unit name={quoteattr(u)}/>" for u in units]
+        lines.append("  </UnitDefinitions>")
     lines.append("  <LogCategories>")
     lines.append('    <Category name="logStatusError" description="errors: bad calls and failed steps"/>')
     lines.append('    <Category name="logCalls" description="every fmi2 call (debug logging)"/>')
@@ -86,10 +89,11 @@ def model_description(table: VariableTable, source_files: tuple[str, ...],
     lines.append("  </ModelVariables>")
     lines.append("  <ModelStructure>")
     outputs = table.of_kind("output")
-    lines.append("    <Outputs>")
-    for v, deps in zip(outputs, table.output_dependencies):
-        lines.append(_unknown(index_of[v.value_reference], deps, index_of))
-    lines.append("    </Outputs>")
+    if outputs:
+        lines.append("    <Outputs>")
+        for v, deps in zip(outputs, table.output_dependencies):
+            lines.append(_unknown(index_of[v.value_reference], deps, index_of))
+        lines.append("    </Outputs>")
     derivatives = table.of_kind("derivative")
     if derivatives:
         lines.append("    <Derivatives>")
@@ -101,10 +105,11 @@ def model_description(table: VariableTable, source_files: tuple[str, ...],
     # is given (FMI 2.0: depends on all knowns).
     initial = [v for v in table.variables
                if v.kind == "output" or (table.model_exchange and v.kind in ("state", "derivative"))]
-    lines.append("    <InitialUnknowns>")
-    for v in sorted(initial, key=lambda v: index_of[v.value_reference]):
-        lines.append(_unknown(index_of[v.value_reference], None, index_of))
-    lines.append("    </InitialUnknowns>")
+    if initial:
+        lines.append("    <InitialUnknowns>")
+        for v in sorted(initial, key=lambda v: index_of[v.value_reference]):
+            lines.append(_unknown(index_of[v.value_reference], None, index_of))
+        lines.append("    </InitialUnknowns>")
     lines.append("  </ModelStructure>")
     lines.append("</fmiModelDescription>")
     return "\n".join(lines) + "\n"
