@@ -20,14 +20,16 @@ from pathlib import Path
 import control
 import numpy as np
 
-from cosim.errors import CosimError
 from cosim.analysis.plant_grid import (
     StudyError,
+    output_folder,
     parse_assignments,
     plant_and_parameters,
+    rest_point,
+    run_study,
     save_figure,
     write_csv,
-    write_markdown_table,
+    write_markdown_report,
 )
 from cosim.linear import Linearizer, OperatingPointSolver
 
@@ -45,8 +47,7 @@ def frequency_responses(poses=DEFAULT_POSES, omega=None, params=None):
     solver, lin = OperatingPointSolver(plant), Linearizer(plant)
     out = {}
     for pose in poses:
-        point = solver(x={"q1": pose[0], "q2": pose[1], "dq1": 0.0, "dq2": 0.0}, params=p)
-        sys_ = lin.statespace(point)
+        sys_ = lin.statespace(rest_point(solver, pose, p))
         sub = sys_[["q1", "q2"], ["tau1", "tau2"]]
         out[tuple(pose)] = (omega, np.asarray(sub(1j * omega)))
     return out
@@ -66,8 +67,7 @@ def write_bode(out: Path, poses=DEFAULT_POSES, params=None) -> list[Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(out)
     responses = frequency_responses(poses, params=params)
     fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True, constrained_layout=True)
     for (tau, q), ax in zip(CHANNELS, axes.ravel()):
@@ -94,8 +94,7 @@ def write_bode(out: Path, poses=DEFAULT_POSES, params=None) -> list[Path]:
     csv_path = out / "bode.csv"
     write_csv(csv_path, header, rows)
     md = out / "bode.md"
-    md.write_text("# Bode magnitude |G(jw)| (rad/(N m)), w in rad/s\n\n"
-                  + write_markdown_table(header, rows) + "\n")
+    write_markdown_report(md, "Bode magnitude |G(jw)| (rad/(N m)), w in rad/s", header, rows)
     return [png, csv_path, md]
 
 
@@ -108,15 +107,12 @@ def main(argv=None) -> int:
     parser.add_argument("--pose", nargs="+", metavar="Q1,Q2", help="poses (rad)")
     parser.add_argument("--param", nargs="+", metavar="NAME=VALUE")
     args = parser.parse_args(argv)
-    try:
+
+    def write():  # errors: e.g. a pose that cannot close, an unknown parameter
         poses = tuple(_parse_pose(s) for s in args.pose) if args.pose else DEFAULT_POSES
-        files = write_bode(Path(args.out), poses, parse_assignments(args.param) or None)
-    except CosimError as exc:  # e.g. a pose that cannot close, an unknown parameter
-        print(f"bode: error: {exc}", file=sys.stderr)
-        return 1
-    for f in files:
-        print(f"wrote {f}")
-    return 0
+        return write_bode(Path(args.out), poses, parse_assignments(args.param) or None)
+
+    return run_study("bode", write)
 
 
 if __name__ == "__main__":

@@ -33,14 +33,17 @@ import casadi as ca
 import numpy as np
 from scipy.linalg import expm
 
-from cosim.errors import CosimError
 from cosim.analysis.plant_grid import (
     StudyError,
+    default_pose,
+    output_folder,
     parse_assignments,
     plant_and_parameters,
+    rest_point,
+    run_study,
     save_figure,
     write_csv,
-    write_markdown_table,
+    write_markdown_report,
 )
 from cosim.linear import Linearizer, OperatingPointSolver
 
@@ -90,8 +93,7 @@ def plant_matrices(pose, params=None):
     """(A, B, C) of the plant at the gravity-holding equilibrium at ``pose``: inputs
     tau1, tau2; outputs q1, q2, dq1, dq2."""
     plant, _, p = plant_and_parameters(params)
-    point = OperatingPointSolver(plant)(x={"q1": pose[0], "q2": pose[1], "dq1": 0.0, "dq2": 0.0},
-                                        params=p)
+    point = rest_point(OperatingPointSolver(plant), pose, p)
     m = Linearizer(plant).matrices(point)
     iu = [plant.names("inputs").index(n) for n in TORQUES]
     iy = [plant.names("outputs").index(n) for n in FEEDBACK_SIGNALS]
@@ -206,8 +208,7 @@ def margins_table(pose=None, h: float = 1e-3, params=None):
     A, B, C, point = plant_matrices(pose or (0, 0), params) if pose else (None,) * 4
     if pose is None:
         plant, _, p = plant_and_parameters(params)
-        names = plant.names("parameters")
-        pose = (p[names.index("q1_0")], p[names.index("q2_0")])
+        pose = default_pose(plant, p)
         A, B, C, point = plant_matrices(pose, params)
     header = ["controller", "Kp_equiv", "Kd_equiv", "model", "loop", "upper_gm_db",
               "lower_gm_db", "phase_margin_deg", "gain_crossover_rad_s", "min_1_plus_L",
@@ -258,8 +259,7 @@ def _nyquist(pose, gains, h, params, path: Path) -> None:
 def write_margins(out: Path, pose=None, h: float = 1e-3, params=None) -> list[Path]:
     if not h > 0:
         raise StudyError(f"sample period --h must be positive, got {h!r}")
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(out)
     header, rows, gains, pose = margins_table(pose, h, params)
     csv_path = out / "margins.csv"
     write_csv(csv_path, header, rows)
@@ -271,8 +271,8 @@ def write_margins(out: Path, pose=None, h: float = 1e-3, params=None) -> list[Pa
                          "network weights start at 0): no linear margin; the loop is open, the "
                          "plant's unstable gravity poles remain.")
     md = out / "margins.md"
-    md.write_text("# Stability margins, each controller's linear part at its initial state\n\n"
-                  + "\n".join(notes) + "\n\n" + write_markdown_table(header, rows) + "\n")
+    write_markdown_report(md, "Stability margins, each controller's linear part at its initial state",
+                          header, rows, preamble="\n".join(notes))
     png = out / "margins_nyquist.png"
     _nyquist(pose, gains, h, params, png)
     return [csv_path, md, png]
@@ -286,15 +286,9 @@ def main(argv=None) -> int:
     parser.add_argument("--h", type=float, default=1e-3, help="sample period (s)")
     parser.add_argument("--param", nargs="+", metavar="NAME=VALUE")
     args = parser.parse_args(argv)
-    try:
-        files = write_margins(Path(args.out), tuple(args.q) if args.q else None, args.h,
-                              parse_assignments(args.param) or None)
-    except CosimError as exc:
-        print(f"margins: error: {exc}", file=sys.stderr)
-        return 1
-    for f in files:
-        print(f"wrote {f}")
-    return 0
+    return run_study("margins", lambda: write_margins(
+        Path(args.out), tuple(args.q) if args.q else None, args.h,
+        parse_assignments(args.param) or None))
 
 
 if __name__ == "__main__":

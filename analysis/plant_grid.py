@@ -3,8 +3,10 @@
 A :class:`JointGrid` is an n x n grid of (q1, q2) over a box (default the full circle
 [-pi, pi) on both axes); :func:`grid_validity` evaluates the plant's status at rest on
 every grid point (0 valid; the codes of ``cosim.components.fivebar.validity``), vectorised
-with CasADi ``map``. Also the command-line frame every study shares (``--out``, ``--n``,
-``--param``) and the table writers (CSV with a header line, markdown).
+with CasADi ``map``; :func:`rest_point` is the gravity-holding equilibrium at a pose.
+Also the command-line frame every study shares (``--out``, ``--n``, ``--param``, and
+:func:`run_study`: one-line errors, one "wrote FILE" line per file) and the table writers
+(CSV with a header line, markdown).
 """
 
 from __future__ import annotations
@@ -12,7 +14,8 @@ from __future__ import annotations
 import argparse
 import csv
 import math
-from collections.abc import Mapping, Sequence
+import sys
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,11 +28,16 @@ __all__ = [
     "StudyError",
     "JointGrid",
     "plant_and_parameters",
+    "default_pose",
+    "rest_point",
     "grid_validity",
     "study_parser",
     "parse_assignments",
+    "run_study",
+    "output_folder",
     "write_csv",
     "write_markdown_table",
+    "write_markdown_report",
     "save_figure",
 ]
 
@@ -90,6 +98,18 @@ def plant_and_parameters(params: Mapping[str, float] | None = None):
     return plant, fivebar.model(), parameter_vector(plant, params)
 
 
+def default_pose(plant, p: Sequence[float]) -> tuple[float, float]:
+    """The plant's initial motor angles (q1_0, q2_0) in ``p`` (rad)."""
+    names = plant.names("parameters")
+    return p[names.index("q1_0")], p[names.index("q2_0")]
+
+
+def rest_point(solver, pose, p: Sequence[float]):
+    """The gravity-holding equilibrium at ``pose`` = (q1, q2) (rad), velocities zero, from a
+    :class:`cosim.linear.OperatingPointSolver` of the plant."""
+    return solver(x={"q1": pose[0], "q2": pose[1], "dq1": 0.0, "dq2": 0.0}, params=p)
+
+
 def grid_validity(plant, p: Sequence[float], q: np.ndarray) -> np.ndarray:
     """Status code of the plant at rest at each column of q (2 x N): 0 valid."""
     x = ca.MX.sym("x", plant.nx)
@@ -108,6 +128,27 @@ def study_parser(prog: str, description: str, n_default: int) -> argparse.Argume
     parser.add_argument("--param", nargs="+", metavar="NAME=VALUE",
                         help="plant parameter overrides (e.g. mode=-1, Lm1=0.5)")
     return parser
+
+
+def run_study(name: str, write: Callable[[], Sequence[Path]]) -> int:
+    """Exit code of a study's command line: ``write()`` returns the files it wrote, each
+    printed as "wrote FILE"; a :class:`CosimError` is one line "NAME: error: ..." on stderr
+    and exit code 1."""
+    try:
+        files = write()
+    except CosimError as exc:
+        print(f"{name}: error: {exc}", file=sys.stderr)
+        return 1
+    for f in files:
+        print(f"wrote {f}")
+    return 0
+
+
+def output_folder(out) -> Path:
+    """``out`` as a Path, created with its parents if missing."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    return out
 
 
 def write_csv(path: Path, header: Sequence[str], rows) -> None:
@@ -129,6 +170,13 @@ def write_markdown_table(header: Sequence[str], rows) -> str:
     for row in rows:
         lines.append("| " + " | ".join(_md(v) for v in row) + " |")
     return "\n".join(lines)
+
+
+def write_markdown_report(path: Path, title: str, header: Sequence[str], rows,
+                          preamble: str | None = None) -> None:
+    """A markdown file: "# title", an optional preamble paragraph, then the table."""
+    intro = f"{preamble}\n\n" if preamble is not None else ""
+    path.write_text(f"# {title}\n\n" + intro + write_markdown_table(header, rows) + "\n")
 
 
 def _md(v) -> str:

@@ -23,17 +23,19 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from cosim.errors import CosimError
 from cosim.analysis.plant_grid import (
     JointGrid,
-    StudyError,
+    default_pose,
     grid_validity,
+    output_folder,
     parse_assignments,
     plant_and_parameters,
+    rest_point,
+    run_study,
     save_figure,
     study_parser,
     write_csv,
-    write_markdown_table,
+    write_markdown_report,
 )
 from cosim.linear import Linearizer, LinearizationError, OperatingPointSolver
 
@@ -72,8 +74,7 @@ def pole_map(n: int = 61, params=None) -> PoleMap:
     skipped = 0
 
     def poles_at(q):
-        point = solver(x={"q1": q[0], "q2": q[1], "dq1": 0.0, "dq2": 0.0}, params=p)
-        ev = np.linalg.eigvals(lin.matrices(point).A)
+        ev = np.linalg.eigvals(lin.matrices(rest_point(solver, q, p)).A)
         return np.array(sorted(ev, key=lambda z: (z.real, z.imag)))
 
     for k in valid:
@@ -88,8 +89,7 @@ def pole_map(n: int = 61, params=None) -> PoleMap:
         poles.append(ev)
         negk.append(int(np.sum(np.linalg.eigvalsh((K + K.T) / 2) < 0)))
         xy.append(np.asarray(fns.forward_kinematics(q, p)).ravel())
-    names = plant.names("parameters")
-    pose = (p[names.index("q1_0")], p[names.index("q2_0")])
+    pose = default_pose(plant, p)
     return PoleMap(
         grid=grid,
         index=np.array(rows, int),
@@ -172,8 +172,7 @@ def _plot(pm: PoleMap, out: Path) -> list[Path]:
 
 
 def write_pole_map(out: Path, n: int = 61, params=None) -> list[Path]:
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(out)
     pm = pole_map(n, params)
     files = _plot(pm, out)
     header = ["q1", "q2", "x", "y"] + [f"pole{i}_{part}" for i in range(1, 5) for part in ("re", "im")]
@@ -187,8 +186,8 @@ def write_pole_map(out: Path, n: int = 61, params=None) -> list[Path]:
     csv_path = out / "pole_map.csv"
     write_csv(csv_path, header, rows)
     md = out / "pole_map.md"
-    md.write_text("# Poles of the linearised five-bar plant\n\n"
-                  + write_markdown_table(["quantity", "value"], summary_rows(pm)) + "\n")
+    write_markdown_report(md, "Poles of the linearised five-bar plant", ["quantity", "value"],
+                          summary_rows(pm))
     return files + [csv_path, md]
 
 
@@ -196,14 +195,8 @@ def main(argv=None) -> int:
     parser = study_parser("python -m cosim.analysis.pole_map",
                           "Poles of the linearised five-bar plant over the workspace", 61)
     args = parser.parse_args(argv)
-    try:
-        files = write_pole_map(Path(args.out), args.n, parse_assignments(args.param) or None)
-    except CosimError as exc:
-        print(f"pole_map: error: {exc}", file=sys.stderr)
-        return 1
-    for f in files:
-        print(f"wrote {f}")
-    return 0
+    return run_study("pole_map", lambda: write_pole_map(
+        Path(args.out), args.n, parse_assignments(args.param) or None))
 
 
 if __name__ == "__main__":

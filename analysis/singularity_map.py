@@ -31,17 +31,18 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 
-from cosim.errors import CosimError
 from cosim.analysis.plant_grid import (
     JointGrid,
-    StudyError,
+    default_pose,
     grid_validity,
+    output_folder,
     parse_assignments,
     plant_and_parameters,
+    run_study,
     save_figure,
     study_parser,
     write_csv,
-    write_markdown_table,
+    write_markdown_report,
 )
 
 __all__ = ["SingularityMap", "singularity_map", "summary_rows", "write_singularity_map", "main"]
@@ -106,8 +107,7 @@ def singularity_map(n: int = 181, params=None) -> SingularityMap:
         transmission_sine=np.where(closes, measures[1], np.nan),
         kinematic_condition=kin,
         status=grid_validity(plant, p, q),
-        default_pose=(p[plant.names("parameters").index("q1_0")],
-                      p[plant.names("parameters").index("q2_0")]),
+        default_pose=default_pose(plant, p),
         status_messages=plant.status_messages,
         l5=p[plant.names("parameters").index("L5")],
     )
@@ -220,8 +220,7 @@ def _plot(smap: SingularityMap, out: Path) -> list[Path]:
 
 def write_singularity_map(out: Path, n: int = 181, params=None) -> list[Path]:
     """Run the study and write its figures and tables into ``out``; returns the paths."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_folder(out)
     smap = singularity_map(n, params)
     files = _plot(smap, out)
     csv_path = out / "singularity_map.csv"
@@ -234,8 +233,7 @@ def write_singularity_map(out: Path, n: int = 181, params=None) -> list[Path]:
                                   float(r[5]), float(r[6]), float(r[7]), float(r[8]), int(r[9])]
                                  for r in rows))
     md = out / "singularity_map.md"
-    md.write_text("# Five-bar singularity map\n\n"
-                  + write_markdown_table(["quantity", "value"], summary_rows(smap)) + "\n")
+    write_markdown_report(md, "Five-bar singularity map", ["quantity", "value"], summary_rows(smap))
     return files + [csv_path, md]
 
 
@@ -243,14 +241,8 @@ def main(argv=None) -> int:
     parser = study_parser("python -m cosim.analysis.singularity_map",
                           "Singularity map of the five-bar plant", 181)
     args = parser.parse_args(argv)
-    try:
-        files = write_singularity_map(Path(args.out), args.n, parse_assignments(args.param) or None)
-    except CosimError as exc:
-        print(f"singularity_map: error: {exc}", file=sys.stderr)
-        return 1
-    for f in files:
-        print(f"wrote {f}")
-    return 0
+    return run_study("singularity_map", lambda: write_singularity_map(
+        Path(args.out), args.n, parse_assignments(args.param) or None))
 
 
 if __name__ == "__main__":
