@@ -1,4 +1,6 @@
-"""Package list for the three source roots mapped in pyproject.toml (src, components, analysis)."""
+"""Package list for the source roots mapped in pyproject.toml (src, components, analysis),
+plus the data-only package cosim.fmu.wrapper_sources = fmus/ (the generic FMI wrapper's C
+sources, compiled into every FMU; fmus/ stays their single source of truth)."""
 
 from setuptools import find_namespace_packages, setup
 
@@ -11,6 +13,7 @@ def _under(root: str, prefix: str) -> list[str]:
 setup(
     packages=find_namespace_packages("src", include=["cosim*"])
     + _under("components", "cosim.components")
-    + _under("analysis", "cosim.analysis"),
-    package_data={"cosim.components": ["*/*.md"]},
+    + _under("analysis", "cosim.analysis")
+    + ["cosim.fmu.wrapper_sources"],
+    package_data={"cosim.components": ["*/*.md"], "cosim.fmu.wrapper_sources": ["*.c", "*.h"]},
 )

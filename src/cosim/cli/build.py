@@ -24,7 +24,10 @@ def register(subparsers) -> None:
     parser.add_argument("names", nargs="*", metavar="NAME",
                         help="components to build (default: the whole catalog)")
     parser.add_argument("--out", type=Path, default=None, metavar="DIR",
-                        help="output folder (default: fmus/ of the project root)")
+                        help="output folder (default: fmus/ of the cosim checkout around "
+                             "the working directory, or of an editable install; without "
+                             "a checkout, the user cache $XDG_CACHE_HOME/cosim/fmus, "
+                             "i.e. ~/.cache/cosim/fmus)")
     parser.add_argument("--force", action="store_true",
                         help="rebuild even when the FMU is up to date")
     parser.set_defaults(func=run)

@@ -11,6 +11,7 @@ from cosim.fmu.build import (
     default_fmu_dir,
     generate_sources,
     project_root,
+    user_cache_fmu_dir,
 )
 from cosim.fmu.variables import FmuVariable, VariableTable, VariableTableError, variable_table
 
@@ -21,6 +22,7 @@ __all__ = [
     "default_fmu_dir",
     "generate_sources",
     "project_root",
+    "user_cache_fmu_dir",
     "FmuVariable",
     "VariableTable",
     "VariableTableError",

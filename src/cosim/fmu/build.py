@@ -29,8 +29,8 @@ from cosim.fmu.model_description import GUID_PLACEHOLDER, model_description
 from cosim.fmu.variables import VariableTable, variable_table
 
 __all__ = ["FmuBuildError", "FmuSources", "generate_sources", "build_fmu",
-           "compile_binary", "project_root", "default_fmu_dir", "wrapper_dir",
-           "COMMON_FLAGS"]
+           "compile_binary", "project_root", "default_fmu_dir", "user_cache_fmu_dir",
+           "wrapper_dir", "COMMON_FLAGS", "WRAPPER_FILES", "WRAPPER_PACKAGE"]
 
 # -ffp-contract=off: no fused multiply-add, so the C code rounds like CasADi's VM.
 COMMON_FLAGS = ("-O2", "-fPIC", "-fvisibility=hidden", "-ffp-contract=off", "-std=c99")
@@ -41,6 +41,7 @@ FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 WRAPPER_SOURCES = ("fmi2_wrapper.c", "fmi2_fmu_state.c", "fmi2_model_exchange.c")
 WRAPPER_HEADERS = ("cosim_component.h", "cosim_instance.h")
 WRAPPER_FILES = WRAPPER_SOURCES + WRAPPER_HEADERS
+WRAPPER_PACKAGE = "cosim.fmu.wrapper_sources"
 
 
 class FmuBuildError(CosimError, RuntimeError):
@@ -49,7 +50,8 @@ class FmuBuildError(CosimError, RuntimeError):
 
 def project_root(start: Path | None = None) -> Path:
     """The cosim checkout: the directory holding cosim's pyproject.toml, searched from
-    ``start`` (default: the working directory) upwards, else from this package."""
+    ``start`` (default: the working directory) upwards, else from this package (an
+    editable install)."""
     here = Path(__file__).resolve()
     for origin in (Path(start or os.getcwd()).resolve(), here):
         for d in (origin, *origin.parents):
@@ -59,17 +61,40 @@ def project_root(start: Path | None = None) -> Path:
     raise FmuBuildError(f"no cosim pyproject.toml above {Path(start or os.getcwd())} or {here}")
 
 
+def user_cache_fmu_dir() -> Path:
+    """``$XDG_CACHE_HOME/cosim/fmus`` (an absolute XDG_CACHE_HOME only, as the XDG spec
+    says), else ``~/.cache/cosim/fmus``."""
+    xdg = os.environ.get("XDG_CACHE_HOME", "")
+    base = Path(xdg) if xdg and Path(xdg).is_absolute() else Path.home() / ".cache"
+    return base / "cosim" / "fmus"
+
+
 def default_fmu_dir(start: Path | None = None) -> Path:
-    """``fmus/`` of the project root: where ``cosim build`` writes ``NAME.fmu``."""
-    return project_root(start) / "fmus"
+    """Where ``cosim build`` writes ``NAME.fmu``: ``fmus/`` of the project root (see
+    :func:`project_root`), or, where there is none (a regular install used outside a
+    checkout), :func:`user_cache_fmu_dir`."""
+    try:
+        return project_root(start) / "fmus"
+    except FmuBuildError:
+        return user_cache_fmu_dir()
 
 
 def wrapper_dir() -> Path:
-    """The folder with the generic ``fmi2_wrapper.c`` and ``cosim_component.h``."""
-    d = project_root(Path(__file__).parent) / "fmus"
-    if not (d / "fmi2_wrapper.c").is_file():
-        raise FmuBuildError(f"generic FMI wrapper {d / 'fmi2_wrapper.c'} not found")
-    return d
+    """The folder with the generic wrapper (``WRAPPER_FILES``): ``wrapper_sources/`` next
+    to this module in a regular install (the package data of cosim.fmu.wrapper_sources,
+    which setup.py maps to ``fmus/``), else ``fmus/`` of the checkout this module lies in
+    (an editable install, or a source tree used without installing)."""
+    here = Path(__file__).resolve().parent
+    candidates = [here / WRAPPER_PACKAGE.rsplit(".", 1)[1]]
+    try:
+        candidates.append(project_root(here) / "fmus")
+    except FmuBuildError:
+        pass
+    for d in candidates:
+        if all((d / f).is_file() for f in WRAPPER_FILES):
+            return d
+    raise FmuBuildError(f"generic FMI wrapper ({', '.join(WRAPPER_FILES)}) not found in "
+                        + " or ".join(str(d) for d in candidates))
 
 
 @dataclass(frozen=True)
@@ -151,7 +176,7 @@ def compile_binary(sources: FmuSources, workdir: Path) -> bytes:
 
 def build_fmu(component: Component, out_dir: Path | str | None = None, *,
               force: bool = False) -> Path:
-    """Build ``out_dir/NAME.fmu`` (default ``fmus/`` of the project) and return its path.
+    """Build ``out_dir/NAME.fmu`` (default :func:`default_fmu_dir`) and return its path.
 
     Skips compiling when the FMU there already has the guid of the current sources.
     """
