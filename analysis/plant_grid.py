@@ -34,6 +34,7 @@ __all__ = [
     "study_parser",
     "parse_assignments",
     "run_study",
+    "grid_study_main",
     "output_folder",
     "write_csv",
     "write_markdown_table",
@@ -142,6 +143,14 @@ def run_study(name: str, write: Callable[[], Sequence[Path]]) -> int:
     for f in files:
         print(f"wrote {f}")
     return 0
+
+
+def grid_study_main(name: str, description: str, n_default: int, write, argv=None) -> int:
+    """The command line of a grid study ``python -m cosim.analysis.NAME --out DIR [--n N]
+    [--param NAME=VALUE ...]``: ``write(out, n, params)`` returns the files it wrote."""
+    args = study_parser(f"python -m cosim.analysis.{name}", description, n_default).parse_args(argv)
+    return run_study(name, lambda: write(Path(args.out), args.n,
+                                         parse_assignments(args.param) or None))
 
 
 def output_folder(out) -> Path:

@@ -27,13 +27,11 @@ from cosim.analysis.plant_grid import (
     JointGrid,
     default_pose,
     grid_validity,
+    grid_study_main,
     output_folder,
-    parse_assignments,
     plant_and_parameters,
     rest_point,
-    run_study,
     save_figure,
-    study_parser,
     write_csv,
     write_markdown_report,
 )
@@ -192,11 +190,8 @@ def write_pole_map(out: Path, n: int = 61, params=None) -> list[Path]:
 
 
 def main(argv=None) -> int:
-    parser = study_parser("python -m cosim.analysis.pole_map",
-                          "Poles of the linearised five-bar plant over the workspace", 61)
-    args = parser.parse_args(argv)
-    return run_study("pole_map", lambda: write_pole_map(
-        Path(args.out), args.n, parse_assignments(args.param) or None))
+    return grid_study_main("pole_map", "Poles of the linearised five-bar plant over the workspace",
+                           61, write_pole_map, argv)
 
 
 if __name__ == "__main__":

@@ -35,12 +35,10 @@ from cosim.analysis.plant_grid import (
     JointGrid,
     default_pose,
     grid_validity,
+    grid_study_main,
     output_folder,
-    parse_assignments,
     plant_and_parameters,
-    run_study,
     save_figure,
-    study_parser,
     write_csv,
     write_markdown_report,
 )
@@ -238,11 +236,8 @@ def write_singularity_map(out: Path, n: int = 181, params=None) -> list[Path]:
 
 
 def main(argv=None) -> int:
-    parser = study_parser("python -m cosim.analysis.singularity_map",
-                          "Singularity map of the five-bar plant", 181)
-    args = parser.parse_args(argv)
-    return run_study("singularity_map", lambda: write_singularity_map(
-        Path(args.out), args.n, parse_assignments(args.param) or None))
+    return grid_study_main("singularity_map", "Singularity map of the five-bar plant", 181,
+                           write_singularity_map, argv)
 
 
 if __name__ == "__main__":
