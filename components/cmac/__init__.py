@@ -2,8 +2,9 @@
 
 :mod:`.network` has the receptive fields, output and adaptation laws as CasADi
 expressions, :mod:`.layout` the state layout and the projected Euler step,
-and :mod:`.controller` assembles a controller Component from them;
-:mod:`.tracking` holds the joint-space controller interface shared by all four controllers.
+and :mod:`.controller` assembles a controller Component from them. The joint-space
+controller interface shared by all four controllers is :mod:`cosim.components.tracking`;
+its names are re-exported here.
 """
 
 from cosim.components.cmac.controller import CMAC_PARAMETERS, CmacDesign, build_cmac_component
@@ -14,7 +15,7 @@ from cosim.components.cmac.network import (
     network_output,
     receptive_fields,
 )
-from cosim.components.cmac.tracking import (
+from cosim.components.tracking import (
     TORQUE_OUTPUTS,
     TRACKING_INPUTS,
     ControllerOptionsError,

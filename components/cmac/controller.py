@@ -18,12 +18,11 @@ import casadi as ca
 from cosim.component import Component, Variable
 from cosim.components.cmac.layout import CmacLayout, ProjectionBounds, euler_projected
 from cosim.components.cmac.network import adaptation_rates, network_output, receptive_fields
-from cosim.components.cmac.tracking import (
-    TORQUE_OUTPUTS,
-    TRACKING_INPUTS,
+from cosim.components.tracking import (
     TrackingErrors,
-    all_finite,
+    controller_symbols,
     saturate,
+    tracking_component,
     tracking_errors,
 )
 
@@ -45,12 +44,6 @@ CMAC_PARAMETERS: tuple[Variable, ...] = (
     Variable("sigma_min", 0.05, "", "projection lower bound on the widths (not in the paper)"),
     Variable("sigma_max", 10.0, "", "projection upper bound on the widths (not in the paper)"),
 )
-
-STATUS_MESSAGES: tuple[str, ...] = (
-    "non-finite adaptive state (a weight, centre or width is NaN or inf)",
-    "non-finite input (a measured or reference signal is NaN or inf)",
-)
-
 
 @dataclass(frozen=True)
 class CmacDesign:
@@ -77,38 +70,29 @@ def build_cmac_component(design: CmacDesign, n_fields: int, max_step: float) -> 
     params = CMAC_PARAMETERS + design.parameters
     states = layout.state_variables(weight_unit="N.m", input_unit=design.signal_unit)
 
-    t = ca.SX.sym("t")
-    h = ca.SX.sym("h")
-    x = ca.SX.sym("x", layout.size)
-    u = ca.SX.sym("u", len(TRACKING_INPUTS))
-    p = ca.SX.sym("p", len(params))
-    P = {v.name: p[i] for i, v in enumerate(params)}
+    sym = controller_symbols(layout.size, params)
+    P = sym.P
 
-    W, m, sigma = layout.split(x)
-    z = design.signal(tracking_errors(u), P)
+    W, m, sigma = layout.split(sym.x)
+    z = design.signal(tracking_errors(sym.u), P)
     delta = receptive_fields(z, m, sigma)
     tau = saturate(network_output(W, delta) + design.extra_torque(z, delta, P), P["tau_max"])
 
     c = design.rate_factor(P)
     rates = adaptation_rates(z, m, sigma, W, z, c * P["beta_w"], c * P["beta_m"], c * P["beta_sigma"])
     bounds = ProjectionBounds(P["w_max"], P["m_max"], P["sigma_min"], P["sigma_max"])
-    x_next = layout.join(*euler_projected(W, m, sigma, rates, h, bounds))
+    x_next = layout.join(*euler_projected(W, m, sigma, rates, sym.h, bounds))
 
-    x0 = layout.initial(P["w0"], P["m0_min"], P["m0_max"], P["sigma0"])
-    code = ca.if_else(all_finite(x), ca.if_else(all_finite(u), 0, 2), 1)
-
-    names_in = ["t", "x", "u", "p"]
-    return Component(
+    return tracking_component(
+        sym,
         name=design.name,
         description=design.description,
-        inputs=TRACKING_INPUTS,
-        outputs=TORQUE_OUTPUTS + design.signal_outputs,
         parameters=params,
         states=states,
-        initial_state=ca.Function("initial_state", [p], [x0], ["p"], ["x0"]),
-        step=ca.Function("step", [t, x, u, p, h], [x_next], names_in + ["h"], ["x_next"]),
-        output=ca.Function("output", [t, x, u, p], [ca.vertcat(tau, z)], names_in, ["y"]),
-        status=ca.Function("status", [t, x, u, p], [code], names_in, ["code"]),
-        status_messages=STATUS_MESSAGES,
+        signal_outputs=design.signal_outputs,
+        x0=layout.initial(P["w0"], P["m0_min"], P["m0_max"], P["sigma0"]),
+        x_next=x_next,
+        y=ca.vertcat(tau, z),
         max_step=max_step,
+        adaptive_state="a weight, centre or width",
     )

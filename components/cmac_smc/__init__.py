@@ -16,6 +16,7 @@ import casadi as ca
 
 from cosim.component import Component, Variable
 from cosim.components.cmac import CmacDesign, build_cmac_component, parse_options
+from cosim.components.tracking import SLIDING_OUTPUTS, sliding_variable
 
 __all__ = ["CmacSmcOptions", "component", "sliding_variable"]
 
@@ -26,11 +27,6 @@ class CmacSmcOptions:
 
     n_k: int = 11
     max_step: float = 1e-3
-
-
-def sliding_variable(e, de, lam):
-    """s = edot + lambda e (rad/s)."""
-    return de + lam * e
 
 
 def _signal(err, P):
@@ -47,11 +43,6 @@ def _switching_term(s, delta, P):
 
 _PARAMETERS = (Variable("K", 0.5, "N.m", "switching gain of K sign(s) (not in the paper)"),)
 
-_SIGNALS = (
-    Variable("s1", 0.0, "rad/s", "sliding variable of joint 1, edot + lambda e"),
-    Variable("s2", 0.0, "rad/s", "sliding variable of joint 2, edot + lambda e"),
-)
-
 
 def component(**options) -> Component:
     """The cmac_smc Component; options: see :class:`CmacSmcOptions`."""
@@ -60,7 +51,7 @@ def component(**options) -> Component:
         name="cmac_smc",
         description="CMAC adaptive controller on the sliding variable with a switching term",
         parameters=_PARAMETERS,
-        signal_outputs=_SIGNALS,
+        signal_outputs=SLIDING_OUTPUTS,
         signal=_signal,
         rate_factor=_rate_factor,
         extra_torque=_switching_term,

@@ -13,12 +13,13 @@ from dataclasses import dataclass
 import casadi as ca
 
 from cosim.component import Component, Variable
-from cosim.components.cmac.tracking import (
-    TORQUE_OUTPUTS,
-    TRACKING_INPUTS,
-    all_finite,
+from cosim.components.tracking import (
+    SLIDING_OUTPUTS,
+    controller_symbols,
     parse_options,
     saturate,
+    sliding_variable,
+    tracking_component,
     tracking_errors,
 )
 
@@ -39,36 +40,24 @@ PARAMETERS: tuple[Variable, ...] = (
     Variable("tau_max", 1.0, "N.m", "actuator torque limit per motor"),
 )
 
-_SIGNALS = (
-    Variable("s1", 0.0, "rad/s", "sliding variable of joint 1, edot + lambda e"),
-    Variable("s2", 0.0, "rad/s", "sliding variable of joint 2, edot + lambda e"),
-)
-
 
 def component(**options) -> Component:
     """The pd Component; options: see :class:`PdOptions`."""
     opts = parse_options(PdOptions, "pd", options)
-    t, h = ca.SX.sym("t"), ca.SX.sym("h")
-    x = ca.SX.sym("x", 0)
-    u = ca.SX.sym("u", len(TRACKING_INPUTS))
-    p = ca.SX.sym("p", len(PARAMETERS))
-    P = {v.name: p[i] for i, v in enumerate(PARAMETERS)}
-    err = tracking_errors(u)
+    sym = controller_symbols(0, PARAMETERS)
+    P = sym.P
+    err = tracking_errors(sym.u)
     tau = saturate(P["Kp"] * err.e + P["Kd"] * err.de, P["tau_max"])
-    s = err.de + P["lambda"] * err.e
-    code = ca.if_else(all_finite(u), 0, 1)
-    names_in = ["t", "x", "u", "p"]
-    return Component(
+    s = sliding_variable(err.e, err.de, P["lambda"])
+    return tracking_component(
+        sym,
         name="pd",
         description="PD tracking controller (baseline without adaptation)",
-        inputs=TRACKING_INPUTS,
-        outputs=TORQUE_OUTPUTS + _SIGNALS,
         parameters=PARAMETERS,
         states=(),
-        initial_state=ca.Function("initial_state", [p], [ca.SX(0, 1)], ["p"], ["x0"]),
-        step=ca.Function("step", [t, x, u, p, h], [x], names_in + ["h"], ["x_next"]),
-        output=ca.Function("output", [t, x, u, p], [ca.vertcat(tau, s)], names_in, ["y"]),
-        status=ca.Function("status", [t, x, u, p], [code], names_in, ["code"]),
-        status_messages=("non-finite input (a measured or reference signal is NaN or inf)",),
+        signal_outputs=SLIDING_OUTPUTS,
+        x0=ca.SX(0, 1),
+        x_next=sym.x,
+        y=ca.vertcat(tau, s),
         max_step=opts.max_step,
     )

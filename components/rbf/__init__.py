@@ -15,12 +15,13 @@ from dataclasses import dataclass
 import casadi as ca
 
 from cosim.component import Component, Variable
-from cosim.components.cmac.tracking import (
-    TORQUE_OUTPUTS,
-    TRACKING_INPUTS,
-    all_finite,
+from cosim.components.tracking import (
+    SLIDING_OUTPUTS,
+    controller_symbols,
     parse_options,
     saturate,
+    sliding_variable,
+    tracking_component,
     tracking_errors,
 )
 
@@ -47,16 +48,6 @@ PARAMETERS: tuple[Variable, ...] = (
     Variable("w_max", 2.0, "N.m", "projection bound |w_kj| <= w_max"),
 )
 
-_SIGNALS = (
-    Variable("s1", 0.0, "rad/s", "sliding variable of joint 1, edot + lambda e"),
-    Variable("s2", 0.0, "rad/s", "sliding variable of joint 2, edot + lambda e"),
-)
-
-STATUS_MESSAGES: tuple[str, ...] = (
-    "non-finite adaptive state (a weight is NaN or inf)",
-    "non-finite input (a measured or reference signal is NaN or inf)",
-)
-
 
 def hidden_layer(z: ca.SX, n_h: int, c_min, c_max, width) -> ca.SX:
     """h (n_h x 1): h_k = exp(-||z - c_k||^2 / (2 b^2)), centres evenly from c_min to
@@ -78,32 +69,25 @@ def component(**options) -> Component:
         for k in range(1, n_h + 1)
         for j in range(1, n_j + 1)
     )
-    t, h = ca.SX.sym("t"), ca.SX.sym("h")
-    x = ca.SX.sym("x", n_h * n_j)
-    u = ca.SX.sym("u", len(TRACKING_INPUTS))
-    p = ca.SX.sym("p", len(PARAMETERS))
-    P = {v.name: p[i] for i, v in enumerate(PARAMETERS)}
+    sym = controller_symbols(n_h * n_j, PARAMETERS)
+    P = sym.P
 
-    W = ca.reshape(x, n_j, n_h).T  # row-major state order W_1_1, W_1_2, W_2_1, ...
-    err = tracking_errors(u)
-    s = err.de + P["lambda"] * err.e
+    W = ca.reshape(sym.x, n_j, n_h).T  # row-major state order W_1_1, W_1_2, W_2_1, ...
+    err = tracking_errors(sym.u)
+    s = sliding_variable(err.e, err.de, P["lambda"])
     hid = hidden_layer(ca.vertcat(err.e, err.de), n_h, P["c_min"], P["c_max"], P["width"])
     tau = saturate(W.T @ hid + P["Kv"] * s, P["tau_max"])
-    W_next = ca.fmin(ca.fmax(W + h * P["gamma"] * (hid @ s.T), -P["w_max"]), P["w_max"])
-    x0 = P["w0"] * ca.SX.ones(n_h * n_j)
-    code = ca.if_else(all_finite(x), ca.if_else(all_finite(u), 0, 2), 1)
-    names_in = ["t", "x", "u", "p"]
-    return Component(
+    W_next = ca.fmin(ca.fmax(W + sym.h * P["gamma"] * (hid @ s.T), -P["w_max"]), P["w_max"])
+    return tracking_component(
+        sym,
         name="rbf",
         description="adaptive RBF network controller with a robust term Kv s",
-        inputs=TRACKING_INPUTS,
-        outputs=TORQUE_OUTPUTS + _SIGNALS,
         parameters=PARAMETERS,
         states=states,
-        initial_state=ca.Function("initial_state", [p], [x0], ["p"], ["x0"]),
-        step=ca.Function("step", [t, x, u, p, h], [ca.vec(W_next.T)], names_in + ["h"], ["x_next"]),
-        output=ca.Function("output", [t, x, u, p], [ca.vertcat(tau, s)], names_in, ["y"]),
-        status=ca.Function("status", [t, x, u, p], [code], names_in, ["code"]),
-        status_messages=STATUS_MESSAGES,
+        signal_outputs=SLIDING_OUTPUTS,
+        x0=P["w0"] * ca.SX.ones(n_h * n_j),
+        x_next=ca.vec(W_next.T),
+        y=ca.vertcat(tau, s),
         max_step=opts.max_step,
+        adaptive_state="a weight",
     )

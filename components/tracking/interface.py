@@ -1,8 +1,9 @@
 """The joint-space tracking interface every controller of the project shares.
 
 Inputs (in this order): q1 q2 dq1 dq2 q1_ref q2_ref dq1_ref dq2_ref ddq1_ref ddq2_ref.
-The first two outputs are always tau1 tau2 (N.m). It lives with the CMAC core because
-cmac_sd and cmac_smc use it most; rbf and pd import it from here too.
+The first two outputs are always tau1 tau2 (N.m). Also the sliding variable
+s = edot + lambda e that cmac_smc, rbf and pd report, the torque limit, the finiteness
+check and the options parser.
 """
 
 from __future__ import annotations
@@ -19,9 +20,11 @@ from cosim.errors import CosimError
 __all__ = [
     "TRACKING_INPUTS",
     "TORQUE_OUTPUTS",
+    "SLIDING_OUTPUTS",
     "ControllerOptionsError",
     "TrackingErrors",
     "tracking_errors",
+    "sliding_variable",
     "saturate",
     "all_finite",
     "parse_options",
@@ -45,6 +48,11 @@ TORQUE_OUTPUTS: tuple[Variable, ...] = (
     Variable("tau2", 0.0, "N.m", "torque command of motor 2 (saturated at tau_max)"),
 )
 
+SLIDING_OUTPUTS: tuple[Variable, ...] = (
+    Variable("s1", 0.0, "rad/s", "sliding variable of joint 1, edot + lambda e"),
+    Variable("s2", 0.0, "rad/s", "sliding variable of joint 2, edot + lambda e"),
+)
+
 
 class ControllerOptionsError(CosimError, ValueError):
     """An unknown or invalid option of a controller component."""
@@ -63,6 +71,11 @@ def tracking_errors(u: ca.SX) -> TrackingErrors:
     """Split the 10 tracking inputs into e, de and ddq_ref."""
     q, dq, q_ref, dq_ref, dd_ref = u[0:2], u[2:4], u[4:6], u[6:8], u[8:10]
     return TrackingErrors(e=q_ref - q, de=dq_ref - dq, ddq_ref=dd_ref)
+
+
+def sliding_variable(e, de, lam):
+    """s = edot + lambda e (rad/s)."""
+    return de + lam * e
 
 
 def saturate(tau: ca.SX, tau_max: ca.SX) -> ca.SX:
