@@ -13,7 +13,7 @@ from fmpy.validation import validate_fmu
 from cosim.fmu import FmuBuildError, build_fmu
 from cosim.fmu.archive import read_guid
 
-from conftest import accumulator, oscillator
+from fmu_toys import accumulator, oscillator
 
 pytestmark = pytest.mark.needs_cc
 

@@ -11,7 +11,7 @@ from fmpy.validation import validate_fmu
 from cosim.component import substep_times
 from cosim.fmu import build_fmu
 
-from conftest import EDGE_CASES, edge_case
+from fmu_toys import EDGE_CASES, edge_case
 
 pytestmark = pytest.mark.needs_cc
 

@@ -15,7 +15,7 @@ from fmpy import extract, read_model_description
 
 from cosim.fmu import build_fmu
 
-from conftest import EDGE_CASES, edge_case
+from fmu_toys import EDGE_CASES, edge_case
 
 pytestmark = pytest.mark.needs_cc
 

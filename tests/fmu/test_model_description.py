@@ -6,7 +6,7 @@ from fmpy.validation import validate_fmu
 
 from cosim.fmu import generate_sources
 
-from conftest import accumulator, oscillator
+from fmu_toys import accumulator, oscillator
 
 
 def _md(tmp_path, component):

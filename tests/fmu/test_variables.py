@@ -5,7 +5,7 @@ import pytest
 
 from cosim.fmu import VariableTableError, variable_table
 
-from conftest import accumulator, oscillator
+from fmu_toys import accumulator, oscillator
 
 
 def test_oscillator_table_order_and_merged_states():

@@ -13,7 +13,7 @@ from fmpy.fmi1 import FMICallException
 
 from cosim.component import substep_times
 
-from conftest import accumulator, oscillator
+from fmu_toys import accumulator, oscillator
 
 pytestmark = pytest.mark.needs_cc
 ERROR = 3  # fmi2Error
