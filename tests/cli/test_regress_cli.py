@@ -4,6 +4,7 @@ import json
 from pathlib import Path
 
 from cosim.cli import main
+from scenario_yaml import tracking_connections, write_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -19,18 +20,7 @@ components:
 initial:
   - reference.q1_ref -> plant.q1_0
 connections:
-  - plant.q1 -> controller.q1
-  - plant.q2 -> controller.q2
-  - plant.dq1 -> controller.dq1
-  - plant.dq2 -> controller.dq2
-  - reference.q1_ref -> controller.q1_ref
-  - reference.q2_ref -> controller.q2_ref
-  - reference.dq1_ref -> controller.dq1_ref
-  - reference.dq2_ref -> controller.dq2_ref
-  - reference.ddq1_ref -> controller.ddq1_ref
-  - reference.ddq2_ref -> controller.ddq2_ref
-  - controller.tau1 -> plant.tau1
-  - controller.tau2 -> plant.tau2
+""" + tracking_connections() + """\
 variants:
   pd: {label: PD}
   pd_soft:
@@ -43,10 +33,7 @@ metrics:
 
 
 def _setup(tmp_path):
-    s = tmp_path / "tiny.yaml"
-    s.write_text(TINY)
-    b = tmp_path / "baselines"
-    return s, b
+    return write_scenario(tmp_path, TINY, "tiny.yaml"), tmp_path / "baselines"
 
 
 def test_update_then_pass(tmp_path, capsys):

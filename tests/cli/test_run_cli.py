@@ -5,6 +5,7 @@ from pathlib import Path
 import pytest
 
 from cosim.cli import main
+from scenario_yaml import tracking_connections, write_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 TOYS = ROOT / "tests" / "master"
@@ -23,18 +24,7 @@ initial:
   - reference.q1_ref -> plant.q1_0
   - reference.q2_ref -> plant.q2_0
 connections:
-  - plant.q1 -> controller.q1
-  - plant.q2 -> controller.q2
-  - plant.dq1 -> controller.dq1
-  - plant.dq2 -> controller.dq2
-  - reference.q1_ref -> controller.q1_ref
-  - reference.q2_ref -> controller.q2_ref
-  - reference.dq1_ref -> controller.dq1_ref
-  - reference.dq2_ref -> controller.dq2_ref
-  - reference.ddq1_ref -> controller.ddq1_ref
-  - reference.ddq2_ref -> controller.ddq2_ref
-  - controller.tau1 -> plant.tau1
-  - controller.tau2 -> plant.tau2
+""" + tracking_connections() + """\
   - plant.q1 -> disturbance.q1
   - plant.q2 -> disturbance.q2
   - disturbance.tau_d1 -> plant.tau_d1
@@ -53,9 +43,7 @@ metrics:
 
 
 def _scenario(tmp_path, text=SHORT, name="s.yaml"):
-    p = tmp_path / name
-    p.write_text(text)
-    return p
+    return write_scenario(tmp_path, text, name)
 
 
 def test_run_writes_the_results_folder_and_prints_the_table(tmp_path, capsys):

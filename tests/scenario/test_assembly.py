@@ -3,6 +3,7 @@
 import pytest
 
 from cosim.scenario import ScenarioError, assemble, load_scenario
+from scenario_yaml import tracking_connections, write_scenario
 
 BASE = """\
 stop_time: 0.01
@@ -15,24 +16,11 @@ components:
     inputs: {tau_d1: 0.0, tau_d2: 0.0}
   ctrl: {component: pd}
 connections:
-  - plant.q1 -> ctrl.q1
-  - plant.q2 -> ctrl.q2
-  - plant.dq1 -> ctrl.dq1
-  - plant.dq2 -> ctrl.dq2
-  - ref.q1_ref -> ctrl.q1_ref
-  - ref.q2_ref -> ctrl.q2_ref
-  - ref.dq1_ref -> ctrl.dq1_ref
-  - ref.dq2_ref -> ctrl.dq2_ref
-  - ref.ddq1_ref -> ctrl.ddq1_ref
-  - ref.ddq2_ref -> ctrl.ddq2_ref
-  - ctrl.tau1 -> plant.tau1
-  - ctrl.tau2 -> plant.tau2
-"""
+""" + tracking_connections("plant", "ref", "ctrl")
 
 
 def _assemble(tmp_path, text):
-    p = tmp_path / "s.yaml"
-    p.write_text(text)
+    p = write_scenario(tmp_path, text)
     s = load_scenario(p)
     return p, s, assemble(s, s.comparison()[0])
 
