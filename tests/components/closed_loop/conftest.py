@@ -4,11 +4,11 @@ One CasADi step (reference, controller output, plant RK4 step, controller step) 
 over N steps with ``mapaccum``: controller and plant exchange values once per h = 1 ms,
 the controller sampling the plant before its step (zero-order hold on tau).
 
-Reference: a circle of radius 20 mm, period 4 s, in task space, through the plant's
-initial end-effector position, mapped to joint space by the plant's exact inverse
-kinematics inside the graph (dq_ref, ddq_ref by differentiating it in t).
-Uncertainty (READING-NOTES, paper V.B) from t = 4 s, as torques at the motors (tau_d):
-    tau_d1 = 0.05 cos t sign(q1 q2) + 0.01 cos t,  tau_d2 = -0.01 sin t - 0.05 cos t sign(q1 q2)
+Reference: the project's ``reference`` component, a circle of radius 20 mm, period 4 s,
+in task space, starting at rest (1 s ramp-in of the angular rate) at the plant's initial
+end-effector position; it maps the path to joint space by exact inverse kinematics.
+Uncertainty: the ``disturbance`` component (paper V.B, motor torques tau_d from t = 4 s),
+switched on and off by its ``gain``.
 """
 
 from dataclasses import dataclass
@@ -17,7 +17,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from cosim.components import fivebar
+from cosim.components import disturbance, fivebar, reference
 
 H = 1e-3
 RADIUS, PERIOD, T_UNCERTAIN = 0.02, 4.0, 4.0
@@ -46,6 +46,17 @@ class LoopRun:
         return np.abs(np.diff(self.tau[:, w], axis=1)).sum(axis=1) / (w.sum() * H)
 
 
+def _parameter_values(comp, **changes):
+    """The component's default parameters with ``changes`` (numbers or CasADi symbols)."""
+    names = comp.names("parameters")
+    p = dict(zip(names, comp.default_parameters()))
+    unknown = set(changes) - set(p)
+    if unknown:
+        raise KeyError(f"no such {comp.name} parameters: {sorted(unknown)}")
+    p.update(changes)
+    return [p[n] for n in names]
+
+
 class FiveBarLoop:
     def __init__(self, controller, n_steps):
         self.controller = controller
@@ -57,34 +68,29 @@ class FiveBarLoop:
         xp, xc = ca.SX.sym("xp", pl.nx), ca.SX.sym("xc", c.nx)
         pc, unc = ca.SX.sym("pc", c.np), ca.SX.sym("unc")
         q0 = np.array(pl.initial_state(pp)).ravel()[:2]
-        centre = np.array(mdl.forward_kinematics(q0, pp)).ravel() - [RADIUS, 0.0]
-        w = 2 * np.pi / PERIOD
-        xy_ref = centre + RADIUS * ca.vertcat(ca.cos(w * t), ca.sin(w * t))
-        q_ref = mdl.inverse_kinematics(xy_ref, pp)
-        dq_ref = ca.jacobian(q_ref, t)
-        ddq_ref = ca.jacobian(dq_ref, t)
+        start = np.array(mdl.forward_kinematics(q0, pp)).ravel()
+        plant_p = dict(zip(pl.names("parameters"), pp))
+        ref = reference.component()
+        pr = _parameter_values(ref, centre_x=start[0] - RADIUS, centre_y=start[1], radius=RADIUS,
+                               period=PERIOD, phase0=0.0,
+                               **{f"L{i}": plant_p[f"L{i}"] for i in range(1, 6)})
+        no_x = ca.DM(0, 1)
+        yr = ref.output(t, no_x, ca.DM(0, 1), ca.DM(pr))
+        q_ref, dq_ref, ddq_ref, xy_ref = yr[0:2], yr[2:4], yr[4:6], yr[6:8]
         no_u = ca.DM.zeros(pl.nu)
         yp = pl.output(t, xp, no_u, pp)
         q, dq, xy = yp[0:2], yp[4:6], yp[6:8]
         u = ca.vertcat(q, dq, q_ref, dq_ref, ddq_ref)
         yc = c.output(t, xc, u, pc)
-        sg = ca.sign(q[0] * q[1])
-        tau_d = unc * (t >= T_UNCERTAIN) * ca.vertcat(
-            0.05 * ca.cos(t) * sg + 0.01 * ca.cos(t), -0.01 * ca.sin(t) - 0.05 * ca.cos(t) * sg
-        )
+        dist = disturbance.component()
+        tau_d = dist.output(t, no_x, q, ca.vertcat(*_parameter_values(dist, t_on=T_UNCERTAIN, gain=unc)))
         X = ca.vertcat(t, xp, xc)
         Xn = ca.vertcat(t + H, pl.step(t, xp, ca.vertcat(yc[0:2], tau_d), pp, H), c.step(t, xc, u, pc, H))
         out = ca.vertcat(t, q_ref - q, yc[0:4], pl.status(t, xp, no_u, pp), c.status(t, xc, u, pc), u, xy - xy_ref)
         self._F = ca.Function("loop", [X, pc, unc], [Xn, out]).mapaccum("loop_N", n_steps)
 
     def parameters(self, **changes):
-        names = self.controller.names("parameters")
-        p = dict(zip(names, self.controller.default_parameters()))
-        unknown = set(changes) - set(p)
-        if unknown:
-            raise KeyError(f"no such controller parameters: {sorted(unknown)}")
-        p.update(changes)
-        return [float(p[n]) for n in names]
+        return [float(v) for v in _parameter_values(self.controller, **changes)]
 
     def run(self, uncertainty=False, **changes):
         p = self.parameters(**changes)
