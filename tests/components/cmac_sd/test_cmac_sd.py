@@ -1,11 +1,11 @@
 """cmac_sd: output and step against numpy, signs of the laws, learning on a toy plant."""
 
-import casadi as ca
 import numpy as np
 import pytest
 
 from cosim.components import cmac_sd
 from cosim.components.cmac import ControllerOptionsError
+from toy_joint_plant import toy_tracking_loop
 
 C = cmac_sd.component()
 NAMES = C.names("parameters")
@@ -117,35 +117,7 @@ A, STIFF, G0, LOAD = 5.0, 5.0, 2.0, (-3.0, 2.0)
 H, N = 1e-3, 20000
 
 
-def toy_closed_loop(component):
-    """One CasADi step of toy plant (RK4, tau held) + controller, mapped over N steps."""
-    t = ca.SX.sym("t")
-    xp = ca.SX.sym("xp", 4)
-    xc = ca.SX.sym("xc", component.nx)
-    pc = ca.SX.sym("pc", component.np)
-    w = 0.5
-    qd = ca.vertcat(0.2 * ca.sin(w * t), 0.1 * ca.cos(w * t))
-    dqd = ca.vertcat(0.2 * w * ca.cos(w * t), -0.1 * w * ca.sin(w * t))
-    ddqd = -w * w * qd
-    u = ca.vertcat(xp[0:2], xp[2:4], qd, dqd, ddqd)
-    y = component.output(t, xc, u, pc)
-    tau = y[0:2]
-
-    def rhs(z):
-        return ca.vertcat(z[2:4], -A * z[2:4] - STIFF * ca.sin(z[0:2]) + G0 * tau + ca.DM(LOAD))
-
-    k1 = rhs(xp)
-    k2 = rhs(xp + H / 2 * k1)
-    k3 = rhs(xp + H / 2 * k2)
-    k4 = rhs(xp + H * k3)
-    xpn = xp + H / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    X = ca.vertcat(t, xp, xc)
-    Xn = ca.vertcat(t + H, xpn, component.step(t, xc, u, pc, H))
-    f = ca.Function("f", [X, pc], [Xn, ca.vertcat(qd - xp[0:2], tau, y[2:4])])
-    return f.mapaccum("F", N)
-
-
-TOY = toy_closed_loop(C)
+TOY = toy_tracking_loop(C, a=A, stiffness=STIFF, g0=G0, load=LOAD, w=0.5, h=H, n_steps=N)
 
 
 def run_toy(**kw):

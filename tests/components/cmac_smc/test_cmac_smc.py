@@ -1,10 +1,10 @@
 """cmac_smc: output and step against numpy, law signs, learning and chattering on a toy plant."""
 
-import casadi as ca
 import numpy as np
 import pytest
 
 from cosim.components import cmac_sd, cmac_smc
+from toy_joint_plant import toy_tracking_loop
 
 C = cmac_smc.component()
 NAMES = C.names("parameters")
@@ -80,23 +80,7 @@ H, N = 1e-3, 10000
 
 
 def toy_loop(comp):
-    t, xp = ca.SX.sym("t"), ca.SX.sym("xp", 4)
-    xc, pc = ca.SX.sym("xc", comp.nx), ca.SX.sym("pc", comp.np)
-    w = 1.0
-    qd = ca.vertcat(0.2 * ca.sin(w * t), 0.1 * ca.cos(w * t))
-    u = ca.vertcat(xp, qd, w * ca.vertcat(0.2 * ca.cos(w * t), -0.1 * ca.sin(w * t)), -w * w * qd)
-    y = comp.output(t, xc, u, pc)
-
-    def rhs(z):
-        return ca.vertcat(z[2:4], -A * z[2:4] - STIFF * ca.sin(z[0:2]) + G0 * y[0:2] + ca.DM(LOAD))
-
-    k1 = rhs(xp)
-    k2 = rhs(xp + H / 2 * k1)
-    k3 = rhs(xp + H / 2 * k2)
-    k4 = rhs(xp + H * k3)
-    X = ca.vertcat(t, xp, xc)
-    Xn = ca.vertcat(t + H, xp + H / 6 * (k1 + 2 * k2 + 2 * k3 + k4), comp.step(t, xc, u, pc, H))
-    return ca.Function("f", [X, pc], [Xn, ca.vertcat(qd - xp[0:2], y[0:2])]).mapaccum("F", N)
+    return toy_tracking_loop(comp, a=A, stiffness=STIFF, g0=G0, load=LOAD, w=1.0, h=H, n_steps=N)
 
 
 def run(comp, p):

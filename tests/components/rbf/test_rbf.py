@@ -1,10 +1,10 @@
 """rbf: output and step against numpy, weight-law sign, learning on a toy plant."""
 
-import casadi as ca
 import numpy as np
 import pytest
 
 from cosim.components import rbf
+from toy_joint_plant import toy_tracking_loop
 
 C = rbf.component()
 NAMES = C.names("parameters")
@@ -67,23 +67,7 @@ H, N = 1e-3, 20000
 
 
 def toy_loop():
-    t, xp = ca.SX.sym("t"), ca.SX.sym("xp", 4)
-    xc, pc = ca.SX.sym("xc", C.nx), ca.SX.sym("pc", C.np)
-    w = 0.5
-    qd = ca.vertcat(0.2 * ca.sin(w * t), 0.1 * ca.cos(w * t))
-    u = ca.vertcat(xp, qd, w * ca.vertcat(0.2 * ca.cos(w * t), -0.1 * ca.sin(w * t)), -w * w * qd)
-    y = C.output(t, xc, u, pc)
-
-    def rhs(z):
-        return ca.vertcat(z[2:4], -A * z[2:4] - STIFF * ca.sin(z[0:2]) + G0 * y[0:2] + ca.DM(LOAD))
-
-    k1 = rhs(xp)
-    k2 = rhs(xp + H / 2 * k1)
-    k3 = rhs(xp + H / 2 * k2)
-    k4 = rhs(xp + H * k3)
-    X = ca.vertcat(t, xp, xc)
-    Xn = ca.vertcat(t + H, xp + H / 6 * (k1 + 2 * k2 + 2 * k3 + k4), C.step(t, xc, u, pc, H))
-    return ca.Function("f", [X, pc], [Xn, qd - xp[0:2]]).mapaccum("F", N)
+    return toy_tracking_loop(C, a=A, stiffness=STIFF, g0=G0, load=LOAD, w=0.5, h=H, n_steps=N)
 
 
 def test_learning_on_toy_plant_reduces_error():
@@ -92,7 +76,7 @@ def test_learning_on_toy_plant_reduces_error():
 
     def rms(**kw):
         p = params(tau_max=100.0, w_max=100.0, Kv=0.02, **kw)
-        e = np.array(F(np.concatenate([[0.0, 0.2, -0.1, 0.0, 0.0], np.zeros(C.nx)]), p)[1])
+        e = np.array(F(np.concatenate([[0.0, 0.2, -0.1, 0.0, 0.0], np.zeros(C.nx)]), p)[1])[0:2]
         return np.sqrt((e[:, last] ** 2).mean(axis=1))
 
     # gamma small enough for this toy: the network acts as an integral gain gamma sum(h^2) lambda.
