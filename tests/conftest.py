@@ -1,16 +1,13 @@
-"""Shared test configuration: the ``needs_cc`` marker skips where no C compiler exists."""
-
-import shutil
+"""Shared test configuration: the ``needs_cc`` marker skips where no C compiler exists
+(the same rule as building: :func:`cosim.fmu.build.have_c_compiler`)."""
 
 import pytest
 
-
-def _have_cc() -> bool:
-    return any(shutil.which(cc) for cc in ("cc", "gcc", "clang"))
+from cosim.fmu.build import have_c_compiler
 
 
 def pytest_collection_modifyitems(config, items):
-    if _have_cc():
+    if have_c_compiler():
         return
     skip = pytest.mark.skip(reason="no C compiler on this machine")
     for item in items:

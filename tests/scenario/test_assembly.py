@@ -88,3 +88,30 @@ def test_connected_input_given_a_value_and_bad_record(tmp_path):
     assert "components.plant.inputs.tau1: input plant.tau1 is connected and also given a value" in msg
     msg = _error(tmp_path, BASE + "record: [plant.q9]\n")
     assert msg.startswith(f"{p}:23: record[0]: 'plant' has no output 'q9'")
+
+
+def test_auto_backend_follows_the_one_compiler_rule(tmp_path, monkeypatch):
+    """`auto` uses cosim.fmu.build.find_c_compiler: CC when set (and existing), else
+    cc, gcc or clang on PATH; the tests' needs_cc marker uses the same function."""
+    from cosim.fmu import build
+    from cosim.scenario import resolve_backend
+
+    s = load_scenario(write_scenario(tmp_path, BASE.replace("backend: inprocess", "backend: auto")))
+    spec = s.units_of(s.comparison()[0])[2]
+    bindir = tmp_path / "bin"
+    bindir.mkdir()
+    clang = bindir / "clang"
+    clang.write_text("#!/bin/sh\nexit 0\n")
+    clang.chmod(0o755)
+    monkeypatch.delenv("CC", raising=False)
+    monkeypatch.setenv("PATH", str(bindir))  # only "clang": the old rule (CC, cc, gcc) missed it
+    assert build.find_c_compiler() == str(clang)
+    assert resolve_backend(spec, s) == "fmu"
+    monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))  # a CC that does not exist
+    assert build.find_c_compiler() is None and not build.have_c_compiler()
+    assert resolve_backend(spec, s) == "inprocess"
+    with pytest.raises(build.FmuBuildError, match="C compiler CC=.*no-such-cc.* not found"):
+        build._compiler()
+    monkeypatch.setenv("PATH", str(tmp_path / "empty"))
+    monkeypatch.delenv("CC")
+    assert resolve_backend(spec, s) == "inprocess"

@@ -95,3 +95,11 @@ def test_duplicate_key_and_all_problems_listed(tmp_path):
     assert "duplicate key" in problems[0].message and "'newton' is not one of" in problems[1].message
     with pytest.raises(ScenarioError, match=r"\(and 1 more problem\(s\)\)$"):
         load_scenario(path)
+
+
+@pytest.mark.parametrize("text, kind", [("- a\n- b\n", "a list"), ("just words\n", "str 'just words'")])
+def test_top_level_that_is_not_a_mapping_is_named(tmp_path, text, kind):
+    path = _write(tmp_path, text)
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario(path)
+    assert str(exc.value) == f"{path}:1: scenario: expected a mapping of keys, got {kind}"

@@ -29,7 +29,7 @@ from cosim.fmu.model_description import GUID_PLACEHOLDER, model_description
 from cosim.fmu.variables import VariableTable, variable_table
 
 __all__ = ["FmuBuildError", "FmuSources", "generate_sources", "build_fmu",
-           "compile_binary", "project_root", "default_fmu_dir", "user_cache_fmu_dir",
+           "compile_binary", "find_c_compiler", "have_c_compiler", "C_COMPILERS", "project_root", "default_fmu_dir", "user_cache_fmu_dir",
            "wrapper_dir", "COMMON_FLAGS", "WRAPPER_FILES", "WRAPPER_PACKAGE"]
 
 # -ffp-contract=off: no fused multiply-add, so the C code rounds like CasADi's VM.
@@ -155,10 +155,37 @@ def generate_sources(component: Component) -> FmuSources:
     return FmuSources(table, guid, md, tuple(sorted(files.items())))
 
 
+C_COMPILERS = ("cc", "gcc", "clang")
+
+
+def find_c_compiler() -> str | None:
+    """The C compiler FMUs are built with: ``$CC`` when set (a program name or path; None
+    when it does not exist), else the first of ``C_COMPILERS`` on PATH, else None.
+
+    The one rule for every caller: building, the ``auto`` backend of scenarios and the
+    ``needs_cc`` marker of the tests."""
+    cc = os.environ.get("CC", "").strip()
+    if cc:
+        return shutil.which(cc)
+    for name in C_COMPILERS:
+        found = shutil.which(name)
+        if found:
+            return found
+    return None
+
+
+def have_c_compiler() -> bool:
+    """Whether :func:`find_c_compiler` finds one."""
+    return find_c_compiler() is not None
+
+
 def _compiler() -> str:
-    cc = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
-    if not cc:
-        raise FmuBuildError("no C compiler found (set CC or install gcc)")
+    cc = find_c_compiler()
+    if cc is None:
+        cc_env = os.environ.get("CC", "").strip()
+        if cc_env:
+            raise FmuBuildError(f"C compiler CC={cc_env!r} not found")
+        raise FmuBuildError(f"no C compiler found (set CC or install one of {', '.join(C_COMPILERS)})")
     return cc
 
 

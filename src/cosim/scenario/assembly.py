@@ -18,13 +18,12 @@ from __future__ import annotations
 import hashlib
 import importlib
 import json
-import os
-import shutil
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping
 
 from cosim.errors import CosimError
+from cosim.fmu.build import have_c_compiler
 from cosim.master import (
     AlgebraicLoopError,
     Endpoint,
@@ -42,10 +41,6 @@ from cosim.scenario.located import Problem, ScenarioError
 from cosim.scenario.schema import Scenario, UnitSpec, Variant
 
 __all__ = ["Assembly", "assemble", "resolve_backend", "have_c_compiler", "system_problems"]
-
-
-def have_c_compiler() -> bool:
-    return bool(os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc"))
 
 
 def resolve_backend(spec: UnitSpec, scenario: Scenario) -> str:

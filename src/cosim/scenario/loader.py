@@ -214,6 +214,9 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
     if root is None:
         r.problem(None, "(top level)", "empty scenario file")
         return None, r.problems
+    if not isinstance(root, yaml.MappingNode):
+        r.problem(root, "scenario", f"expected a mapping of keys, got {r.kind(root)}")
+        return None, r.problems
     m = r.mapping(root, "", _TOP, ("stop_time", "step_size", "components"))
     if m is None:
         return None, r.problems

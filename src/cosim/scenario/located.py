@@ -108,7 +108,7 @@ class NodeReader:
         if isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:null":
             out: dict[str, tuple[yaml.Node, yaml.Node]] = {}
         elif not isinstance(node, yaml.MappingNode):
-            self.problem(node, key, f"expected a mapping, got {self._kind(node)}")
+            self.problem(node, key, f"expected a mapping, got {self.kind(node)}")
             return None
         else:
             out = {}
@@ -136,14 +136,14 @@ class NodeReader:
         if isinstance(node, yaml.ScalarNode) and node.tag == "tag:yaml.org,2002:null":
             return []
         if not isinstance(node, yaml.SequenceNode):
-            self.problem(node, key, f"expected a list, got {self._kind(node)}")
+            self.problem(node, key, f"expected a list, got {self.kind(node)}")
             return None
         return list(node.value)
 
     def string(self, node: yaml.Node, key: str, choices: tuple[str, ...] = ()) -> str | None:
         v = self.value(node) if isinstance(node, yaml.ScalarNode) else None
         if not isinstance(v, str):
-            self.problem(node, key, f"expected a string, got {self._kind(node, v)}")
+            self.problem(node, key, f"expected a string, got {self.kind(node, v)}")
             return None
         if choices and v not in choices:
             self.problem(node, key, f"{v!r} is not one of {', '.join(choices)}")
@@ -158,7 +158,7 @@ class NodeReader:
             except ValueError:
                 pass
         if isinstance(v, bool) or not isinstance(v, (int, float)):
-            self.problem(node, key, f"expected a number, got {self._kind(node, v)}")
+            self.problem(node, key, f"expected a number, got {self.kind(node, v)}")
             return None
         v = float(v)
         if v != v or v in (float("inf"), float("-inf")):
@@ -169,7 +169,8 @@ class NodeReader:
             return None
         return v
 
-    def _kind(self, node: yaml.Node, value: Any = None) -> str:
+    def kind(self, node: yaml.Node, value: Any = None) -> str:
+        """What ``node`` is, for messages: "a list", "str 'x'", "nothing (null)"."""
         if isinstance(node, yaml.ScalarNode):
             v = self.value(node) if value is None else value
             if v is None:
