@@ -17,7 +17,6 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import control
 import numpy as np
 
 from cosim.analysis.plant_grid import (

@@ -12,11 +12,14 @@ from pathlib import Path
 
 import numpy as np
 
+from cosim.component import substep_count
+
 from .model import model
+from .plant import MAX_STEP
 from .parameters import FiveBarParameters
 from .validity import ConfigurationError, Tolerances, check_configuration, diagnose, margins
 
-__all__ = ["OpenLoopRun", "simulate_open_loop", "plot_run"]
+__all__ = ["OpenLoopRun", "simulate_open_loop", "plot_run", "holding_torques"]
 
 
 @dataclass(frozen=True)
@@ -29,6 +32,16 @@ class OpenLoopRun:
     states: np.ndarray
     end_effector: np.ndarray
     passive: np.ndarray
+
+
+def holding_torques(params: FiveBarParameters) -> tuple[float, float]:
+    """Motor torques (N.m) that hold the initial pose (q1_0, q2_0) at rest: g(q0)."""
+    tol = Tolerances()
+    pv = params.vector()
+    x0 = np.array([params.q1_0, params.q2_0, 0.0, 0.0])
+    check_configuration(x0, pv, tol, what="initial pose")
+    g0 = np.array(model(tolerances=tol).gravity(x0[:2], pv)).ravel()
+    return float(g0[0]), float(g0[1])
 
 
 def simulate_open_loop(
@@ -51,9 +64,9 @@ def simulate_open_loop(
     states = np.empty((n + 1, 4))
     states[0] = x
     u = [float(v) for v in torque]
+    # the step is RK4 with internal substeps sized for h <= MAX_STEP: split longer steps
+    sub = substep_count(step, MAX_STEP)
     for k in range(n):
-        # the step is RK4 with 4 internal substeps sized for h <= 1 ms: split longer steps
-        sub = max(1, int(np.ceil(step / 1e-3 - 1e-9)))
         x_next = x
         for _ in range(sub):
             x_next = np.array(fns.step(x_next, u, pv, step / sub)).ravel()

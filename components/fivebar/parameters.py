@@ -21,6 +21,8 @@ from typing import Any, Mapping, NamedTuple
 from cosim.errors import CosimError
 
 __all__ = [
+    "POSITIVE_PARAMETERS",
+    "NONNEGATIVE_PARAMETERS",
     "PARAMETER_NAMES",
     "PARAMETER_UNITS",
     "NP",
@@ -30,6 +32,12 @@ __all__ = [
     "unpack",
     "index",
 ]
+
+# Physical ranges, checked here and (as a status code) in every simulation: see validity.
+POSITIVE_PARAMETERS: tuple[str, ...] = ("L1", "L2", "L3", "L4", "L5")
+NONNEGATIVE_PARAMETERS: tuple[str, ...] = (
+    "m1", "m2", "m3", "m4", "lc1", "lc2", "lc3", "lc4", "J1", "J2", "J3", "J4", "Lm1", "Lm2",
+)
 
 _ROD_L = 0.127  # m, Table I
 _ROD_M = 0.065  # kg, Table I
@@ -84,14 +92,13 @@ class FiveBarParameters:
                 )
             if not math.isfinite(value):
                 raise ParameterError(f"five-bar parameter {f.name!r} must be finite, got {value!r}")
-        for name in ("L1", "L2", "L3", "L4", "L5"):
+        for name in POSITIVE_PARAMETERS:
             if not getattr(self, name) > 0:
                 raise ParameterError(
                     f"five-bar parameter {name!r} (link length, m) must be > 0, "
                     f"got {getattr(self, name)!r}"
                 )
-        for name in ("m1", "m2", "m3", "m4", "lc1", "lc2", "lc3", "lc4",
-                     "J1", "J2", "J3", "J4", "Lm1", "Lm2"):
+        for name in NONNEGATIVE_PARAMETERS:
             if getattr(self, name) < 0:
                 raise ParameterError(
                     f"five-bar parameter {name!r} must be >= 0, got {getattr(self, name)!r}"

@@ -7,7 +7,9 @@ Checks, in this order (status code = position + 1; 0 = valid):
 3. loop cannot close: |P2 - P1| > L3 + L4 or |P2 - P1| < |L3 - L4|;
 4. near singularity of the closure Jacobian: sigma_min/sigma_max of d(loop)/d(q3, q4)
    below ``closure_tolerance`` (links 3 and 4 nearly collinear, or P1 = P2 when L3 = L4);
-5. reduced mass matrix losing rank: lambda_min/lambda_max of M(q) below ``mass_tolerance``.
+5. reduced mass matrix losing rank: lambda_min/lambda_max of M(q) below ``mass_tolerance``;
+6. parameter out of range: a link length <= 0, or a mass, centre distance, inertia or
+   motor viscosity < 0 (checked first: nothing else means anything then).
 
 Each check is written so that a NaN measure FAILS it (comparisons with NaN are false),
 so an invalid state can never pass as valid.
@@ -25,7 +27,15 @@ from cosim.errors import CosimError
 
 from . import dynamics as dyn
 from . import kinematics as kin
-from .parameters import NP, FiveBarParameters, unpack
+from .parameters import (
+    NONNEGATIVE_PARAMETERS,
+    NP,
+    PARAMETER_NAMES,
+    POSITIVE_PARAMETERS,
+    FiveBarParameters,
+    ParameterError,
+    unpack,
+)
 
 __all__ = [
     "Tolerances",
@@ -35,6 +45,7 @@ __all__ = [
     "STATUS_CANNOT_CLOSE",
     "STATUS_CLOSURE_SINGULAR",
     "STATUS_MASS_RANK",
+    "STATUS_BAD_PARAMETER",
     "status_messages",
     "status_code",
     "mass_conditioning",
@@ -50,6 +61,7 @@ STATUS_NOT_FINITE = 2
 STATUS_CANNOT_CLOSE = 3
 STATUS_CLOSURE_SINGULAR = 4
 STATUS_MASS_RANK = 5
+STATUS_BAD_PARAMETER = 6
 
 
 class ConfigurationError(CosimError, ValueError):
@@ -82,6 +94,8 @@ def status_messages(tol: Tolerances) -> tuple[str, ...]:
         f"(sigma_min/sigma_max of d loop/d(q3, q4) < {tol.closure:g})",
         "reduced mass matrix M(q) losing rank: "
         f"lambda_min/lambda_max < {tol.mass:g} (check masses and inertias)",
+        "five-bar parameter out of range: link lengths L1..L5 must be > 0; masses, centre "
+        "distances, inertias and Lm1, Lm2 >= 0",
     )
 
 
@@ -98,6 +112,11 @@ def status_code(x, p, tol: Tolerances):
     """Status code (see the module docstring) of state x under parameters p, an expression."""
     s = unpack(p)
     q = x[0:2]
+    in_range = 1
+    for name in POSITIVE_PARAMETERS:
+        in_range = ca.logic_and(in_range, p[PARAMETER_NAMES.index(name)] > 0)
+    for name in NONNEGATIVE_PARAMETERS:
+        in_range = ca.logic_and(in_range, p[PARAMETER_NAMES.index(name)] >= 0)
     mode_ok = ca.logic_or(s.mode == 1, s.mode == -1)
     finite = 1
     for i in range(x.numel()):
@@ -110,11 +129,14 @@ def status_code(x, p, tol: Tolerances):
     regular = cond >= tol.closure
     mass_ok = mass_conditioning(dyn.mass_matrix(q, p)) >= tol.mass
     return ca.if_else(
-        mode_ok == 0, STATUS_INVALID_MODE,
-        ca.if_else(finite == 0, STATUS_NOT_FINITE,
-                   ca.if_else(closes == 0, STATUS_CANNOT_CLOSE,
-                              ca.if_else(regular == 0, STATUS_CLOSURE_SINGULAR,
-                                         ca.if_else(mass_ok == 0, STATUS_MASS_RANK, STATUS_OK)))),
+        in_range == 0, STATUS_BAD_PARAMETER,
+        ca.if_else(
+            mode_ok == 0, STATUS_INVALID_MODE,
+            ca.if_else(finite == 0, STATUS_NOT_FINITE,
+                       ca.if_else(closes == 0, STATUS_CANNOT_CLOSE,
+                                  ca.if_else(regular == 0, STATUS_CLOSURE_SINGULAR,
+                                             ca.if_else(mass_ok == 0, STATUS_MASS_RANK,
+                                                        STATUS_OK))))),
     )
 
 
@@ -142,9 +164,12 @@ def margins(x, params) -> dict[str, float]:
 def diagnose(x, params: FiveBarParameters | list | tuple, tol: Tolerances = Tolerances()) -> str | None:
     """None when the state is valid, else a one-line message with the numbers that failed."""
     p = params.vector() if isinstance(params, FiveBarParameters) else [float(v) for v in params]
-    pp = FiveBarParameters.from_vector(p) if p[24] in (1.0, -1.0) else None
-    if pp is None:
+    if p[24] not in (1.0, -1.0):
         return f"invalid assembly mode: parameter 'mode' must be +1 or -1, got {p[24]!r}"
+    try:
+        pp = FiveBarParameters.from_vector(p)
+    except ParameterError as exc:  # a length <= 0, a negative mass...
+        return str(exc)
     x = [float(v) for v in x]
     if not all(math.isfinite(v) for v in x):
         return (f"five-bar state is not finite: (q1, q2, dq1, dq2) = {tuple(x)} (the step left "

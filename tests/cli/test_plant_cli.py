@@ -47,3 +47,30 @@ def test_simulation_is_deterministic():
     a = simulate_open_loop(FiveBarParameters(), (0.05, 0.1, 0.0, 0.0), 0.2)
     b = simulate_open_loop(FiveBarParameters(), (0.05, 0.1, 0.0, 0.0), 0.2)
     assert np.array_equal(a.states, b.states)
+
+
+def test_default_torques_hold_the_initial_pose_against_gravity(tmp_path, capsys):
+    from cosim.components.fivebar import model
+
+    rc = main(["plant", "simulate", "--time", "1", "--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert rc == 0 and "(holding q0)" in out
+    p = FiveBarParameters()
+    g0 = np.array(model().gravity([p.q1_0, p.q2_0], p.vector())).ravel()
+    tau = [float(v) for v in re.search(r"tau = \((\S+), (\S+)\) N.m", out).groups()]
+    assert tau == pytest.approx(g0, rel=1e-5)
+    # an equilibrium: the pose stays put (it drifts away only from rounding, at +0.2 1/s)
+    q1 = float(re.search(r"q1 = (-?[0-9.]+) rad", out).group(1))
+    assert abs(q1 - p.q1_0) < 1e-6
+    # and without the holding torques gravity moves it
+    run = simulate_open_loop(p, (0.0, 0.0, 0.0, 0.0), 1.0)
+    assert abs(run.states[-1, 0] - p.q1_0) > 1e-2
+
+
+def test_unwritable_output_folder_is_one_line_error(tmp_path, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    rc = main(["plant", "simulate", "--time", "0.1", "--out", str(blocker / "sub")])
+    err = capsys.readouterr().err.strip()
+    assert rc == 1 and err.startswith("cosim: error:") and "\n" not in err
+    assert str(blocker) in err

@@ -2,7 +2,8 @@
 
 Each module in ``SUBCOMMANDS`` defines ``register(subparsers)``, which adds its parser
 and sets ``func(args) -> int`` as the default. A :class:`~cosim.errors.CosimError`
-raised by a subcommand is printed as one line on stderr with exit status 1.
+raised by a subcommand is printed as one line on stderr with exit status 1; so is an
+``OSError`` (an output folder that cannot be created, a file that cannot be read).
 """
 
 from __future__ import annotations
@@ -47,6 +48,10 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args) or 0)
     except CosimError as exc:
         print(f"cosim: error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:  # a folder or file the user named cannot be read or written
+        where = f": {exc.filename}" if exc.filename else ""
+        print(f"cosim: error: {exc.strerror or exc}{where}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("cosim: interrupted", file=sys.stderr)

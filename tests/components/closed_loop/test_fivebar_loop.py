@@ -27,8 +27,9 @@ def test_keeps_the_tip_on_the_circle(runs, name, case):
     assert np.all(r.plant_status == 0) and np.all(r.controller_status == 0)
     after = r.window(1.0)
     tip = np.hypot(*r.task_error[:, after])
-    # Within a quarter of the radius after 1 s: the tip traces the circle, not a blob.
-    assert tip.max() < RADIUS / 4, tip.max()
+    # Within 5 % of the radius (1 mm) after 1 s: the tip traces the circle. The linear
+    # (robust/PD) part alone gives ~0.45 mm here; a controller twice as bad fails.
+    assert tip.max() < RADIUS / 20, tip.max()
     tau_max = 1.0
     assert np.abs(r.tau).max() <= tau_max + 1e-12
 

@@ -48,10 +48,19 @@ def test_invalid_mode_is_refused_by_parameters_and_by_status():
     assert "must be +1 or -1" in validity.diagnose([1.8, 1.35, 0, 0], pv)
 
 
+@pytest.mark.parametrize("name, value", [("L1", -0.1), ("L5", 0.0), ("m3", -0.01), ("Lm2", -1.0)])
+def test_parameter_out_of_range_is_flagged_by_status_and_diagnosis(name, value):
+    pv = fb.FiveBarParameters().vector()
+    pv[fb.PARAMETER_NAMES.index(name)] = value  # as an FMU or linearisation user could set it
+    assert int(MODEL.status([1.8, 1.35, 0, 0], pv)) == validity.STATUS_BAD_PARAMETER
+    assert f"'{name}'" in validity.diagnose([1.8, 1.35, 0, 0], pv)
+    assert int(MODEL.status([1.8, 1.35, 0, 0], fb.FiveBarParameters().vector())) == validity.STATUS_OK
+
+
 def test_status_codes_and_messages_of_the_component():
     comp = fb.component()
     pv = comp.default_parameters()
-    assert len(comp.status_messages) == 5
+    assert len(comp.status_messages) == 6
     cases = {
         validity.STATUS_OK: [1.8, 1.35, 0, 0],
         validity.STATUS_NOT_FINITE: [1.8, float("nan"), 0, 0],
