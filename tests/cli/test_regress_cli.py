@@ -1,9 +1,15 @@
 """`cosim regress`: pass, fail naming scenario/variant/metric, --update, missing baseline."""
 
+import contextlib
+import io
 import json
 from pathlib import Path
 
+import pytest
+
 from cosim.cli import main
+from cosim.cli.regress import DEFAULT_TOLERANCES
+from cosim.scenario import load_scenario
 from scenario_yaml import tracking_connections, write_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -86,7 +92,43 @@ def test_missing_baseline_and_missing_variant(tmp_path, capsys):
 
 
 def test_project_baselines_hold(capsys):
-    # The regression CI runs: nominal and uncertain, 4 variants each, 10 s at h = 1 ms.
+    # The regression CI runs: every baseline in scenarios/baselines, 10 s at h = 1 ms each.
     assert main(["regress", "--quiet"]) == 0, capsys.readouterr().err
-    assert sorted(p.name for p in (ROOT / "scenarios" / "baselines").glob("*.json")) == [
-        "nominal.json", "uncertain.json"]
+    folder = ROOT / "scenarios"
+    scenarios = {load_scenario(p).name: p.resolve() for p in folder.glob("*.yaml")}
+    baselines = {p.stem: p for p in (folder / "baselines").glob("*.json")}
+    assert scenarios and set(scenarios) == set(baselines)  # each scenario has one, and vice versa
+    for name, path in baselines.items():
+        assert (path.parent / json.loads(path.read_text())["scenario"]).resolve() == scenarios[name]
+
+
+def test_update_outside_the_project_writes_beside_the_scenario(tmp_path, capsys):
+    """Without --baselines a scenario's baseline is <its folder>/baselines/NAME.json, never
+    the project's scenarios/baselines/."""
+    project = sorted(p.name for p in (ROOT / "scenarios" / "baselines").iterdir())
+    (tmp_path / "elsewhere").mkdir()
+    s = write_scenario(tmp_path / "elsewhere", TINY, "tiny.yaml")
+    assert main(["regress", str(s), "--update", "--quiet"]) == 0
+    written = tmp_path / "elsewhere" / "baselines" / "tiny.json"
+    assert json.loads(written.read_text())["scenario"] == "../tiny.yaml"
+    assert sorted(p.name for p in (ROOT / "scenarios" / "baselines").iterdir()) == project
+    assert main(["regress", str(s), "--quiet"]) == 0  # found there again
+    assert main(["regress", "--baselines", str(written.parent)]) == 0
+    assert "ok   tiny: 2 variants" in capsys.readouterr().out
+    help_text = _help()
+    assert "DIR/baselines/NAME.json" in help_text and "--baselines DIR" in help_text
+
+
+def _help() -> str:
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out), pytest.raises(SystemExit):
+        main(["regress", "--help"])
+    return " ".join(out.getvalue().split())
+
+
+def test_default_tolerances_are_read_only():
+    with pytest.raises(TypeError):
+        DEFAULT_TOLERANCES["default"] = {"rel": 1.0}
+    with pytest.raises(TypeError):
+        DEFAULT_TOLERANCES["chattering"]["rel"] = 1.0
+    assert DEFAULT_TOLERANCES["default"]["rel"] == 1e-6

@@ -2,8 +2,15 @@
 
     cosim regress [SCENARIO.yaml ...] [--baselines DIR] [--update] [--quiet]
 
-A baseline ``scenarios/baselines/NAME.json`` holds the scenario file (relative to the
-baseline), per-metric tolerances and the expected metrics of every variant::
+Where baselines live: the baseline of ``DIR/x.yaml`` (scenario name NAME) is
+``DIR/baselines/NAME.json``, in a folder beside the scenario file, so the project's
+``scenarios/*.yaml`` have theirs in ``scenarios/baselines/`` and a scenario elsewhere
+never writes into the project. ``--baselines DIR`` puts (and looks for) every baseline
+in DIR instead. Without scenario files, every baseline in ``--baselines DIR`` (default:
+the project's ``scenarios/baselines/``) is checked against the scenario it names.
+
+A baseline ``NAME.json`` holds the scenario file (relative to the baseline), per-metric
+tolerances and the expected metrics of every variant::
 
     {"scenario": "../nominal.yaml",
      "tolerances": {"default": {"rel": 1e-6, "abs": 1e-12}, "chattering": {...}},
@@ -22,21 +29,25 @@ import json
 import sys
 import time
 from pathlib import Path
+from types import MappingProxyType
+from typing import Mapping
 
 from cosim.errors import CosimError
 from cosim.results import flatten, metrics_document
 from cosim.scenario import load_scenario, run_scenario
 
-__all__ = ["register", "DEFAULT_TOLERANCES", "BaselineError", "compare", "default_baseline_dir"]
+__all__ = ["register", "DEFAULT_TOLERANCES", "BaselineError", "compare", "default_baseline_dir",
+           "baseline_path"]
 
 # Relative tolerances allow for libm and compiler differences between machines; the
 # chattering measure and maxima of switching controllers move most.
-DEFAULT_TOLERANCES = {
-    "default": {"rel": 1e-6, "abs": 1e-12},
-    "max_abs_e": {"rel": 1e-4, "abs": 1e-12},
-    "chattering": {"rel": 1e-3, "abs": 1e-9},
-    "max_path_error": {"rel": 1e-4, "abs": 1e-12},
-}
+# Read-only (metric name -> {"rel", "abs"}); a baseline file carries its own copy.
+DEFAULT_TOLERANCES: Mapping[str, Mapping[str, float]] = MappingProxyType({
+    "default": MappingProxyType({"rel": 1e-6, "abs": 1e-12}),
+    "max_abs_e": MappingProxyType({"rel": 1e-4, "abs": 1e-12}),
+    "chattering": MappingProxyType({"rel": 1e-3, "abs": 1e-9}),
+    "max_path_error": MappingProxyType({"rel": 1e-4, "abs": 1e-12}),
+})
 
 
 class BaselineError(CosimError, ValueError):
@@ -44,18 +55,26 @@ class BaselineError(CosimError, ValueError):
 
 
 def default_baseline_dir() -> Path:
+    """The project's ``scenarios/baselines/`` (checked when no scenario is named)."""
     from cosim.fmu import project_root
 
     return project_root() / "scenarios" / "baselines"
 
 
-def _tolerance(tolerances: dict, key: str) -> tuple[float, float]:
+def baseline_path(scenario_path: Path | str, name: str, baselines: Path | str | None = None) -> Path:
+    """``baselines/NAME.json`` when a folder is given, else ``baselines/NAME.json`` in the
+    scenario file's own folder (see the module docstring)."""
+    folder = Path(baselines) if baselines is not None else Path(scenario_path).parent / "baselines"
+    return folder / f"{name}.json"
+
+
+def _tolerance(tolerances: Mapping, key: str) -> tuple[float, float]:
     metric = key.rsplit(".", 1)[-1]
     t = tolerances.get(metric, tolerances.get("default", DEFAULT_TOLERANCES["default"]))
     return float(t.get("rel", 0.0)), float(t.get("abs", 0.0))
 
 
-def compare(name: str, current: dict, baseline: dict, tolerances: dict) -> list[str]:
+def compare(name: str, current: dict, baseline: dict, tolerances: Mapping) -> list[str]:
     """One line per metric (or variant) that moved past its tolerance or is missing."""
     cur, base = flatten(current), flatten(baseline)
     lines = []
@@ -96,9 +115,10 @@ def _read_baseline(path: Path) -> dict:
     return doc
 
 
-def _write_baseline(path: Path, scenario_path: Path, tolerances: dict, metrics: dict) -> None:
+def _write_baseline(path: Path, scenario_path: Path, tolerances: Mapping, metrics: dict) -> None:
     rel = Path(_relpath(scenario_path.resolve(), path.parent.resolve()))
-    doc = {"scenario": rel.as_posix(), "tolerances": tolerances, "metrics": metrics}
+    plain = {k: dict(v) for k, v in tolerances.items()}
+    doc = {"scenario": rel.as_posix(), "tolerances": plain, "metrics": metrics}
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
 
@@ -109,14 +129,12 @@ def _relpath(target: Path, start: Path) -> str:
     return os.path.relpath(target, start)
 
 
-def _jobs(args, bdir: Path) -> list[tuple[Path, Path]]:
+def _jobs(args) -> list[tuple[Path, Path]]:
     """(baseline path, scenario path) pairs to check."""
     if args.scenarios:
-        out = []
-        for s in args.scenarios:
-            scenario = load_scenario(s)
-            out.append((bdir / f"{scenario.name}.json", Path(s)))
-        return out
+        return [(baseline_path(s, load_scenario(s).name, args.baselines), Path(s))
+                for s in args.scenarios]
+    bdir = Path(args.baselines) if args.baselines else default_baseline_dir()
     files = sorted(bdir.glob("*.json"))
     if not files:
         raise BaselineError(f"{bdir}: no baselines (create them with cosim regress SCENARIO.yaml --update)")
@@ -124,9 +142,8 @@ def _jobs(args, bdir: Path) -> list[tuple[Path, Path]]:
 
 
 def _regress(args) -> int:
-    bdir = Path(args.baselines) if args.baselines else default_baseline_dir()
     failures = []
-    for bpath, spath in _jobs(args, bdir):
+    for bpath, spath in _jobs(args):
         baseline = None if args.update and not bpath.exists() else _read_baseline(bpath)
         scenario = load_scenario(spath)
         t0 = time.perf_counter()
@@ -155,10 +172,13 @@ def _regress(args) -> int:
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "regress", help="re-run scenarios and compare their metrics with the baselines",
-        description=__doc__.split("\n\n")[0],
+        description=__doc__.split("\n\n")[0] + " "
+        + " ".join(__doc__.split("\n\n")[2].replace("``", "").split()),
     )
-    p.add_argument("scenarios", nargs="*", metavar="SCENARIO", help="scenario files (default: every baseline)")
-    p.add_argument("--baselines", metavar="DIR", help="baseline folder (default scenarios/baselines)")
+    p.add_argument("scenarios", nargs="*", metavar="SCENARIO", help="scenario files; the baseline of DIR/x.yaml is DIR/baselines/NAME.json "
+                   "(default: every baseline in --baselines)")
+    p.add_argument("--baselines", metavar="DIR", help="baseline folder for every scenario (default: baselines/ next to each "
+                   "scenario file; without scenario files, the project's scenarios/baselines)")
     p.add_argument("--update", action="store_true", help="rewrite the baselines from this run")
     p.add_argument("--quiet", action="store_true", help="print failures only")
     p.set_defaults(func=_regress)
