@@ -149,5 +149,5 @@ def test_missing_or_foreign_fmu_is_refused(tmp_path):
         FmuUnit(tmp_path / "nope.fmu", "x")
     bad = tmp_path / "bad.fmu"
     bad.write_bytes(b"not a zip")
-    with pytest.raises(FmuLoadError, match="cannot read"):
+    with pytest.raises(FmuLoadError, match="not an FMU \\(not a zip archive\\)"):
         FmuUnit(bad, "x")

@@ -35,6 +35,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from cosim.errors import CosimError
+from cosim.master.unit import connection_problem
 
 __all__ = [
     "ALGORITHMS",
@@ -89,6 +90,7 @@ class UnitInterface:
     outputs: tuple[str, ...]
     value_references: Mapping[str, int]
     dependencies: Mapping[str, tuple[str, ...]]  # output -> inputs (direct feedthrough)
+    types: Mapping[str, str] = field(default_factory=dict)  # variable -> FMI type; absent: Real
 
     @classmethod
     def of(cls, unit) -> "UnitInterface":
@@ -100,6 +102,7 @@ class UnitInterface:
             unit.names("output"),
             {n: var.value_reference for n, var in v.items()},
             dict(unit.output_dependencies),
+            {n: var.type for n, var in v.items()},
         )
 
 
@@ -159,6 +162,10 @@ def _check_links(units: Mapping[str, UnitInterface], links: Sequence[Link]) -> N
                 raise ScheduleError(
                     f"connection {link}: {end.unit!r} has no {kind[:-1]} {end.variable!r}"
                 )
+        why = connection_problem(units[link.source.unit].types.get(link.source.variable, "Real"),
+                                 units[link.target.unit].types.get(link.target.variable, "Real"))
+        if why:
+            raise ScheduleError(f"connection {link}: {why}")
         if link.target in fed:
             raise ScheduleError(
                 f"input {link.target} is connected twice ({fed[link.target].source} and "

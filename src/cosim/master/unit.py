@@ -29,6 +29,8 @@ __all__ = [
     "StepError",
     "FMI_STATUS",
     "status_name",
+    "value_family",
+    "connection_problem",
 ]
 
 # fmi2Status codes; a doStep returning more than fmi2Warning did not complete the step.
@@ -45,6 +47,33 @@ FMI_STATUS: tuple[str, ...] = (
 def status_name(code: int) -> str:
     """The fmi2Status name of ``code`` (``"status 7"`` for a code outside FMI 2.0)."""
     return FMI_STATUS[code] if 0 <= code < len(FMI_STATUS) else f"status {code}"
+
+
+def value_family(type_: str) -> str | None:
+    """The fmi2Get/fmi2Set family exchanging a variable of FMI type ``type_``: ``Real``,
+    ``Integer`` (also Enumeration), ``Boolean``; None for String (not exchanged)."""
+    return {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer",
+            "Boolean": "Boolean"}.get(type_)
+
+
+def connection_problem(source_type: str, target_type: str) -> str | None:
+    """Why an output of ``source_type`` cannot feed an input of ``target_type``, or None.
+
+    Values travel as float64 between units. Allowed: the same family, and Integer or
+    Boolean outputs into Real inputs (exact: the integer, or 0.0/1.0). Refused: Real into
+    Integer or Boolean (it would need a rounding rule the scenario does not state),
+    Integer and Boolean into each other, and String anywhere."""
+    a, b = value_family(source_type), value_family(target_type)
+    if a is None or b is None:
+        return "String variables cannot be connected"
+    if a == b or b == "Real":
+        return None
+    return (f"{_a(source_type)} output cannot feed {_a(target_type)} input "
+            f"(only the same type, or Integer/Boolean into Real)")
+
+
+def _a(word: str) -> str:
+    return ("an " if word[:1] in "AEIOU" else "a ") + word
 
 
 class UnitError(CosimError, RuntimeError):
@@ -66,7 +95,9 @@ class StepError(CosimError, RuntimeError):
 @dataclass(frozen=True)
 class UnitVariable:
     """One scalar of a unit. ``causality`` uses FMI 2.0 words (input, output, parameter,
-    local, ...); ``type`` is Real, Integer, Boolean or String; ``unit`` an SI string."""
+    local, ...); ``type`` is Real, Integer, Enumeration, Boolean or String (value
+    references are unique per type only, as in FMI 2.0); ``start`` is a number (Boolean
+    0.0/1.0) or None; ``unit`` an SI string."""
 
     name: str
     value_reference: int
@@ -81,7 +112,8 @@ class Port(ABC):
     """The exchange of one unit in the stepping loop, bound to fixed variable lists.
 
     ``inputs`` and ``outputs`` are float64 buffers in the order given to
-    :meth:`Unit.bind`. ``push`` hands ``inputs`` to the unit, ``step(t, h)`` advances
+    :meth:`Unit.bind`, whatever the variables' types (Integer as the number, Boolean as
+    0.0/1.0). ``push`` hands ``inputs`` to the unit, ``step(t, h)`` advances
     from the communication point ``t`` by ``h`` and returns the fmi2Status code,
     ``pull`` fills ``outputs`` with the values at the unit's current time.
     """

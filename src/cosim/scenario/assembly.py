@@ -37,6 +37,7 @@ from cosim.master import (
     UnitInterface,
     build_schedule,
 )
+from cosim.master.unit import connection_problem, value_family
 from cosim.scenario.located import Problem, ScenarioError
 from cosim.scenario.schema import Scenario, UnitSpec, Variant
 
@@ -107,6 +108,18 @@ def _open(spec: UnitSpec, backend: str) -> Unit:
     return FmuUnit(path, spec.name)
 
 
+def _value_problem(type_: str, value: float) -> str | None:
+    """Why ``value`` cannot be given to a variable of FMI type ``type_``, or None."""
+    family = value_family(type_)
+    if family is None:
+        return f"{type_} variables cannot be set from a scenario"
+    if family == "Integer" and value != int(value):
+        return f"is {type_}; it takes an integer, got {value!r}"
+    if family == "Boolean" and value not in (0.0, 1.0):
+        return f"is Boolean; it takes true or false (or 0, 1), got {value!r}"
+    return None
+
+
 def system_problems(
     scenario: Scenario, variant: Variant, units: Mapping[str, Unit]
 ) -> list[Problem]:
@@ -133,7 +146,11 @@ def system_problems(
         elif ls.link.target in fed:
             problems.append(Problem(ls.where, f"input {ls.link.target} is already fed by {fed[ls.link.target].source}"))
         else:
-            fed[ls.link.target] = ls.link
+            fed[ls.link.target] = ls.link  # even when refused below: the input is not "unconnected"
+            why = connection_problem(units[ls.link.source.unit].variables[ls.link.source.variable].type,
+                                     units[ls.link.target.unit].variables[ls.link.target.variable].type)
+            if why:
+                problems.append(Problem(ls.where, f"{ls.link}: {why}"))
     for ls in scenario.initial:
         msg = var(ls.link.source, ("output",)) or var(ls.link.target, ("parameter",))
         if msg:
@@ -143,14 +160,17 @@ def system_problems(
             problems.append(Problem(ls.where, f"{ls.link.source} depends on inputs; an initial link needs an output that does not"))
     for name, spec in specs.items():
         unit = units[name]
-        for pname, _ in spec.parameters:
+        for pname, value in spec.parameters:
             v = unit.variables.get(pname)
             if v is None or v.causality != "parameter":
                 choices = ", ".join(unit.names("parameter"))
                 problems.append(Problem(spec.located(f"parameters.{pname}"),
                                         f"{name!r} has no parameter {pname!r} (parameters: {choices or 'none'})"))
+            elif _value_problem(v.type, value):
+                problems.append(Problem(spec.located(f"parameters.{pname}"),
+                                        f"{name}.{pname}: {_value_problem(v.type, value)}"))
         given = set()
-        for iname, _ in spec.inputs:
+        for iname, value in spec.inputs:
             v = unit.variables.get(iname)
             where = spec.located(f"inputs.{iname}")
             if v is None or v.causality != "input":
@@ -158,12 +178,16 @@ def system_problems(
                 problems.append(Problem(where, f"{name!r} has no input {iname!r} (inputs: {choices or 'none'})"))
             elif Endpoint(name, iname) in fed:
                 problems.append(Problem(where, f"input {name}.{iname} is connected and also given a value"))
+            elif _value_problem(v.type, value):
+                problems.append(Problem(where, f"{name}.{iname}: {_value_problem(v.type, value)}"))
             given.add(iname)
         for iname in unit.names("input"):
             if Endpoint(name, iname) not in fed and iname not in given:
                 problems.append(Problem(spec.where, f"input {name}.{iname} is not connected (connect it or give it a value under 'inputs')"))
     for end, where in scenario.record or ():
         msg = var(end, ("output",))
+        if not msg and value_family(units[end.unit].variables[end.variable].type) is None:
+            msg = f"{end} is a String output; only numbers are recorded"
         if msg:
             problems.append(Problem(where, msg))
     for end, where in scenario.metrics.signals():

@@ -13,7 +13,7 @@ Format (every key except ``stop_time``, ``step_size``, ``components`` is optiona
       plant:
         component: fivebar          # catalog name, or "package.module:function"
         options: {mode: 1}          # component(**options)
-        parameters: {q1_0: 1.2}     # set before initialisation
+        parameters: {q1_0: 1.2}     # set before initialisation (true/false: 1/0)
         inputs: {tau_d1: 0.0}       # constant value; such an input needs no connection
         backend: inprocess          # per-unit override
       other:
@@ -112,7 +112,9 @@ def _links(r: NodeReader, node: yaml.Node, key: str) -> tuple[LinkSpec, ...]:
 def _values(r: NodeReader, node: yaml.Node, key: str, where: list) -> tuple[tuple[str, float], ...]:
     out = []
     for name, (knode, vnode) in (r.mapping(node, key) or {}).items():
-        v = r.number(vnode, f"{key}.{name}")
+        flag = r.value(vnode) if isinstance(vnode, yaml.ScalarNode) else None
+        # true/false for Boolean variables travel as 1.0/0.0 like every value
+        v = float(flag) if isinstance(flag, bool) else r.number(vnode, f"{key}.{name}")
         if v is not None:
             out.append((name, v))
             where.append((f"{key.rsplit('.', 1)[-1]}.{name}", r.where(knode, f"{key}.{name}")))
