@@ -138,3 +138,29 @@ components:
     rows = (out / "s.csv").read_text().splitlines()
     assert rows[0] == "time,fuse.z" and len(rows) == 1 + 50 and rows[-1].startswith("0.48999999999999999,")
     assert '"completed": false' in (out / "metrics.json").read_text()
+
+
+@pytest.mark.needs_cc
+def test_failed_fmu_step_in_a_multi_fmu_scenario_gives_the_plant_reason(tmp_path, capsys):
+    """The plant (instantiated second of three FMUs) fails a step: the FMU backend reports
+    the plant's own message, as the in-process backend does."""
+    text = """\
+stop_time: 0.5
+step_size: 0.001
+components:
+  reference: {component: reference}
+  plant: {component: fivebar, inputs: {tau_d1: 5.0, tau_d2: -5.0}}
+  controller: {component: pd}
+connections:
+""" + tracking_connections()
+    s = _scenario(tmp_path, text)
+    lines = {b: _fails(["run", str(s), "--backend", b, "--quiet", "--no-figures",
+                        "--out", str(tmp_path / b)], capsys) for b in ("inprocess", "fmu")}
+    reason = {}
+    for b, line in lines.items():
+        head, _, detail = line.partition(" failed with fmi2Error: ")
+        assert head.startswith("cosim: error: variant s: plant: step from t = ") and detail, line
+        reason[b] = head, detail
+    assert reason["fmu"][0] == reason["inprocess"][0]  # same unit, same time
+    own_words = reason["inprocess"][1].split(" (at t = ")[0]
+    assert len(own_words) > 20 and own_words in reason["fmu"][1], lines

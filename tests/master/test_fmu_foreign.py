@@ -223,3 +223,12 @@ def test_log_message_goes_to_the_unit_that_failed(foreign, tmp_path, failing):
     for u in units:
         if u.name != failing:
             assert u.messages() == ()
+
+
+def test_no_binaries_at_all(foreign):
+    md = zipfile.ZipFile(foreign["tally"]).read("modelDescription.xml")
+    path = _zip(foreign["tally"].parent / "bare.fmu", {"modelDescription.xml": md, "sources/tally.c": "x"})
+    with pytest.raises(FmuLoadError) as exc:
+        FmuUnit(path, "c")
+    assert str(exc.value) == (f"c: {path}: no binary for linux64; it has no binaries; it ships "
+                              "sources/ (compile them for this platform first)")

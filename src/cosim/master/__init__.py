@@ -3,7 +3,9 @@
 * :mod:`cosim.master.unit`: :class:`Unit` / :class:`Port`, the interface both backends
   implement, and the errors a run reports.
 * :mod:`cosim.master.inprocess`: a project Component evaluated in this process.
-* :mod:`cosim.master.fmu`: any FMI 2.0 co-simulation FMU given by path (fmpy).
+* :mod:`cosim.master.fmu`: any FMI 2.0 co-simulation FMU given by path (fmpy), ours or
+  anyone's: Real, Integer and Boolean variables, each through its own fmi2Get/Set.
+* :mod:`cosim.master.fmu_log`: FMU log messages filed under the unit that logged them.
 * :mod:`cosim.master.schedule`: connection graph, Gauss-Seidel order, algebraic loops,
   as plain arrays.
 * :mod:`cosim.master.stepping`: initialisation and the fixed-step loop.
@@ -22,7 +24,17 @@ from cosim.master.schedule import (
     build_schedule,
 )
 from cosim.master.stepping import Experiment, ExperimentError, Recording, simulate
-from cosim.master.unit import FMI_STATUS, Port, StepError, Unit, UnitError, UnitVariable, status_name
+from cosim.master.unit import (
+    FMI_STATUS,
+    Port,
+    StepError,
+    Unit,
+    UnitError,
+    UnitVariable,
+    connection_problem,
+    status_name,
+    value_family,
+)
 
 __all__ = [
     "ALGORITHMS",
@@ -45,6 +57,8 @@ __all__ = [
     "UnitInterface",
     "UnitVariable",
     "build_schedule",
+    "connection_problem",
     "simulate",
     "status_name",
+    "value_family",
 ]

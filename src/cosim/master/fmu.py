@@ -152,7 +152,8 @@ def _binary_problem(path: Path, model_identifier: str) -> str | None:
     has_sources = any(n.startswith("sources/") for n in names)
     hint = "; it ships sources/ (compile them for this platform first)" if has_sources else ""
     if platform not in platforms:
-        return f"no binary for {platform}; it has: {', '.join(platforms) or 'no binaries'}{hint}"
+        has = f"it has: {', '.join(platforms)}" if platforms else "it has no binaries"
+        return f"no binary for {platform}; {has}{hint}"
     here = [n.rsplit("/", 1)[1] for n in names if n.startswith(f"binaries/{platform}/")]
     return f"no {lib} (the modelIdentifier's library); binaries/{platform} has: {', '.join(sorted(here))}"
 
