@@ -33,7 +33,7 @@ from types import MappingProxyType
 from typing import Mapping
 
 from cosim.errors import CosimError
-from cosim.results import flatten, metrics_document
+from cosim.report import flatten, metrics_document
 from cosim.scenario import load_scenario, run_scenario
 
 __all__ = ["register", "DEFAULT_TOLERANCES", "BaselineError", "compare", "default_baseline_dir",

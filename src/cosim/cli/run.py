@@ -18,7 +18,7 @@ from pathlib import Path
 from cosim.errors import CosimError
 from cosim.master import ALGORITHMS
 from cosim.scenario import BACKENDS, Scenario, load_scenario, run_scenario
-from cosim.results import format_table, scenario_title, write_results
+from cosim.report import format_table, scenario_title, write_results
 
 __all__ = ["register", "ProgressBar", "RunOptionError", "apply_overrides"]
 

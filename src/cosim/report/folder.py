@@ -17,10 +17,10 @@ import shutil
 from pathlib import Path
 from typing import Sequence
 
-from cosim.results.csv import write_csv
-from cosim.results.figures import write_figures
-from cosim.results.metrics import metrics_document, write_metrics
-from cosim.results.table import format_table
+from cosim.report.csv import write_csv
+from cosim.report.figures import write_figures
+from cosim.report.metrics import metrics_document, write_metrics
+from cosim.report.table import format_table
 
 __all__ = ["write_results", "scenario_title"]
 

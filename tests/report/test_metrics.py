@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from cosim.results import joint_metrics, path_metrics
+from cosim.report import joint_metrics, path_metrics
 
 
 def test_joint_metrics_of_a_sine_error():

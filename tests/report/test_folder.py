@@ -5,7 +5,7 @@ import json
 import numpy as np
 
 from cosim.master import Recording
-from cosim.results import format_table, read_csv, write_csv, write_figures, write_results
+from cosim.report import format_table, read_csv, write_csv, write_figures, write_results
 from cosim.scenario import JointMetrics, MetricsSpec, PathMetrics, Variant, VariantRun
 from cosim.scenario.loader import parse_endpoint as ep
 

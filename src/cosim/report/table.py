@@ -40,7 +40,7 @@ def _fmt(v: float) -> str:
 
 
 def format_table(document: Mapping[str, Any], title: str = "") -> str:
-    """The table of a metrics document (:func:`cosim.results.metrics.metrics_document`)."""
+    """The table of a metrics document (:func:`cosim.report.metrics.metrics_document`)."""
     variants = document["variants"]
     names = list(variants)
     joints: list[str] = []
