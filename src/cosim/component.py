@@ -26,7 +26,14 @@ import casadi as ca
 
 from cosim.errors import CosimError
 
-__all__ = ["Variable", "Component", "substep_count", "substep_times", "ComponentError"]
+__all__ = [
+    "Variable",
+    "Component",
+    "substep_count",
+    "substep_times",
+    "all_finite",
+    "ComponentError",
+]
 
 VariableType = Literal["Real", "Integer"]
 
@@ -63,6 +70,20 @@ def substep_times(t: float, h: float, max_step: float) -> list[tuple[float, floa
     n = substep_count(h, max_step)
     hs = h / n
     return [(t + i * hs, hs) for i in range(n)]
+
+
+def all_finite(v):
+    """1 when every entry of the CasADi column ``v`` (SX or MX) is finite, else 0.
+
+    Element-wise, as the C wrapper checks (``isfinite`` per entry): a NaN or an infinity
+    fails ``|v_i| < inf``, and no sum can overflow for large finite values."""
+    if v.numel() == 0:
+        return 1
+    ok = ca.fabs(v) < ca.inf
+    out = ok[0]
+    for i in range(1, v.numel()):
+        out = ca.logic_and(out, ok[i])
+    return out
 
 
 @dataclass(frozen=True)
