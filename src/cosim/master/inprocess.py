@@ -2,10 +2,11 @@
 
 The CasADi functions are evaluated through CasADi function buffers bound once to numpy
 arrays (about 2 us a call instead of 10-50 us for an ordinary call). One communication
-step of length ``h`` is one call of a function that applies exactly the substeps of
-:func:`cosim.component.substep_times` (``step`` on each, then the finiteness of the
-state and ``status`` at the end of each substep) and evaluates ``output`` at ``t + h``, as the generic FMI wrapper does, so
-the two backends agree to rounding. A non-zero status stops the step: the state is not
+step of length ``h`` is one call of a function that applies exactly the
+:func:`cosim.component.substep_count` substeps, substep i starting at ``t + i*hs``
+(``step`` on each, then the finiteness of the state and ``status`` at the end of each
+substep) and evaluates ``output`` at ``t + h``, as the generic FMI wrapper does, so the
+two backends agree to rounding. A non-zero status stops the step: the state is not
 advanced and the step reports ``fmi2Error`` with the component's status message.
 """
 
@@ -16,7 +17,7 @@ from typing import Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from cosim.component import Component, substep_times
+from cosim.component import Component, substep_count
 from cosim.master.unit import Port, Unit, UnitError, UnitVariable
 
 __all__ = ["InProcessUnit"]
@@ -81,30 +82,31 @@ class _InProcessPort(Port):
         self._out_idx = np.array([index_y[n] for n in outputs], dtype=np.intp)
         self.inputs = np.zeros(len(inputs))
         self.outputs = np.zeros(len(outputs))
-        self._steps = substep_times(0.0, h, c.max_step)  # lengths only; times from t below
+        n = substep_count(h, c.max_step)
         self._x_next = np.zeros(c.nx)
-        self._codes = np.zeros(len(self._steps))
+        self._codes = np.zeros(n)
         self._t = np.zeros(1)
         u = unit._u
         self._advance = _Buffer(
-            self._advance_function(c, h), (self._t, unit._x, u, unit._p),
+            self._advance_function(c, h, n), (self._t, unit._x, u, unit._p),
             (self._x_next, unit._y, self._codes),
         )
         self._output = _Buffer(c.output, (self._t, unit._x, u, unit._p), (unit._y,))
         self._fresh = False  # unit._y matches the current time, state and inputs
 
     @staticmethod
-    def _advance_function(c: Component, h: float) -> ca.Function:
+    def _advance_function(c: Component, h: float, n: int) -> ca.Function:
+        """(t, x, u, p) -> (x after the ``n`` substeps of ``h``, output at t + h, the
+        status code at the end of each substep, -1 for a non-finite state)."""
         t = ca.MX.sym("t")
         x = ca.MX.sym("x", c.nx)
         u = ca.MX.sym("u", c.nu)
         p = ca.MX.sym("p", c.np)
         xi = x
         codes = []
-        n = len(substep_times(0.0, h, c.max_step))
         hs = h / n
         for i in range(n):
-            ti = t + i * hs  # the same sum as substep_times: t + (i * hs)
+            ti = t + i * hs  # as component.substep_times: t + (i * hs)
             xi = c.step(ti, xi, u, p, hs)
             finite = ca.sum1(ca.fabs(xi)) < ca.inf if c.nx else 1
             codes.append(ca.if_else(finite, c.status(ti + hs, xi, u, p), -1))
