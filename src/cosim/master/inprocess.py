@@ -17,7 +17,7 @@ from typing import Mapping, Sequence
 import casadi as ca
 import numpy as np
 
-from cosim.component import Component, substep_count
+from cosim.component import Component, all_finite, substep_count
 from cosim.master.unit import Port, Unit, UnitError, UnitVariable
 
 __all__ = ["InProcessUnit"]
@@ -108,8 +108,7 @@ class _InProcessPort(Port):
         for i in range(n):
             ti = t + i * hs  # as component.substep_times: t + (i * hs)
             xi = c.step(ti, xi, u, p, hs)
-            finite = ca.sum1(ca.fabs(xi)) < ca.inf if c.nx else 1
-            codes.append(ca.if_else(finite, c.status(ti + hs, xi, u, p), -1))
+            codes.append(ca.if_else(all_finite(xi), c.status(ti + hs, xi, u, p), -1))
         y = c.output(t + h, xi, u, p)
         return ca.Function(f"{c.name}_advance", [t, x, u, p], [xi, y, ca.vertcat(*codes)])
 
@@ -193,6 +192,12 @@ class InProcessUnit(Unit):
     def initialize(self) -> None:
         c = self.component
         self._x[:] = np.asarray(c.initial_state(self._p), dtype=float).ravel()
+        bad = np.flatnonzero(~np.isfinite(self._x))
+        if bad.size:  # as the FMI wrapper's fmi2ExitInitializationMode
+            raise UnitError(
+                f"{self.name}: initialisation failed at t = {self._time:.6g} s: initial state "
+                f"{c.states[bad[0]].name} is not finite with the parameters set"
+            )
         code = int(c.status(self._time, self._x, self._u, self._p))
         if code:
             raise UnitError(
