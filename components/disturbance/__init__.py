@@ -14,17 +14,17 @@ is held over the step like any input.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import casadi as ca
 
 from cosim.component import Component, Variable
-from cosim.errors import CosimError
+from cosim.options import OptionsError, parse_options
 
 __all__ = ["DisturbanceOptions", "DisturbanceOptionsError", "PARAMETERS", "component"]
 
 
-class DisturbanceOptionsError(CosimError, ValueError):
+class DisturbanceOptionsError(OptionsError):
     """Unknown option of the disturbance component."""
 
 
@@ -45,12 +45,7 @@ PARAMETERS: tuple[Variable, ...] = (
 
 def component(**options) -> Component:
     """The disturbance Component (no options)."""
-    known = {f.name for f in fields(DisturbanceOptions)}
-    unknown = sorted(set(options) - known)
-    if unknown:
-        raise DisturbanceOptionsError(
-            f"component 'disturbance': unknown option(s) {', '.join(unknown)}; it has none"
-        )
+    parse_options(DisturbanceOptions, "disturbance", options, error=DisturbanceOptionsError)
     t, h = ca.SX.sym("t"), ca.SX.sym("h")
     x = ca.SX.sym("x", 0)
     u = ca.SX.sym("u", 2)

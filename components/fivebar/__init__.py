@@ -23,12 +23,13 @@ from .kinematics import (
 )
 from .model import FiveBarModel, model
 from .parameters import NP, PARAMETER_NAMES, PARAMETER_UNITS, FiveBarParameters, ParameterError, unpack
-from .plant import INPUT_NAMES, MAX_STEP, OUTPUT_NAMES, STATE_NAMES, PlantOptions, component
+from .plant import INPUT_NAMES, MAX_STEP, OUTPUT_NAMES, STATE_NAMES, PlantOptions, PlantOptionsError, component
 from .validity import ConfigurationError, Tolerances, check_configuration, diagnose
 
 __all__ = [
     "component",
     "PlantOptions",
+    "PlantOptionsError",
     "model",
     "FiveBarModel",
     "FiveBarParameters",

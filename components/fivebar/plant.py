@@ -13,12 +13,13 @@ initial pose that cannot be assembled, with the numbers that failed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any, Mapping
 
 import casadi as ca
 
 from cosim.component import Component, Variable
+from cosim.options import OptionsError, parse_options
 
 from . import dynamics as dyn
 from . import kinematics as kin
@@ -26,7 +27,7 @@ from .integrator import DEFAULT_SUBSTEPS, rk4_step
 from .parameters import NP, PARAMETER_NAMES, PARAMETER_UNITS, FiveBarParameters, ParameterError
 from .validity import Tolerances, check_configuration, status_code, status_messages
 
-__all__ = ["PlantOptions", "component", "MAX_STEP", "INPUT_NAMES", "OUTPUT_NAMES", "STATE_NAMES"]
+__all__ = ["PlantOptions", "PlantOptionsError", "component", "MAX_STEP", "INPUT_NAMES", "OUTPUT_NAMES", "STATE_NAMES"]
 
 MAX_STEP = 1e-3  # s
 INPUT_NAMES = ("tau1", "tau2", "tau_d1", "tau_d2")
@@ -40,9 +41,14 @@ _PARAMETER_DESCRIPTIONS = {
 }
 
 
+class PlantOptionsError(OptionsError, ParameterError):
+    """An unknown option of the plant (a :class:`ParameterError` as before)."""
+
+
 @dataclass(frozen=True)
 class PlantOptions:
-    """Options of :func:`component`; unknown keys raise."""
+    """Options of :func:`component`; unknown keys raise. ``parameters`` may be given as a
+    mapping of parameter names (converted by :meth:`FiveBarParameters.from_mapping`)."""
 
     parameters: FiveBarParameters = field(default_factory=FiveBarParameters)
     substeps: int = DEFAULT_SUBSTEPS
@@ -50,6 +56,8 @@ class PlantOptions:
     mass_tolerance: float = Tolerances.mass
 
     def __post_init__(self) -> None:
+        if isinstance(self.parameters, Mapping):
+            object.__setattr__(self, "parameters", FiveBarParameters.from_mapping(self.parameters))
         if not isinstance(self.parameters, FiveBarParameters):
             raise ParameterError(
                 f"fivebar option 'parameters' must be FiveBarParameters or a mapping, "
@@ -58,20 +66,6 @@ class PlantOptions:
         if isinstance(self.substeps, bool) or not isinstance(self.substeps, int) or self.substeps < 1:
             raise ParameterError(f"fivebar option 'substeps' must be an integer >= 1, got {self.substeps!r}")
         Tolerances(self.closure_tolerance, self.mass_tolerance)  # validates
-
-    @classmethod
-    def from_options(cls, options: Mapping[str, Any]) -> "PlantOptions":
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(options) - known)
-        if unknown:
-            raise ParameterError(
-                f"unknown fivebar option(s) {', '.join(map(repr, unknown))}; known: {', '.join(sorted(known))}"
-            )
-        values = dict(options)
-        params = values.get("parameters")
-        if isinstance(params, Mapping):
-            values["parameters"] = FiveBarParameters.from_mapping(params)
-        return cls(**values)
 
     @property
     def tolerances(self) -> Tolerances:
@@ -109,7 +103,7 @@ def _variables(params: FiveBarParameters) -> dict[str, tuple[Variable, ...]]:
 
 def component(**options: Any) -> Component:
     """The five-bar plant; options: see :class:`PlantOptions` (``parameters`` may be a mapping)."""
-    opts = PlantOptions.from_options(options)
+    opts = parse_options(PlantOptions, "fivebar", options, error=PlantOptionsError)
     params = opts.parameters
     tol = opts.tolerances
     check_configuration(

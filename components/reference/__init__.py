@@ -17,20 +17,20 @@ state; time enters through ``t``. Status 1 when the path leaves the workspace (N
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 import casadi as ca
 
 from cosim.component import Component, Variable
 from cosim.components.fivebar import ELBOWS_OUT, FiveBarParameters, PARAMETER_NAMES, inverse_kinematics
-from cosim.errors import CosimError
+from cosim.options import OptionsError, parse_options
 
 __all__ = ["ReferenceOptions", "ReferenceOptionsError", "PATHS", "PARAMETERS", "OUTPUTS", "component"]
 
 PATHS = ("circle", "figure_eight")
 
 
-class ReferenceOptionsError(CosimError, ValueError):
+class ReferenceOptionsError(OptionsError):
     """Unknown or invalid option of the reference component."""
 
 
@@ -89,13 +89,7 @@ def _plant_parameters(P) -> ca.SX:
 
 def component(**options) -> Component:
     """The reference Component; options: see :class:`ReferenceOptions`."""
-    known = {f.name for f in fields(ReferenceOptions)}
-    unknown = sorted(set(options) - known)
-    if unknown:
-        raise ReferenceOptionsError(
-            f"component 'reference': unknown option(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}"
-        )
-    opts = ReferenceOptions(**options)
+    opts = parse_options(ReferenceOptions, "reference", options, error=ReferenceOptionsError)
     t, h = ca.SX.sym("t"), ca.SX.sym("h")
     x = ca.SX.sym("x", 0)
     u = ca.SX.sym("u", 0)

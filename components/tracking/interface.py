@@ -8,14 +8,13 @@ check and the options parser.
 
 from __future__ import annotations
 
-import dataclasses
-import math
 from dataclasses import dataclass
 
 import casadi as ca
 
 from cosim.component import Variable
-from cosim.errors import CosimError
+from cosim.options import OptionsError
+from cosim.options import parse_options as _parse_options
 
 __all__ = [
     "TRACKING_INPUTS",
@@ -54,7 +53,7 @@ SLIDING_OUTPUTS: tuple[Variable, ...] = (
 )
 
 
-class ControllerOptionsError(CosimError, ValueError):
+class ControllerOptionsError(OptionsError):
     """An unknown or invalid option of a controller component."""
 
 
@@ -95,24 +94,5 @@ def all_finite(v: ca.SX) -> ca.SX:
 
 
 def parse_options(cls, component_name: str, options: dict):
-    """Build the frozen options dataclass ``cls`` from keyword options; unknown keys and
-    non-positive max_step raise :class:`ControllerOptionsError`."""
-    known = {f.name for f in dataclasses.fields(cls)}
-    unknown = sorted(set(options) - known)
-    if unknown:
-        raise ControllerOptionsError(
-            f"component {component_name!r}: unknown option(s) {', '.join(unknown)}; "
-            f"known: {', '.join(sorted(known))}"
-        )
-    opts = cls(**options)
-    for f in dataclasses.fields(cls):
-        v = getattr(opts, f.name)
-        if f.type in ("int", int) and (not isinstance(v, int) or isinstance(v, bool) or v < 1):
-            raise ControllerOptionsError(
-                f"component {component_name!r}: option {f.name} must be a positive integer, got {v!r}"
-            )
-        if f.type in ("float", float) and not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            raise ControllerOptionsError(
-                f"component {component_name!r}: option {f.name} must be a positive number, got {v!r}"
-            )
-    return opts
+    """:func:`cosim.options.parse_options` raising :class:`ControllerOptionsError`."""
+    return _parse_options(cls, component_name, options, error=ControllerOptionsError)

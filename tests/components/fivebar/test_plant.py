@@ -35,7 +35,7 @@ def test_unknown_or_invalid_parameters_are_refused():
         fb.FiveBarParameters.from_mapping({"Lm3": 1.0})
     with pytest.raises(fb.ParameterError, match="'L2'"):
         fb.FiveBarParameters(L2=-0.1)
-    with pytest.raises(fb.ParameterError, match="unknown fivebar option"):
+    with pytest.raises(fb.ParameterError, match="component 'fivebar': unknown option"):
         fb.component(substep=3)
     assert fb.FiveBarParameters.from_mapping({"mode": -1.0}).mode == -1
 
