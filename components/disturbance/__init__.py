@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from cosim.component import Component, Variable
+from cosim.component import Component, Variable, all_finite
 from cosim.options import OptionsError, parse_options
 
 __all__ = ["DisturbanceOptions", "DisturbanceOptionsError", "PARAMETERS", "component"]
@@ -56,7 +56,7 @@ def component(**options) -> Component:
     f_l = ca.vertcat(P["a3"] * ca.cos(t), -P["a4"] * ca.cos(t) * sgn)
     gate = ca.if_else(t >= P["t_on"], P["gain"], 0)
     tau_d = gate * (t_l + f_l)
-    code = ca.if_else(ca.fabs(u[0]) + ca.fabs(u[1]) < ca.inf, 0, 1)
+    code = ca.if_else(all_finite(u), 0, 1)
     args = ["t", "x", "u", "p"]
     return Component(
         name="disturbance",

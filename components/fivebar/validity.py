@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
+from cosim.component import all_finite
 from cosim.errors import CosimError
 
 from . import dynamics as dyn
@@ -118,9 +119,7 @@ def status_code(x, p, tol: Tolerances):
     for name in NONNEGATIVE_PARAMETERS:
         in_range = ca.logic_and(in_range, p[PARAMETER_NAMES.index(name)] >= 0)
     mode_ok = ca.logic_or(s.mode == 1, s.mode == -1)
-    finite = 1
-    for i in range(x.numel()):
-        finite = ca.logic_and(finite, ca.fabs(x[i]) <= 1e300)  # false for NaN and +-inf
+    finite = all_finite(x)
     tip1 = s.L1 * ca.vertcat(ca.cos(q[0]), ca.sin(q[0]))
     tip2 = ca.vertcat(s.L5, 0) + s.L2 * ca.vertcat(ca.cos(q[1]), ca.sin(q[1]))
     d2 = kin._dot(tip2 - tip1, tip2 - tip1)

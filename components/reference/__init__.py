@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from cosim.component import Component, Variable
+from cosim.component import Component, Variable, all_finite
 from cosim.components.fivebar import ELBOWS_OUT, FiveBarParameters, PARAMETER_NAMES, inverse_kinematics
 from cosim.options import OptionsError, parse_options
 
@@ -105,8 +105,7 @@ def component(**options) -> Component:
     dq = ca.jacobian(q, t)
     ddq = ca.jacobian(dq, t)
     y = ca.vertcat(q, dq, ddq, xy)
-    finite = ca.fabs(q[0]) + ca.fabs(q[1]) + ca.fabs(dq[0]) + ca.fabs(dq[1]) < ca.inf
-    code = ca.if_else(finite, 0, 1)
+    code = ca.if_else(all_finite(ca.vertcat(q, dq)), 0, 1)
     args = ["t", "x", "u", "p"]
     return Component(
         name="reference",

@@ -1,7 +1,7 @@
 """The joint-space tracking interface of the controllers (not a component itself).
 
 :mod:`.interface` has the inputs, the torque and sliding-variable outputs, the tracking
-errors, the torque limit, the finiteness check and the options parser; :mod:`.assembly`
+errors, the torque limit and the options parser; :mod:`.assembly`
 the symbols and the Component every controller (cmac_sd, cmac_smc, rbf, pd) is built from.
 """
 
@@ -17,7 +17,6 @@ from cosim.components.tracking.interface import (
     TRACKING_INPUTS,
     ControllerOptionsError,
     TrackingErrors,
-    all_finite,
     parse_options,
     saturate,
     sliding_variable,
@@ -34,7 +33,6 @@ __all__ = [
     "TRACKING_INPUTS",
     "ControllerOptionsError",
     "TrackingErrors",
-    "all_finite",
     "parse_options",
     "saturate",
     "sliding_variable",

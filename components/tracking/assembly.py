@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from cosim.component import Component, Variable
-from cosim.components.tracking.interface import TORQUE_OUTPUTS, TRACKING_INPUTS, all_finite
+from cosim.component import Component, Variable, all_finite
+from cosim.components.tracking.interface import TORQUE_OUTPUTS, TRACKING_INPUTS
 
 __all__ = ["NONFINITE_INPUT", "ControllerSymbols", "controller_symbols", "tracking_component"]
 

@@ -2,8 +2,8 @@
 
 Inputs (in this order): q1 q2 dq1 dq2 q1_ref q2_ref dq1_ref dq2_ref ddq1_ref ddq2_ref.
 The first two outputs are always tau1 tau2 (N.m). Also the sliding variable
-s = edot + lambda e that cmac_smc, rbf and pd report, the torque limit, the finiteness
-check and the options parser.
+s = edot + lambda e that cmac_smc, rbf and pd report, the torque limit and the options parser
+(finiteness: :func:`cosim.component.all_finite`).
 """
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ __all__ = [
     "tracking_errors",
     "sliding_variable",
     "saturate",
-    "all_finite",
     "parse_options",
 ]
 
@@ -80,17 +79,6 @@ def sliding_variable(e, de, lam):
 def saturate(tau: ca.SX, tau_max: ca.SX) -> ca.SX:
     """Actuator limit: each entry clipped to [-tau_max, tau_max]."""
     return ca.fmin(ca.fmax(tau, -tau_max), tau_max)
-
-
-def all_finite(v: ca.SX) -> ca.SX:
-    """1 when every entry of v is finite, else 0 (NaN and inf fail |v| < inf)."""
-    if v.numel() == 0:
-        return ca.SX(1)
-    ok = ca.fabs(v) < ca.inf
-    out = ok[0]
-    for i in range(1, v.numel()):
-        out = ca.logic_and(out, ok[i])
-    return out
 
 
 def parse_options(cls, component_name: str, options: dict):

@@ -41,3 +41,12 @@ def test_feedthrough_from_q_is_declared():
 def test_no_options():
     with pytest.raises(DisturbanceOptionsError, match="unknown option"):
         load("disturbance", amplitude=1)
+
+
+def test_status_flags_each_non_finite_input_and_no_large_finite_one():
+    c = load("disturbance")
+    p = c.default_parameters()
+    assert int(c.status(5.0, [], [1e308, 1e308], p)) == 0  # |q1| + |q2| would overflow
+    for bad in ([math.nan, 0.5], [0.5, math.inf], [-math.inf, 0.5]):
+        assert int(c.status(5.0, [], bad, p)) == 1
+    assert c.status_messages[0] == "non-finite input q1 or q2"

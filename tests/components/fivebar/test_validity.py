@@ -106,3 +106,12 @@ def test_a_nan_measure_never_passes_as_valid():
     q1 = math.acos(0.5)  # P1 = (L/2, L sin q1); P2 = (L + L cos q2, ...) with q2 = pi - q1
     code = int(MODEL.status([q1, math.pi - q1, 0, 0], pv))
     assert code != validity.STATUS_OK
+
+
+def test_not_finite_is_element_wise_and_large_finite_rates_are_finite():
+    pv = fb.FiveBarParameters().vector()
+    assert int(MODEL.status([1.8, 1.35, 1e301, -1e308], pv)) == validity.STATUS_OK
+    for i in range(4):
+        x = [1.8, 1.35, 0.0, 0.0]
+        x[i] = math.nan if i % 2 else math.inf
+        assert int(MODEL.status(x, pv)) == validity.STATUS_NOT_FINITE
