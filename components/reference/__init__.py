@@ -47,9 +47,9 @@ class ReferenceOptions:
             )
 
 
-_L = FiveBarParameters().L1
+_PLANT_DEFAULTS = FiveBarParameters()
 PARAMETERS: tuple[Variable, ...] = (
-    Variable("centre_x", FiveBarParameters().L5 / 2, "m", "path centre, x (midway between the motors)"),
+    Variable("centre_x", _PLANT_DEFAULTS.L5 / 2, "m", "path centre, x (midway between the motors)"),
     Variable("centre_y", 0.20, "m", "path centre, y"),
     Variable("radius", 0.02, "m", "circle radius (figure eight: half width)"),
     Variable("period", 5.0, "s", "time of one lap once ramped in"),
@@ -58,7 +58,8 @@ PARAMETERS: tuple[Variable, ...] = (
     Variable("w1", float(ELBOWS_OUT[0]), "", "working mode of leg A (+1 or -1)"),
     Variable("w2", float(ELBOWS_OUT[1]), "", "working mode of leg B (+1 or -1)"),
 ) + tuple(
-    Variable(f"L{i}", _L, "m", f"link {i} length of the plant") for i in range(1, 6)
+    Variable(f"L{i}", getattr(_PLANT_DEFAULTS, f"L{i}"), "m", f"link {i} length of the plant")
+    for i in range(1, 6)
 )
 
 OUTPUTS: tuple[Variable, ...] = (

@@ -88,3 +88,11 @@ def test_unknown_option():
         load("reference", shape="square")
     with pytest.raises(ReferenceOptionsError, match="'path' must be one of"):
         load("reference", path="square")
+
+
+def test_link_length_defaults_are_the_plant_defaults():
+    plant = fivebar.FiveBarParameters()
+    starts = {v.name: v.start for v in PARAMETERS}
+    for i in range(1, 6):
+        assert starts[f"L{i}"] == getattr(plant, f"L{i}")
+    assert starts["centre_x"] == plant.L5 / 2
