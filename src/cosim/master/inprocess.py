@@ -110,7 +110,13 @@ class _InProcessPort(Port):
             xi = c.step(ti, xi, u, p, hs)
             codes.append(ca.if_else(all_finite(xi), c.status(ti + hs, xi, u, p), -1))
         y = c.output(t + h, xi, u, p)
-        return ca.Function(f"{c.name}_advance", [t, x, u, p], [xi, y, ca.vertcat(*codes)])
+        name = f"{c.name}_advance"
+        f = ca.Function(name, [t, x, u, p], [xi, y, ca.vertcat(*codes)])
+        if all(g.is_a("SXFunction") for g in (c.step, c.status, c.output)):
+            # One SX graph instead of MX calls of SX functions: the same operations in
+            # the same order (bit-identical results), without the per-call overhead.
+            f = f.expand(name)
+        return f
 
     def push(self) -> None:
         self._unit._u[self._in_idx] = self.inputs
