@@ -44,3 +44,12 @@ def test_path_metrics():
     m = path_metrics(x, y, np.zeros(3), np.zeros(3))
     assert m["max_path_error"] == pytest.approx(0.004)
     assert m["rms_path_error"] == pytest.approx(math.sqrt((0.004**2 + 0.003**2) / 3))
+
+
+def test_each_document_has_its_own_units():
+    from cosim.report import metrics_document
+    from cosim.scenario.schema import MetricsSpec
+
+    first = metrics_document("a", [], MetricsSpec())
+    first["units"]["e"] = "deg"  # a caller editing its document
+    assert metrics_document("b", [], MetricsSpec())["units"]["e"] == "rad"

@@ -21,6 +21,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from types import MappingProxyType
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -72,6 +73,13 @@ def run_metrics(recording: Recording, spec: MetricsSpec) -> dict[str, Any]:
     return out
 
 
+# Read-only: each document gets its own copy.
+_UNITS = MappingProxyType({
+    "e": "rad", "mean_abs_e": "rad", "mse": "rad^2", "max_abs_e": "rad",
+    "rms_tau": "N.m", "chattering": "N.m/s", "rms_path_error": "m", "max_path_error": "m",
+})
+
+
 def metrics_document(scenario_name: str, runs: Sequence, spec: MetricsSpec) -> dict[str, Any]:
     """The metrics JSON of a scenario run: per variant label, completeness, metrics."""
     variants = {}
@@ -86,13 +94,7 @@ def metrics_document(scenario_name: str, runs: Sequence, spec: MetricsSpec) -> d
             entry["failure"] = str(rec.failure)
         entry.update(run_metrics(rec, spec))
         variants[r.name] = entry
-    return {"scenario": scenario_name, "units": _UNITS, "variants": variants}
-
-
-_UNITS = {
-    "e": "rad", "mean_abs_e": "rad", "mse": "rad^2", "max_abs_e": "rad",
-    "rms_tau": "N.m", "chattering": "N.m/s", "rms_path_error": "m", "max_path_error": "m",
-}
+    return {"scenario": scenario_name, "units": dict(_UNITS), "variants": variants}
 
 
 def write_metrics(document: Mapping[str, Any], path: str | Path) -> Path:
