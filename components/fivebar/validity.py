@@ -64,6 +64,8 @@ STATUS_CLOSURE_SINGULAR = 4
 STATUS_MASS_RANK = 5
 STATUS_BAD_PARAMETER = 6
 
+_MODE = PARAMETER_NAMES.index("mode")
+
 
 class ConfigurationError(CosimError, ValueError):
     """A five-bar configuration that cannot be assembled or simulated (message says why)."""
@@ -84,7 +86,7 @@ class Tolerances:
 
 
 def status_messages(tol: Tolerances) -> tuple[str, ...]:
-    """The messages for status codes 1..5 (a code k maps to message k - 1)."""
+    """The messages for status codes 1..6 (a code k maps to message k - 1)."""
     return (
         "invalid assembly mode: parameter 'mode' must be +1 or -1",
         "five-bar state is not finite: q1, q2, dq1 or dq2 is NaN or infinite (the step left "
@@ -120,10 +122,9 @@ def status_code(x, p, tol: Tolerances):
         in_range = ca.logic_and(in_range, p[PARAMETER_NAMES.index(name)] >= 0)
     mode_ok = ca.logic_or(s.mode == 1, s.mode == -1)
     finite = all_finite(x)
-    tip1 = s.L1 * ca.vertcat(ca.cos(q[0]), ca.sin(q[0]))
-    tip2 = ca.vertcat(s.L5, 0) + s.L2 * ca.vertcat(ca.cos(q[1]), ca.sin(q[1]))
-    d2 = kin._dot(tip2 - tip1, tip2 - tip1)
-    closes = ca.logic_and((s.L3 + s.L4) ** 2 - d2 >= 0, d2 - (s.L3 - s.L4) ** 2 >= 0)
+    # k = ((L3 + L4)^2 - |d|^2)(|d|^2 - (L3 - L4)^2) < 0 iff one factor is (both cannot be
+    # negative with positive lengths, checked first)
+    closes = kin.loop_geometry(q, p).discriminant >= 0
     cond = kin.closure_conditioning(q, p)[0]
     regular = cond >= tol.closure
     mass_ok = mass_conditioning(dyn.mass_matrix(q, p)) >= tol.mass
@@ -143,10 +144,8 @@ def status_code(x, p, tol: Tolerances):
 def _measures() -> ca.Function:
     q = ca.SX.sym("q", 2)
     p = ca.SX.sym("p", NP)
-    s = unpack(p)
-    geo_tip1 = s.L1 * ca.vertcat(ca.cos(q[0]), ca.sin(q[0]))
-    geo_tip2 = ca.vertcat(s.L5, 0) + s.L2 * ca.vertcat(ca.cos(q[1]), ca.sin(q[1]))
-    dist = ca.norm_2(geo_tip2 - geo_tip1)
+    geo = kin.loop_geometry(q, p)
+    dist = ca.norm_2(geo.tip2 - geo.tip1)
     cond = kin.closure_conditioning(q, p)
     mass_ratio = mass_conditioning(dyn.mass_matrix(q, p))
     return ca.Function("fivebar_validity_measures", [q, p], [dist, cond[0], cond[1], mass_ratio])
@@ -163,8 +162,9 @@ def margins(x, params) -> dict[str, float]:
 def diagnose(x, params: FiveBarParameters | list | tuple, tol: Tolerances = Tolerances()) -> str | None:
     """None when the state is valid, else a one-line message with the numbers that failed."""
     p = params.vector() if isinstance(params, FiveBarParameters) else [float(v) for v in params]
-    if p[24] not in (1.0, -1.0):
-        return f"invalid assembly mode: parameter 'mode' must be +1 or -1, got {p[24]!r}"
+    mode = p[_MODE]
+    if mode not in (1.0, -1.0):
+        return f"invalid assembly mode: parameter 'mode' must be +1 or -1, got {mode!r}"
     try:
         pp = FiveBarParameters.from_vector(p)
     except ParameterError as exc:  # a length <= 0, a negative mass...
