@@ -34,6 +34,7 @@ from cosim.master.unit import (
     connection_problem,
     status_name,
     value_family,
+    value_problem,
 )
 
 __all__ = [
@@ -61,4 +62,5 @@ __all__ = [
     "simulate",
     "status_name",
     "value_family",
+    "value_problem",
 ]

@@ -35,7 +35,9 @@ import numpy as np
 
 from cosim.errors import CosimError
 from cosim.master.fmu_log import MessageLog, callbacks_for
-from cosim.master.unit import Port, Unit, UnitError, UnitVariable, status_name, value_family
+from cosim.master.unit import (
+    Port, Unit, UnitError, UnitVariable, status_name, value_family, value_problem,
+)
 
 __all__ = ["FmuUnit", "FmuLoadError", "parse_start"]
 
@@ -280,19 +282,18 @@ class FmuUnit(Unit):
         )
 
     def _typed(self, name: str, value: float):
-        """``value`` as the Python value ``name``'s type takes, refusing what does not fit."""
+        """``value`` as the Python value ``name``'s type takes (see
+        :func:`~cosim.master.unit.value_problem`), refusing what does not fit."""
         var = self._variables[name]
+        why = value_problem(var.type, float(value))
+        if why:
+            raise UnitError(f"{self.name}: {name!r} {why}")
         family = value_family(var.type)
-        if family == "Real":
-            return float(value)
-        if family == "Integer" and float(value) == int(value):
+        if family == "Integer":
             return int(value)
-        if family == "Boolean" and float(value) in (0.0, 1.0):
+        if family == "Boolean":
             return bool(value)
-        what = {"Integer": "an integer", "Boolean": "0 or 1 (false or true)"}.get(family)
-        if what is None:
-            raise UnitError(f"{self.name}: cannot set {var.type} variable {name!r}")
-        raise UnitError(f"{self.name}: {name!r} is {var.type}; it takes {what}, got {value!r}")
+        return float(value)
 
     def set_start(self, values: Mapping[str, float]) -> None:
         for name, value in values.items():

@@ -13,6 +13,7 @@ Life cycle (as in FMI 2.0): ``instantiate`` -> ``set_start`` -> ``initialize`` -
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Mapping, Sequence
@@ -31,6 +32,7 @@ __all__ = [
     "status_name",
     "value_family",
     "connection_problem",
+    "value_problem",
 ]
 
 # fmi2Status codes; a doStep returning more than fmi2Warning did not complete the step.
@@ -70,6 +72,22 @@ def connection_problem(source_type: str, target_type: str) -> str | None:
         return None
     return (f"{_a(source_type)} output cannot feed {_a(target_type)} input "
             f"(only the same type, or Integer/Boolean into Real)")
+
+
+def value_problem(type_: str, value: float) -> str | None:
+    """Why ``value`` cannot be set on a variable of FMI type ``type_``, or None.
+
+    Real takes any float; Integer (also Enumeration) a float with an integral value;
+    Boolean 0.0 or 1.0 (false, true); String nothing. The text reads after the variable's
+    name (``k: is Integer; it takes an integer, got 2.5``)."""
+    family = value_family(type_)
+    if family is None:
+        return f"is {type_}; it cannot be set to a number"
+    if family == "Integer" and not (math.isfinite(value) and value == int(value)):
+        return f"is {type_}; it takes an integer, got {value!r}"
+    if family == "Boolean" and value not in (0.0, 1.0):
+        return f"is {type_}; it takes true or false (or 0, 1), got {value!r}"
+    return None
 
 
 def _a(word: str) -> str:

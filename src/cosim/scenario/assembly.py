@@ -25,7 +25,6 @@ from typing import Mapping
 from cosim.errors import CosimError
 from cosim.fmu.build import have_c_compiler
 from cosim.master import (
-    AlgebraicLoopError,
     Endpoint,
     Experiment,
     FmuUnit,
@@ -37,7 +36,7 @@ from cosim.master import (
     UnitInterface,
     build_schedule,
 )
-from cosim.master.unit import connection_problem, value_family
+from cosim.master.unit import connection_problem, value_family, value_problem
 from cosim.scenario.located import Problem, ScenarioError
 from cosim.scenario.schema import Scenario, UnitSpec, Variant
 
@@ -108,18 +107,6 @@ def _open(spec: UnitSpec, backend: str) -> Unit:
     return FmuUnit(path, spec.name)
 
 
-def _value_problem(type_: str, value: float) -> str | None:
-    """Why ``value`` cannot be given to a variable of FMI type ``type_``, or None."""
-    family = value_family(type_)
-    if family is None:
-        return f"{type_} variables cannot be set from a scenario"
-    if family == "Integer" and value != int(value):
-        return f"is {type_}; it takes an integer, got {value!r}"
-    if family == "Boolean" and value not in (0.0, 1.0):
-        return f"is Boolean; it takes true or false (or 0, 1), got {value!r}"
-    return None
-
-
 def system_problems(
     scenario: Scenario, variant: Variant, units: Mapping[str, Unit]
 ) -> list[Problem]:
@@ -166,9 +153,8 @@ def system_problems(
                 choices = ", ".join(unit.names("parameter"))
                 problems.append(Problem(spec.located(f"parameters.{pname}"),
                                         f"{name!r} has no parameter {pname!r} (parameters: {choices or 'none'})"))
-            elif _value_problem(v.type, value):
-                problems.append(Problem(spec.located(f"parameters.{pname}"),
-                                        f"{name}.{pname}: {_value_problem(v.type, value)}"))
+            elif why := value_problem(v.type, value):
+                problems.append(Problem(spec.located(f"parameters.{pname}"), f"{name}.{pname}: {why}"))
         given = set()
         for iname, value in spec.inputs:
             v = unit.variables.get(iname)
@@ -178,8 +164,8 @@ def system_problems(
                 problems.append(Problem(where, f"{name!r} has no input {iname!r} (inputs: {choices or 'none'})"))
             elif Endpoint(name, iname) in fed:
                 problems.append(Problem(where, f"input {name}.{iname} is connected and also given a value"))
-            elif _value_problem(v.type, value):
-                problems.append(Problem(where, f"{name}.{iname}: {_value_problem(v.type, value)}"))
+            elif why := value_problem(v.type, value):
+                problems.append(Problem(where, f"{name}.{iname}: {why}"))
             given.add(iname)
         for iname in unit.names("input"):
             if Endpoint(name, iname) not in fed and iname not in given:
@@ -244,9 +230,7 @@ def assemble(scenario: Scenario, variant: Variant) -> Assembly:
                 [UnitInterface.of(u) for u in units], links, scenario.algorithm,
                 _record(scenario, units),
             )
-        except AlgebraicLoopError as exc:
-            raise ScenarioError(Problem(scenario.connections_where, str(exc))) from None
-        except ScheduleError as exc:
+        except ScheduleError as exc:  # also AlgebraicLoopError, a ScheduleError
             raise ScenarioError(Problem(scenario.connections_where, str(exc))) from None
         experiment = Experiment.between(scenario.start_time, scenario.stop_time, scenario.step_size)
     except BaseException:
