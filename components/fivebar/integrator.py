@@ -14,7 +14,7 @@ from typing import Callable
 
 import casadi as ca
 
-__all__ = ["DEFAULT_SUBSTEPS", "rk4_step"]
+__all__ = ["DEFAULT_SUBSTEPS", "rk4_step", "rk4_function"]
 
 DEFAULT_SUBSTEPS = 4
 
@@ -44,5 +44,3 @@ def rk4_function(f: Callable, nx: int, nu: int, np_: int, substeps: int, name: s
         ["x", "u", "p", "h"], ["x_next"], {"cse": True},
     )
 
-
-__all__.append("rk4_function")
