@@ -4,6 +4,7 @@
 the names and value references an FMU of that component will have.
 """
 
+from cosim.fmu.binaries import LIBRARY_SUFFIX, binary_path
 from cosim.fmu.build import (
     FmuBuildError,
     FmuSources,
@@ -16,6 +17,8 @@ from cosim.fmu.build import (
 from cosim.fmu.variables import FmuVariable, VariableTable, VariableTableError, variable_table
 
 __all__ = [
+    "LIBRARY_SUFFIX",
+    "binary_path",
     "FmuBuildError",
     "FmuSources",
     "build_fmu",

@@ -14,7 +14,6 @@ import hashlib
 import os
 import shutil
 import subprocess
-import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +23,7 @@ import fmpy
 from cosim.component import Component
 from cosim.errors import CosimError
 from cosim.fmu.archive import read_guid, write_fmu
+from cosim.fmu.binaries import LIBRARY_SUFFIX, binary_path
 from cosim.fmu.codegen import casadi_source, config_source
 from cosim.fmu.model_description import GUID_PLACEHOLDER, model_description
 from cosim.fmu.variables import VariableTable, variable_table
@@ -120,13 +120,9 @@ def _compile_commands(cc: str, name: str, sources: tuple[str, ...]) -> list[list
     for src in sources:
         strict = () if src.endswith("_casadi.c") else STRICT_FLAGS
         cmds.append([cc, "-c", *COMMON_FLAGS, *strict, "-I.", src, "-o", src[:-2] + ".o"])
-    lib = f"{name}{_shared_suffix()}"
+    lib = f"{name}{LIBRARY_SUFFIX}"
     cmds.append([cc, "-shared", "-o", lib, *(s[:-2] + ".o" for s in sources), "-lm"])
     return cmds
-
-
-def _shared_suffix() -> str:
-    return {"darwin": ".dylib", "win32": ".dll"}.get(sys.platform, ".so")
 
 
 def generate_sources(component: Component) -> FmuSources:
@@ -198,7 +194,7 @@ def compile_binary(sources: FmuSources, workdir: Path) -> bytes:
         if proc.returncode != 0:
             raise FmuBuildError(
                 f"FMU {sources.name}: `{' '.join(cmd)}` failed:\n{proc.stderr.strip()}")
-    return (workdir / f"{sources.name}{_shared_suffix()}").read_bytes()
+    return (workdir / f"{sources.name}{LIBRARY_SUFFIX}").read_bytes()
 
 
 def build_fmu(component: Component, out_dir: Path | str | None = None, *,
@@ -215,7 +211,7 @@ def build_fmu(component: Component, out_dir: Path | str | None = None, *,
     with tempfile.TemporaryDirectory(prefix=f"cosim-fmu-{sources.name}-") as tmp:
         binary = compile_binary(sources, Path(tmp))
     entries = {"modelDescription.xml": sources.model_description.encode()}
-    entries[f"binaries/{fmpy.platform}/{sources.name}{_shared_suffix()}"] = binary
+    entries[binary_path(sources.name)] = binary
     for fname, text in sources.files:
         entries[f"sources/{fname}"] = text.encode()
     return write_fmu(path, entries)

@@ -34,6 +34,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from cosim.errors import CosimError
+from cosim.fmu.binaries import binary_path
 from cosim.master.fmu_log import MessageLog, callbacks_for
 from cosim.master.unit import (
     Port, Unit, UnitError, UnitVariable, status_name, value_family, value_problem,
@@ -44,9 +45,6 @@ __all__ = ["FmuUnit", "FmuLoadError", "parse_start"]
 
 class FmuLoadError(CosimError, FileNotFoundError):
     """An FMU that does not exist or cannot be run here; names the file and the reason."""
-
-
-_LIBRARY_SUFFIX = {"darwin": ".dylib", "win32": ".dll"}.get(sys.platform, ".so")
 
 
 def parse_start(type_: str, text) -> float | None:
@@ -147,7 +145,7 @@ def _binary_problem(path: Path, model_identifier: str) -> str | None:
 
     with zipfile.ZipFile(path) as z:
         names = [n for n in z.namelist() if not n.endswith("/")]
-    lib = f"binaries/{platform}/{model_identifier}{_LIBRARY_SUFFIX}"
+    lib = binary_path(model_identifier)
     if lib in names:
         return None
     platforms = sorted({n.split("/")[1] for n in names if n.startswith("binaries/") and n.count("/") >= 2})
@@ -226,11 +224,10 @@ class FmuUnit(Unit):
 
     def _load(self):
         """The FMU2Slave with its library loaded (every FMI 2.0 CS function bound)."""
-        from fmpy import platform
         from fmpy.fmi2 import FMU2Slave
 
         md = self.model_description
-        lib = f"binaries/{platform}/{md.coSimulation.modelIdentifier}{_LIBRARY_SUFFIX}"
+        lib = binary_path(md.coSimulation.modelIdentifier)
         cwd = os.getcwd()
         try:
             return FMU2Slave(
