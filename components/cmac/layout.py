@@ -12,8 +12,15 @@ from dataclasses import dataclass
 import casadi as ca
 
 from cosim.component import Variable
+from cosim.components.tracking.interface import clip
 
-__all__ = ["CmacLayout", "ProjectionBounds", "euler_projected"]
+__all__ = ["CmacLayout", "ProjectionBounds", "euler_projected", "evenly_spaced"]
+
+
+def evenly_spaced(low, high, n: int) -> list:
+    """n centres from low to high, both ends included (n = 1: the midpoint); numbers or
+    CasADi expressions. The CMAC's initial centres and the RBF network's fixed ones."""
+    return [low + (k / (n - 1) if n > 1 else 0.5) * (high - low) for k in range(n)]
 
 
 @dataclass(frozen=True)
@@ -70,9 +77,7 @@ class CmacLayout:
     def initial(self, w0: ca.SX, m_low: ca.SX, m_high: ca.SX, sigma0: ca.SX) -> ca.SX:
         """All weights w0; centres evenly from m_low to m_high (same along every input,
         Table II's "m = (-1 1)"); all widths sigma0."""
-        n_k = self.n_fields
-        frac = [k / (n_k - 1) if n_k > 1 else 0.5 for k in range(n_k)]
-        row = ca.horzcat(*[m_low + f * (m_high - m_low) for f in frac])
+        row = ca.horzcat(*evenly_spaced(m_low, m_high, self.n_fields))
         W = w0 * ca.SX.ones(self.n_fields, self.n_outputs)
         m = ca.repmat(row, self.n_inputs, 1)
         sigma = sigma0 * ca.SX.ones(self.n_inputs, self.n_fields)
@@ -89,15 +94,11 @@ class ProjectionBounds:
     sigma_max: ca.SX
 
 
-def _clip(v: ca.SX, lo: ca.SX, hi: ca.SX) -> ca.SX:
-    return ca.fmin(ca.fmax(v, lo), hi)
-
-
 def euler_projected(W, m, sigma, rates, h, bounds: ProjectionBounds):
     """One explicit Euler step of length h of the laws, then projection onto the box:
     |w| <= w_max, |m| <= m_max, sigma_min <= sigma <= sigma_max (widths stay positive)."""
     return (
-        _clip(W + h * rates.W, -bounds.w_max, bounds.w_max),
-        _clip(m + h * rates.m, -bounds.m_max, bounds.m_max),
-        _clip(sigma + h * rates.sigma, bounds.sigma_min, bounds.sigma_max),
+        clip(W + h * rates.W, -bounds.w_max, bounds.w_max),
+        clip(m + h * rates.m, -bounds.m_max, bounds.m_max),
+        clip(sigma + h * rates.sigma, bounds.sigma_min, bounds.sigma_max),
     )

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import casadi as ca
 
 from cosim.component import Component, Variable
+from cosim.components.cmac.layout import evenly_spaced
 from cosim.components.tracking import (
     SLIDING_OUTPUTS,
     controller_symbols,
@@ -53,8 +54,7 @@ def hidden_layer(z: ca.SX, n_h: int, c_min, c_max, width) -> ca.SX:
     """h (n_h x 1): h_k = exp(-||z - c_k||^2 / (2 b^2)), centres evenly from c_min to
     c_max, equal in every coordinate of z."""
     hs = []
-    for k in range(n_h):
-        c = c_min + (k / (n_h - 1) if n_h > 1 else 0.5) * (c_max - c_min)
+    for c in evenly_spaced(c_min, c_max, n_h):
         d = z - c
         hs.append(ca.exp(-ca.dot(d, d) / (2 * width * width)))
     return ca.vertcat(*hs)
@@ -77,7 +77,7 @@ def component(**options) -> Component:
     s = sliding_variable(err.e, err.de, P["lambda"])
     hid = hidden_layer(ca.vertcat(err.e, err.de), n_h, P["c_min"], P["c_max"], P["width"])
     tau = saturate(W.T @ hid + P["Kv"] * s, P["tau_max"])
-    W_next = ca.fmin(ca.fmax(W + sym.h * P["gamma"] * (hid @ s.T), -P["w_max"]), P["w_max"])
+    W_next = saturate(W + sym.h * P["gamma"] * (hid @ s.T), P["w_max"])  # projection |w| <= w_max
     return tracking_component(
         sym,
         name="rbf",

@@ -2,7 +2,8 @@
 
 Inputs (in this order): q1 q2 dq1 dq2 q1_ref q2_ref dq1_ref dq2_ref ddq1_ref ddq2_ref.
 The first two outputs are always tau1 tau2 (N.m). Also the sliding variable
-s = edot + lambda e that cmac_smc, rbf and pd report, the torque limit and the options parser
+s = edot + lambda e that cmac_smc, rbf and pd report, the torque limit (and the clipping
+behind it) and the options parser
 (finiteness: :func:`cosim.component.all_finite`).
 """
 
@@ -24,6 +25,7 @@ __all__ = [
     "TrackingErrors",
     "tracking_errors",
     "sliding_variable",
+    "clip",
     "saturate",
     "parse_options",
 ]
@@ -76,9 +78,14 @@ def sliding_variable(e, de, lam):
     return de + lam * e
 
 
+def clip(v: ca.SX, lo: ca.SX, hi: ca.SX) -> ca.SX:
+    """Each entry of v clipped to [lo, hi] (the torque limit, the networks' projections)."""
+    return ca.fmin(ca.fmax(v, lo), hi)
+
+
 def saturate(tau: ca.SX, tau_max: ca.SX) -> ca.SX:
     """Actuator limit: each entry clipped to [-tau_max, tau_max]."""
-    return ca.fmin(ca.fmax(tau, -tau_max), tau_max)
+    return clip(tau, -tau_max, tau_max)
 
 
 def parse_options(cls, component_name: str, options: dict):
