@@ -3,6 +3,7 @@ counter with Real, Integer and Boolean variables whose value references overlap 
 types; typed exchange checked value for value, load failures as one line, and log
 messages filed under the unit that logged them."""
 
+import os
 import subprocess
 import zipfile
 from pathlib import Path
@@ -193,6 +194,20 @@ def test_fmus_that_cannot_run_here_give_one_line(foreign):
     bad.write_text("hello")
     with pytest.raises(FmuLoadError, match="not an FMU \\(not a zip archive\\)"):
         FmuUnit(bad, "c")
+
+
+def test_a_library_that_does_not_load_leaves_the_cwd_and_no_folder(foreign, monkeypatch):
+    import fmpy
+
+    extracted = []
+    extract = fmpy.extract
+    monkeypatch.setattr(fmpy, "extract", lambda *a, **k: extracted.append(extract(*a, **k)) or extracted[-1])
+    monkeypatch.setattr(FmuUnit, "__del__", lambda self: None)  # the cleanup is not left to gc
+    cwd = os.getcwd()
+    with pytest.raises(FmuLoadError, match="cannot load binaries/"):
+        FmuUnit(foreign["garbage"], "c")
+    assert os.getcwd() == cwd  # fmpy left it in the library folder
+    assert len(extracted) == 1 and not Path(extracted[0]).exists()
 
 
 @pytest.mark.parametrize("failing", ["tally", "fuse"])

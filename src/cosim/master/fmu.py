@@ -26,7 +26,6 @@ from __future__ import annotations
 import ctypes
 import os
 import shutil
-import sys
 import zipfile
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -237,12 +236,10 @@ class FmuUnit(Unit):
                 instanceName=self.name,
             )
         except Exception as exc:  # dlopen failed, or a missing FMI function
+            os.chdir(cwd)  # fmpy changes into the library folder; after a failed dlopen it stays there
             detail = _one_line(exc).replace(str(self._unzipped), "")
+            self.close()  # removes the extracted folder
             raise FmuLoadError(f"{self.name}: {self.path}: cannot load {lib}: {detail}") from None
-        finally:
-            os.chdir(cwd)  # fmpy changes into the library folder and, on failure, stays there
-            if self._slave is None and sys.exc_info()[0] is not None:
-                self.close()
 
     @property
     def variables(self) -> Mapping[str, UnitVariable]:
