@@ -3,7 +3,10 @@
 Checks, in this order (status code = position + 1; 0 = valid):
 
 1. invalid mode: the assembly-mode parameter is not +1 or -1;
-2. non-finite state: q or dq is NaN or infinite;
+2. non-finite state: q or dq is NaN or infinite. Reached only when ``status`` is called
+   directly on such a state (the step loop of ``cosim plant simulate``, a state given to
+   the model's Functions): both co-simulation backends refuse a non-finite state
+   themselves, at initialisation and after every substep, before calling ``status``;
 3. loop cannot close: |P2 - P1| > L3 + L4 or |P2 - P1| < |L3 - L4|;
 4. near singularity of the closure Jacobian: sigma_min/sigma_max of d(loop)/d(q3, q4)
    below ``closure_tolerance`` (links 3 and 4 nearly collinear, or P1 = P2 when L3 = L4);
@@ -89,8 +92,8 @@ def status_messages(tol: Tolerances) -> tuple[str, ...]:
     """The messages for status codes 1..6 (a code k maps to message k - 1)."""
     return (
         "invalid assembly mode: parameter 'mode' must be +1 or -1",
-        "five-bar state is not finite: q1, q2, dq1 or dq2 is NaN or infinite (the step left "
-        "the valid workspace: the loop could not close or crossed a closure singularity)",
+        "five-bar state is not finite: q1, q2, dq1 or dq2 is NaN or infinite (a state given to "
+        "status directly; the co-simulation backends refuse a non-finite state themselves)",
         "five-bar loop cannot close: |P2 - P1| > L3 + L4 or |P2 - P1| < |L3 - L4| "
         "(P1, P2 the tips of links 1 and 2)",
         "near singularity of the closure Jacobian: links 3 and 4 nearly collinear "

@@ -2,7 +2,10 @@
 
 Every controller has the inputs of :data:`TRACKING_INPUTS`, outputs tau1 tau2 then its own
 signals, and the status codes 1 (non-finite adaptive state; stateless controllers have
-none) and 2 (non-finite input; 1 when there is no state).
+none) and 2 (non-finite input; 1 when there is no state). Code 1 is reached only when
+``status`` is called directly on a non-finite state: both co-simulation backends refuse a
+non-finite state themselves (at initialisation, e.g. a NaN start or parameter, and after
+every substep) before calling ``status``. It is kept so the codes stay stable.
 """
 
 from __future__ import annotations
@@ -64,7 +67,11 @@ def tracking_component(
         messages: tuple[str, ...] = (NONFINITE_INPUT,)
     else:
         code = ca.if_else(all_finite(x), ca.if_else(all_finite(u), 0, 2), 1)
-        messages = (f"non-finite adaptive state ({adaptive_state} is NaN or inf)", NONFINITE_INPUT)
+        messages = (
+            f"non-finite adaptive state ({adaptive_state} is NaN or inf; a state given to status "
+            "directly: the co-simulation backends refuse a non-finite state themselves)",
+            NONFINITE_INPUT,
+        )
     names_in = ["t", "x", "u", "p"]
     return Component(
         name=name,
