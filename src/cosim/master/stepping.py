@@ -8,7 +8,7 @@ every communication point recorded so far and names unit, time and FMI status.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
@@ -57,6 +57,7 @@ class Experiment:
         return self.start_time + self.n_steps * self.step_size
 
     def time(self, k: int) -> float:
+        """Communication point ``t_k = t0 + k h`` (s): multiplied, never accumulated."""
         return self.start_time + k * self.step_size
 
 
@@ -70,7 +71,6 @@ class Recording:
     time: np.ndarray
     values: np.ndarray
     failure: StepError | None = None
-    meta: Mapping[str, str] = field(default_factory=dict)
 
     @property
     def completed(self) -> bool:
@@ -158,7 +158,7 @@ def simulate(
         take = np.take
         if schedule.algorithm == "gauss_seidel":
             for k in range(n):
-                t = experiment.start_time + k * h
+                t = experiment.time(k)
                 for p, si, so, u in plan:
                     take(values, si, out=p.inputs)
                     p.push()
@@ -173,7 +173,7 @@ def simulate(
                     progress(k + 1, n)
         else:  # jacobi
             for k in range(n):
-                t = experiment.start_time + k * h
+                t = experiment.time(k)
                 for p, si, so, u in plan:
                     take(values, si, out=p.inputs)
                     p.push()
