@@ -20,11 +20,13 @@ from pathlib import Path
 import numpy as np
 
 from cosim.analysis.plant_grid import (
+    plant_and_parameters,
+    rest_point,
+)
+from cosim.analysis.study_output import (
     StudyError,
     output_folder,
     parse_assignments,
-    plant_and_parameters,
-    rest_point,
     run_study,
     save_figure,
     write_csv,

@@ -34,12 +34,14 @@ import numpy as np
 from scipy.linalg import expm
 
 from cosim.analysis.plant_grid import (
-    StudyError,
     default_pose,
-    output_folder,
-    parse_assignments,
     plant_and_parameters,
     rest_point,
+)
+from cosim.analysis.study_output import (
+    StudyError,
+    output_folder,
+    parse_assignments,
     run_study,
     save_figure,
     write_csv,

@@ -27,10 +27,12 @@ from cosim.analysis.plant_grid import (
     JointGrid,
     default_pose,
     grid_validity,
-    grid_study_main,
-    output_folder,
     plant_and_parameters,
     rest_point,
+)
+from cosim.analysis.study_output import (
+    grid_study_main,
+    output_folder,
     save_figure,
     write_csv,
     write_markdown_report,

@@ -35,9 +35,11 @@ from cosim.analysis.plant_grid import (
     JointGrid,
     default_pose,
     grid_validity,
+    plant_and_parameters,
+)
+from cosim.analysis.study_output import (
     grid_study_main,
     output_folder,
-    plant_and_parameters,
     save_figure,
     write_csv,
     write_markdown_report,
