@@ -161,3 +161,9 @@ def test_options_are_validated():
         cmac_sd.component(nk=5)
     with pytest.raises(ValueError, match="n_k must be a positive integer"):
         cmac_sd.component(n_k=0)
+
+
+def test_functions_are_named_after_the_component():
+    c = cmac_sd.component()
+    for slot in ("initial_state", "step", "output", "status"):
+        assert getattr(c, slot).name() == f"cmac_sd_{slot}"

@@ -50,3 +50,9 @@ def test_status_flags_each_non_finite_input_and_no_large_finite_one():
     for bad in ([math.nan, 0.5], [0.5, math.inf], [-math.inf, 0.5]):
         assert int(c.status(5.0, [], bad, p)) == 1
     assert c.status_messages[0] == "non-finite input q1 or q2"
+
+
+def test_functions_are_named_after_the_component():
+    c = load("disturbance")
+    for slot in ("initial_state", "step", "output", "status"):
+        assert getattr(c, slot).name() == f"disturbance_{slot}"

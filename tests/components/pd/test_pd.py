@@ -31,3 +31,9 @@ def test_stateless_and_status():
     assert int(C.status(0.0, np.zeros(0), [np.nan] + [0.0] * 9, p)) == 1
     with pytest.raises(ControllerOptionsError, match="unknown option"):
         pd.component(Kp=3.0)
+
+
+def test_functions_are_named_after_the_component():
+    c = pd.component()
+    for slot in ("initial_state", "step", "output", "status"):
+        assert getattr(c, slot).name() == f"pd_{slot}"

@@ -96,3 +96,9 @@ def test_link_length_defaults_are_the_plant_defaults():
     for i in range(1, 6):
         assert starts[f"L{i}"] == getattr(plant, f"L{i}")
     assert starts["centre_x"] == plant.L5 / 2
+
+
+def test_functions_are_named_after_the_component():
+    c = load("reference")
+    for slot in ("initial_state", "step", "output", "status"):
+        assert getattr(c, slot).name() == f"reference_{slot}"
