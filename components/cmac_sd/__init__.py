@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import casadi as ca
 
 from cosim.component import Component, Variable
-from cosim.components.cmac import CmacDesign, build_cmac_component, parse_options
+from cosim.components.cmac import CmacDesign, build_cmac_component
+from cosim.components.tracking import parse_options
 
 __all__ = ["CmacSdOptions", "component", "signed_distance"]
 

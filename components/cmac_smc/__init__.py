@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import casadi as ca
 
 from cosim.component import Component, Variable
-from cosim.components.cmac import CmacDesign, build_cmac_component, parse_options
-from cosim.components.tracking import SLIDING_OUTPUTS, sliding_variable
+from cosim.components.cmac import CmacDesign, build_cmac_component
+from cosim.components.tracking import SLIDING_OUTPUTS, parse_options, sliding_variable
 
 __all__ = ["CmacSmcOptions", "component", "sliding_variable"]
 

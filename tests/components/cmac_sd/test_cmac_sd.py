@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from cosim.components import cmac_sd
-from cosim.components.cmac import ControllerOptionsError
+from cosim.components.tracking import ControllerOptionsError
 from toy_joint_plant import toy_tracking_loop
 
 C = cmac_sd.component()

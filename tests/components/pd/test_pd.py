@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from cosim.components import pd
-from cosim.components.cmac import ControllerOptionsError
+from cosim.components.tracking import ControllerOptionsError
 
 C = pd.component()
 NAMES = C.names("parameters")
