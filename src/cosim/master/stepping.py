@@ -156,38 +156,15 @@ def simulate(
         plan = [(ports[u], in_slots[u], out_slots[u], u) for u in order]
         every = max(1, n // 100)
         take = np.take
-        if schedule.algorithm == "gauss_seidel":
-            for k in range(n):
-                t = experiment.time(k)
-                for p, si, so, u in plan:
-                    take(values, si, out=p.inputs)
-                    p.push()
-                    code = p.step(t, h)
-                    if code > 1:
-                        raise _failed(units[u], t, code)
-                    p.pull()
-                    values[so] = p.outputs
-                take(values, rec, out=data[k + 1])
-                k_done = k + 1
-                if progress is not None and (k + 1) % every == 0:
-                    progress(k + 1, n)
-        else:  # jacobi
-            for k in range(n):
-                t = experiment.time(k)
-                for p, si, so, u in plan:
-                    take(values, si, out=p.inputs)
-                    p.push()
-                for p, si, so, u in plan:
-                    code = p.step(t, h)
-                    if code > 1:
-                        raise _failed(units[u], t, code)
-                for p, si, so, u in plan:
-                    p.pull()
-                    values[so] = p.outputs
-                take(values, rec, out=data[k + 1])
-                k_done = k + 1
-                if progress is not None and (k + 1) % every == 0:
-                    progress(k + 1, n)
+        exchange = _EXCHANGES[schedule.algorithm]
+        time_of = experiment.time
+        for k in range(n):
+            t = time_of(k)
+            exchange(plan, values, units, t, h)
+            take(values, rec, out=data[k + 1])
+            k_done = k + 1
+            if progress is not None and (k + 1) % every == 0:
+                progress(k + 1, n)
     except StepError as exc:
         failure = exc
     finally:
@@ -202,3 +179,39 @@ def simulate(
 
 def _failed(unit: Unit, t: float, code: int) -> StepError:
     return StepError(unit.name, t, status_name(code), unit.last_message())
+
+
+# One communication step [t, t + h] of every unit: ``plan`` is (port, input slots,
+# output slots, unit index) in schedule order, ``values`` the slot array.
+
+
+def _gauss_seidel(plan, values: np.ndarray, units: Sequence[Unit], t: float, h: float) -> None:
+    """Each unit in turn: inputs from the latest values, step, outputs stored at once
+    (a unit sees the outputs at t + h of the units before it)."""
+    take = np.take
+    for p, si, so, u in plan:
+        take(values, si, out=p.inputs)
+        p.push()
+        code = p.step(t, h)
+        if code > 1:
+            raise _failed(units[u], t, code)
+        p.pull()
+        values[so] = p.outputs
+
+
+def _jacobi(plan, values: np.ndarray, units: Sequence[Unit], t: float, h: float) -> None:
+    """Every unit's inputs from the values at t, then every step, then every output."""
+    take = np.take
+    for p, si, so, u in plan:
+        take(values, si, out=p.inputs)
+        p.push()
+    for p, si, so, u in plan:
+        code = p.step(t, h)
+        if code > 1:
+            raise _failed(units[u], t, code)
+    for p, si, so, u in plan:
+        p.pull()
+        values[so] = p.outputs
+
+
+_EXCHANGES = {"gauss_seidel": _gauss_seidel, "jacobi": _jacobi}
