@@ -38,6 +38,25 @@ def test_unchanged_component_is_not_rebuilt(tmp_path):
     assert read_guid(path) != old
 
 
+
+def test_another_compiler_changes_the_guid(monkeypatch):
+    """A stale FMU is not reused after CC or the compiler's version changed."""
+    from cosim.fmu import build
+
+    def guid():
+        return build.generate_sources(accumulator()).guid
+
+    here = guid()
+    monkeypatch.setattr(build, "find_c_compiler", lambda: "/opt/a/bin/cc")
+    monkeypatch.setattr(build, "_version_line", lambda path: "cc (A) 12.2.0")
+    a = guid()
+    assert guid() == a  # the same identity, the same token
+    monkeypatch.setattr(build, "_version_line", lambda path: "cc (A) 13.1.0")
+    a_newer = guid()
+    monkeypatch.setattr(build, "find_c_compiler", lambda: "/opt/b/bin/cc")
+    b_newer = guid()
+    assert len({here, a, a_newer, b_newer}) == 4
+
 def test_archive_layout(toy_fmus):
     with zipfile.ZipFile(toy_fmus["oscillator"]) as zf:
         names = zf.namelist()

@@ -2,14 +2,16 @@
 
 ``build_fmu(component, out_dir)`` generates the sources (variable table ->
 modelDescription.xml and ``NAME_config.c``; CasADi -> ``NAME_casadi.c``), derives the
-instantiation token from a hash of all of them and of the compiler flags, compiles with
-the system C compiler and zips ``out_dir/NAME.fmu``. An existing FMU with the same token
-is left untouched (nothing changed), so rebuilding is cheap and the same input always
-gives a byte-identical FMU.
+instantiation token from a hash of all of them, of the compiler flags and of the
+compiler's identity (:func:`compiler_identity`), compiles with the system C compiler and
+zips ``out_dir/NAME.fmu``. An existing FMU with the same token is left untouched
+(nothing changed), so rebuilding is cheap and the same input always gives a
+byte-identical FMU.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import shutil
@@ -29,7 +31,7 @@ from cosim.fmu.model_description import GUID_PLACEHOLDER, model_description
 from cosim.fmu.variables import VariableTable, variable_table
 
 __all__ = ["FmuBuildError", "FmuSources", "generate_sources", "build_fmu",
-           "compile_binary", "find_c_compiler", "have_c_compiler", "C_COMPILERS", "project_root", "default_fmu_dir", "user_cache_fmu_dir",
+           "compile_binary", "find_c_compiler", "have_c_compiler", "compiler_identity", "C_COMPILERS", "project_root", "default_fmu_dir", "user_cache_fmu_dir",
            "wrapper_dir", "COMMON_FLAGS", "WRAPPER_FILES", "WRAPPER_PACKAGE"]
 
 # -ffp-contract=off: no fused multiply-add, so the C code rounds like CasADi's VM.
@@ -139,6 +141,7 @@ def generate_sources(component: Component) -> FmuSources:
     md = model_description(table, compiled, GUID_PLACEHOLDER)
     digest = hashlib.sha256()
     digest.update(b"cosim-fmu/1\0")
+    digest.update(compiler_identity().encode() + b"\0")  # another CC or version rebuilds
     for cmd in _compile_commands("cc", name, compiled):
         digest.update(" ".join(cmd[1:]).encode() + b"\0")
     digest.update(md.encode() + b"\0")
@@ -168,6 +171,25 @@ def find_c_compiler() -> str | None:
         if found:
             return found
     return None
+
+
+@functools.lru_cache(maxsize=None)
+def _version_line(path: str) -> str:
+    """The first line ``path --version`` prints ("" when it prints nothing or does not
+    run); asked once per compiler and process."""
+    try:
+        proc = subprocess.run([path, "--version"], capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.SubprocessError):
+        return ""
+    lines = (proc.stdout.strip() or proc.stderr.strip()).splitlines()
+    return lines[0].strip() if lines else ""
+
+
+def compiler_identity() -> str:
+    """What identifies the compiler :func:`find_c_compiler` finds: its path and the first
+    line of its ``--version`` ("" when there is none)."""
+    cc = find_c_compiler()
+    return "" if cc is None else f"{cc}\0{_version_line(cc)}"
 
 
 def have_c_compiler() -> bool:
