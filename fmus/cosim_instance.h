@@ -24,6 +24,9 @@ enum { /* machine states, one bit each */
 #define S_ANY 0x7f
 #define S_RUNNING (S_STEP_COMPLETE | S_EVENT | S_CONTINUOUS)
 
+/* Function slots of cosim_config, in order (F_COUNT: how many). */
+enum { F_INITIAL_STATE, F_STEP, F_OUTPUT, F_STATUS, F_DERIVATIVE, F_DIRECTIONAL, F_COUNT };
+
 typedef struct {
     fmi2CallbackLogger logger;
     fmi2CallbackAllocateMemory allocate;
@@ -41,11 +44,8 @@ typedef struct {
     double **res;
     cosim_int *iw;
     double *w;
-    int mem[6];
+    int mem[F_COUNT];
 } Instance;
-
-/* Function slots of cosim_config, in order. */
-enum { F_INITIAL_STATE, F_STEP, F_OUTPUT, F_STATUS, F_DERIVATIVE, F_DIRECTIONAL };
 
 COSIM_HIDDEN const char *cosim_state_name(int state);
 COSIM_HIDDEN fmi2Status cosim_fail(Instance *c, const char *fmt, ...)

@@ -32,11 +32,12 @@
 /* A step needing more substeps is refused (keeps the count an int, the call bounded). */
 #define MAX_SUBSTEPS 100000000.0
 
-static const cosim_function *functions(int k) {
-    const cosim_function *all[6] = {&CFG->initial_state, &CFG->step, &CFG->output,
-                                    &CFG->status, &CFG->derivative, &CFG->directional};
-    return all[k];
-}
+/* The component's CasADi functions, indexed by F_INITIAL_STATE .. F_DIRECTIONAL. */
+static const cosim_function *const FUNCTIONS[F_COUNT] = {
+    [F_INITIAL_STATE] = &CFG->initial_state, [F_STEP] = &CFG->step,
+    [F_OUTPUT] = &CFG->output, [F_STATUS] = &CFG->status,
+    [F_DERIVATIVE] = &CFG->derivative, [F_DIRECTIONAL] = &CFG->directional,
+};
 
 const char *cosim_state_name(int s) {
     switch (s) {
@@ -115,7 +116,7 @@ static int eval(Instance *c, int k, const double **in, int n_in, double **out, i
     int i;
     for (i = 0; i < n_in; i++) c->arg[i] = in[i];
     for (i = 0; i < n_out; i++) c->res[i] = out[i];
-    return functions(k)->eval(c->arg, c->res, c->iw, c->w, c->mem[k]);
+    return FUNCTIONS[k]->eval(c->arg, c->res, c->iw, c->w, c->mem[k]);
 }
 
 const char *cosim_status_message(double code) {
@@ -348,8 +349,8 @@ static void reset_instance(Instance *c) {
 
 static void free_instance(Instance *c) {
     int k;
-    for (k = 0; k < 6; k++) {
-        const cosim_function *f = functions(k);
+    for (k = 0; k < F_COUNT; k++) {
+        const cosim_function *f = FUNCTIONS[k];
         if (!f->eval) continue;
         if (c->mem[k] >= 0) f->release(c->mem[k]);
         f->decref();
@@ -407,8 +408,8 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     c->name = NULL;
     c->type = fmuType;
     c->log_calls = loggingOn ? 1 : 0;
-    for (k = 0; k < 6; k++) {
-        const cosim_function *f = functions(k);
+    for (k = 0; k < F_COUNT; k++) {
+        const cosim_function *f = FUNCTIONS[k];
         c->mem[k] = -1;
         if (!f->eval) continue;
         f->incref();
