@@ -51,6 +51,18 @@ def _reference(c, p, inputs, h, n):
     return np.array(rows)
 
 
+def _accumulated(s_0, e, h, n):
+    """The accumulator's state after ``n`` steps of ``h`` from 0 with ``e`` held, from
+    the substep rule and CasADi calls in process (default K, limit, sign)."""
+    c = accumulator()
+    p = [2.0, s_0, 5.0, 1.0]
+    x = c.initial_state(p)
+    for k in range(n):
+        for ts, hs in substep_times(k * h, h, c.max_step):
+            x = c.step(ts, x, [e], p, hs)
+    return float(x)
+
+
 def _expect_error(messages, call, *fragments):
     with pytest.raises(FMICallException) as info:
         call()
@@ -117,6 +129,7 @@ def test_bad_uses_give_error_and_the_host_goes_on(open_fmu, toy_fmus):
     fmu.setReal([vr["e"]], [1.0])
     fmu.doStep(0.0, 0.1)
     assert fmu.getReal([vr["s"]])[0] == pytest.approx(1.0 + 0.1 * 2.0, rel=1e-3)
+    assert fmu.getReal([vr["s"]])[0] == _accumulated(1.0, 1.0, 0.1, 1)
 
 
 def test_status_failure_in_a_substep_names_reason_and_time(open_fmu, toy_fmus):
@@ -268,6 +281,7 @@ def test_two_fmus_in_one_process_keep_their_own_configuration(open_fmu, toy_fmus
         alone.doStep(k * 0.05, 0.05)
     assert a.getReal([va["pos"], va["vel"]]) == alone.getReal([vo["pos"], vo["vel"]])
     assert b.getReal([vb["s"]])[0] == pytest.approx(0.5 * 2.0 * 1.0, rel=1e-3)
+    assert b.getReal([vb["s"]])[0] == _accumulated(0.0, 0.5, 0.05, 20)
 
 
 def test_fmu_state_bytes_and_foreign_states_are_refused(open_fmu, toy_fmus):
