@@ -147,21 +147,22 @@ def simulate(
         for _ in range(schedule.init_passes):
             for u in order:
                 p = ports[u]
-                np.take(values, in_slots[u], out=p.inputs)
+                values.take(in_slots[u], out=p.inputs)
                 p.push()
                 p.pull()
                 values[out_slots[u]] = p.outputs
-        np.take(values, rec, out=data[0])
+        values.take(rec, out=data[0])
         k_done = 0
         plan = [(ports[u], in_slots[u], out_slots[u], u) for u in order]
         every = max(1, n // 100)
-        take = np.take
+        # ndarray.take: the method costs ~0.5 us a call here, the np.take function ~1.5 us.
+        take = values.take
         exchange = _EXCHANGES[schedule.algorithm]
         time_of = experiment.time
         for k in range(n):
             t = time_of(k)
             exchange(plan, values, units, t, h)
-            take(values, rec, out=data[k + 1])
+            take(rec, out=data[k + 1])
             k_done = k + 1
             if progress is not None and (k + 1) % every == 0:
                 progress(k + 1, n)
@@ -188,9 +189,9 @@ def _failed(unit: Unit, t: float, code: int) -> StepError:
 def _gauss_seidel(plan, values: np.ndarray, units: Sequence[Unit], t: float, h: float) -> None:
     """Each unit in turn: inputs from the latest values, step, outputs stored at once
     (a unit sees the outputs at t + h of the units before it)."""
-    take = np.take
+    take = values.take
     for p, si, so, u in plan:
-        take(values, si, out=p.inputs)
+        take(si, out=p.inputs)
         p.push()
         code = p.step(t, h)
         if code > 1:
@@ -201,9 +202,9 @@ def _gauss_seidel(plan, values: np.ndarray, units: Sequence[Unit], t: float, h: 
 
 def _jacobi(plan, values: np.ndarray, units: Sequence[Unit], t: float, h: float) -> None:
     """Every unit's inputs from the values at t, then every step, then every output."""
-    take = np.take
+    take = values.take
     for p, si, so, u in plan:
-        take(values, si, out=p.inputs)
+        take(si, out=p.inputs)
         p.push()
     for p, si, so, u in plan:
         code = p.step(t, h)
