@@ -120,7 +120,6 @@ def component(**options: Any) -> Component:
     x0 = ca.vertcat(p[PARAMETER_NAMES.index("q1_0")], p[PARAMETER_NAMES.index("q2_0")],
                     p[PARAMETER_NAMES.index("dq1_0")], p[PARAMETER_NAMES.index("dq2_0")])
     variables = _variables(params)
-    delta = ", ".join(f"{getattr(params, n):g}" for n in ("delta1", "delta2", "delta3", "delta4"))
     return Component(
         name="fivebar",
         description="Five-bar parallel robot (two motors at A, B; closed chain), "
@@ -142,10 +141,5 @@ def component(**options: Any) -> Component:
         max_step=MAX_STEP,
         derivative=ca.Function(
             "fivebar_derivative", [t, x, u, p], [dyn.ode(x, u, p)], ["t", "x", "u", "p"], ["xdot"], cse
-        ),
-        meta=(
-            ("delta", f"centre-of-mass offsets delta1..4 = {delta} rad"),
-            ("substeps", str(opts.substeps)),
-            ("assembly_mode", str(params.mode)),
         ),
     )

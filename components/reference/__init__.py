@@ -121,5 +121,4 @@ def component(**options) -> Component:
         status=ca.Function("reference_status", [t, x, u, p], [code], args, ["code"]),
         status_messages=("reference path outside the workspace (inverse kinematics undefined)",),
         max_step=1.0,
-        meta=(("path", opts.path),),
     )

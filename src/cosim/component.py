@@ -19,7 +19,7 @@ generic FMI wrapper apply exactly this rule, so the two agree to rounding.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Literal
 
 import casadi as ca
@@ -107,7 +107,6 @@ class Component:
     status_messages: tuple[str, ...]
     max_step: float
     derivative: ca.Function | None = None
-    meta: tuple[tuple[str, str], ...] = field(default=())
 
     def __post_init__(self) -> None:
         problems = self.problems()

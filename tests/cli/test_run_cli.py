@@ -1,5 +1,6 @@
 """`cosim run`: results folder, determinism, and every error as one line with exit 1."""
 
+import json
 from pathlib import Path
 
 import pytest
@@ -58,6 +59,10 @@ def test_run_writes_the_results_folder_and_prints_the_table(tmp_path, capsys):
     header = (out / "pd.csv").read_text().splitlines()[0].split(",")
     assert header[0] == "time" and "plant.q1" in header and "controller.tau1" in header
     assert len((out / "pd.csv").read_text().splitlines()) == 1 + 201
+    # run.json says what each unit was given (here the disturbance's onset time)
+    info = json.loads((out / "run.json").read_text())
+    assert info["variants"]["pd"]["settings"]["disturbance"] == {"t_on": 0.05}
+    assert info["variants"]["pd"]["settings"]["plant"] == {}
 
 
 def test_same_scenario_gives_bit_identical_results(tmp_path, capsys):

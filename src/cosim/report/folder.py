@@ -3,7 +3,8 @@
     OUT/VARIANT.csv      recorded signals of each variant (time column first)
     OUT/metrics.json     metrics per variant and joint (SI units; see metrics.py)
     OUT/table.txt        the terminal table (Tables III/IV layout)
-    OUT/run.json         scenario file, backend of each unit, order, wall time, failures
+    OUT/run.json         scenario file, backend of each unit, order, the parameters and
+                         constant inputs set on each unit, wall time, failures
     OUT/figures/*.png    joints, errors, torques, path: every variant on shared axes
 
 The CSV and metrics files depend only on the scenario (bit-identical run to run);
@@ -54,6 +55,7 @@ def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool =
                 "label": r.label,
                 "backends": r.backends,
                 "order": list(r.order),
+                "settings": r.settings,
                 "wall_time_s": round(r.wall_time, 3),
                 "completed": r.recording.completed,
                 "failure": None if r.recording.failure is None else str(r.recording.failure),

@@ -26,6 +26,7 @@ class VariantRun:
     backends: dict[str, str] = field(default_factory=dict)
     wall_time: float = 0.0
     order: tuple[str, ...] = ()
+    settings: dict[str, dict[str, float]] = field(default_factory=dict)  # unit -> values set
 
     @property
     def name(self) -> str:
@@ -43,7 +44,9 @@ def run_variant(
     t0 = time.perf_counter()
     a = assemble(scenario, variant)
     rec = simulate(a.units, a.schedule, a.experiment, a.start_values, a.initial_links, progress)
-    return VariantRun(variant, rec, a.backends, time.perf_counter() - t0, a.schedule.order_names())
+    settings = {u.name: dict(v) for u, v in zip(a.units, a.start_values)}
+    return VariantRun(variant, rec, a.backends, time.perf_counter() - t0,
+                      a.schedule.order_names(), settings)
 
 
 def run_scenario(
