@@ -15,5 +15,6 @@ setup(
     + _under("components", "cosim.components")
     + _under("analysis", "cosim.analysis")
     + ["cosim.fmu.wrapper_sources"],
-    package_data={"cosim.components": ["*/*.md"], "cosim.fmu.wrapper_sources": ["*.c", "*.h"]},
+    package_data={"cosim.components": ["*/*.md"], "cosim.fmu.wrapper_sources": ["*.c", "*.h"],
+                  "cosim.master": ["c_loop.c"]},
 )

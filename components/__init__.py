@@ -6,7 +6,9 @@ Each model package defines ``component(**options) -> cosim.component.Component``
 
 from __future__ import annotations
 
+import functools
 import importlib
+import json
 
 from cosim.errors import CosimError
 
@@ -32,10 +34,27 @@ class UnknownComponentError(CosimError, KeyError):
 
 
 def load(name: str, **options):
-    """The :class:`~cosim.component.Component` called ``name``, built with ``options``."""
+    """The :class:`~cosim.component.Component` called ``name``, built with ``options``.
+
+    Built once per process for each name and set of options: a Component is immutable,
+    and deriving one (the plant: about 0.45 s) would otherwise be paid for every variant
+    of every scenario."""
     if name not in CATALOG:
         raise UnknownComponentError(
             f"unknown component {name!r}; project components are: {', '.join(CATALOG)}"
         )
+    try:
+        key = json.dumps(options, sort_keys=True)
+    except (TypeError, ValueError):  # options that are not plain data: build afresh
+        return _build(name, options)
+    return _cached(name, key)
+
+
+def _build(name: str, options: dict):
     module = importlib.import_module(f"cosim.components.{name}")
     return module.component(**options)
+
+
+@functools.lru_cache(maxsize=64)
+def _cached(name: str, options_json: str):
+    return _build(name, json.loads(options_json))

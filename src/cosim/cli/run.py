@@ -1,7 +1,8 @@
 """`cosim run SCENARIO.yaml`: run every variant, write the results folder, print the table.
 
     cosim run scenarios/uncertain.yaml [--out DIR] [--variant NAME ...] [--backend B]
-              [--algorithm A] [--stop-time T] [--no-figures] [--quiet]
+              [--engine E] [--algorithm A] [--stop-time T] [--set UNIT.PARAM=VALUE ...]
+              [--no-figures] [--quiet]
 
 The results go to ``results/<scenario name>/`` (``--out`` to choose). A progress bar runs
 on stderr; ``--quiet`` prints nothing but errors. A variant whose step fails keeps what it
@@ -17,6 +18,9 @@ from pathlib import Path
 
 from cosim.errors import CosimError
 from cosim.master import ALGORITHMS
+from cosim.master.engine import ENGINE_NAMES
+from cosim.scenario.located import Where
+from cosim.scenario.overrides import COMMAND_LINE, with_overrides
 from cosim.scenario import BACKENDS, Scenario, load_scenario, run_scenario
 from cosim.report import format_table, scenario_title, write_results
 
@@ -55,6 +59,9 @@ def apply_overrides(scenario: Scenario, args) -> Scenario:
         changes["backend"] = args.backend
     if getattr(args, "algorithm", None):
         changes["algorithm"] = args.algorithm
+    if getattr(args, "engine", None):
+        changes["engine"] = args.engine
+        changes["engine_where"] = Where(COMMAND_LINE, 0, f"--engine {args.engine}")
     if getattr(args, "stop_time", None) is not None:
         if not args.stop_time > scenario.start_time:
             raise RunOptionError(f"--stop-time {args.stop_time} is not after start_time {scenario.start_time}")
@@ -64,7 +71,8 @@ def apply_overrides(scenario: Scenario, args) -> Scenario:
             raise RunOptionError(
                 f"{scenario.path}: no variant {name!r}; variants: {', '.join(scenario.variant_names())}"
             )
-    return dataclasses.replace(scenario, **changes) if changes else scenario
+    scenario = dataclasses.replace(scenario, **changes) if changes else scenario
+    return with_overrides(scenario, getattr(args, "set", None) or ())
 
 
 def _run(args) -> int:
@@ -81,7 +89,9 @@ def _run(args) -> int:
         print(format_table(doc, scenario_title(scenario)), end="")
         walls = ", ".join(f"{r.name} {r.wall_time:.1f} s" for r in runs)
         backends = sorted({b for r in runs for b in r.backends.values()})
-        print(f"results in {out}/  (backend {'+'.join(backends)}; wall time {walls})")
+        engines = sorted({r.engine for r in runs})
+        print(f"results in {out}/  (engine {', '.join(engines)}; backend {'+'.join(backends)}; "
+              f"wall time {walls})")
     failed = [r for r in runs if not r.recording.completed]
     for r in failed:
         print(f"cosim: error: variant {r.name}: {r.recording.failure} (kept {len(r.recording.time)} "
@@ -98,7 +108,12 @@ def register(subparsers) -> None:
     p.add_argument("--out", help="results folder (default results/<scenario name>)")
     p.add_argument("--variant", action="append", metavar="NAME", help="run only this variant (repeatable)")
     p.add_argument("--backend", choices=BACKENDS, help="override the scenario's backend")
+    p.add_argument("--engine", choices=ENGINE_NAMES,
+                   help="how to step: auto (fused where every unit is CasADi, else c where a "
+                        "C compiler exists, else python), fused, c, python")
     p.add_argument("--algorithm", choices=ALGORITHMS, help="override the scenario's algorithm")
+    p.add_argument("--set", action="append", metavar="UNIT.PARAM=VALUE",
+                   help="override a parameter in every variant (repeatable); recorded in run.json")
     p.add_argument("--stop-time", type=float, metavar="T", help="override stop_time (s)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no table")

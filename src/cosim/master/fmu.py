@@ -75,6 +75,7 @@ class _Exchange:
         self.call = getattr(dll, self.name)
         self.n = len(positions)
         self.positions = np.asarray(positions, dtype=np.intp)
+        self.names: tuple[str, ...] = ()
         self.vr = (fmi2ValueReference * self.n)(*vrs)
         self.boolean = family == "Boolean"
         # A Real family covering the whole buffer in order works on it in place.
@@ -90,8 +91,10 @@ def _exchanges(unit: "FmuUnit", direction: str, names: Sequence[str], full: np.n
     for family in ("Real", "Integer", "Boolean"):
         pos = [i for i, n in enumerate(names) if value_family(v[n].type) == family]
         if pos:
-            out.append(_Exchange(unit._slave.dll, family, direction, pos,
-                                 [v[names[i]].value_reference for i in pos], full))
+            x = _Exchange(unit._slave.dll, family, direction, pos,
+                          [v[names[i]].value_reference for i in pos], full)
+            x.names = tuple(names[i] for i in pos)
+            out.append(x)
     return tuple(out)
 
 
@@ -108,24 +111,28 @@ class _FmuPort(Port):
         self._set = _exchanges(unit, "Set", inputs, self.inputs)
         self._get = _exchanges(unit, "Get", outputs, self.outputs)
 
-    def push(self) -> None:
+    def push(self) -> int:
         for x in self._set:
             if not x.in_place:
                 x.buffer[:] = self.inputs[x.positions]  # integral by the connection rule
             code = x.call(self._comp, x.vr, x.n, x.ptr)
             if code > 1:
-                raise UnitError(self._unit._failure(x.name, code))
+                self._unit._refused(x.name, x.names, code)
+                return code
+        return 0
 
     def step(self, t: float, h: float) -> int:
         return self._do(self._comp, t, h, 1)
 
-    def pull(self) -> None:
+    def pull(self) -> int:
         for x in self._get:
             code = x.call(self._comp, x.vr, x.n, x.ptr)
             if code > 1:
-                raise UnitError(self._unit._failure(x.name, code))
+                self._unit._refused(x.name, x.names, code)
+                return code
             if not x.in_place:
                 self.outputs[x.positions] = (x.buffer != 0) if x.boolean else x.buffer
+        return 0
 
 
 def _archive_problem(path: Path) -> str | None:
@@ -217,6 +224,7 @@ class FmuUnit(Unit):
                 deps[sv.name] = tuple(d.name for d in u.dependencies if d.causality == "input")
         self._deps = deps
         self._log = MessageLog()
+        self._port_message = ""  # why a set or get in the loop failed (see _refused)
         self._callbacks = None
         self._unzipped = extract(str(self.path))
         self._slave = self._load()
@@ -248,6 +256,12 @@ class FmuUnit(Unit):
     @property
     def output_dependencies(self) -> Mapping[str, tuple[str, ...]]:
         return self._deps
+
+    def _refused(self, call: str, names: Sequence[str], code: int) -> None:
+        """File why ``call`` on ``names`` failed as this unit's last message."""
+        detail = self._log.last()
+        which = ", ".join(names)
+        self._port_message = f"{call} of {which} returned {status_name(code)}" + (f": {detail}" if detail else "")
 
     def _failure(self, what: str, code: int) -> str:
         detail = self.last_message()
@@ -324,6 +338,8 @@ class FmuUnit(Unit):
         return _FmuPort(self, inputs, outputs)
 
     def last_message(self) -> str:
+        if self._port_message:
+            return self._port_message
         return self._log.last()
 
     def messages(self) -> tuple[str, ...]:

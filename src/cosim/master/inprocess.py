@@ -18,44 +18,66 @@ import casadi as ca
 import numpy as np
 
 from cosim.component import Component, all_finite, substep_count
+from cosim.fmu.variables import VariableTable, variable_table
 from cosim.master.unit import Port, Unit, UnitError, UnitVariable
 
-__all__ = ["InProcessUnit"]
+__all__ = ["InProcessUnit", "advance", "is_sx", "status_message"]
 
 _FMI_OK = 0
 _FMI_ERROR = 3
 
 
-def _variables(component: Component) -> dict[str, UnitVariable]:
-    """Variables numbered inputs, outputs, parameters, states (value references 0..)."""
-    out: dict[str, UnitVariable] = {}
-    vr = 0
-    for kind, causality in (
-        ("inputs", "input"),
-        ("outputs", "output"),
-        ("parameters", "parameter"),
-        ("states", "local"),
-    ):
-        for v in getattr(component, kind):
-            if causality == "local" and v.name in out:
-                vr += 1
-                continue  # a state may share its name with an output
-            out[v.name] = UnitVariable(
-                v.name, vr, causality, v.type, v.start, v.unit, v.description
-            )
-            vr += 1
-    return out
+def _variables(table: VariableTable) -> dict[str, UnitVariable]:
+    """The unit's variables from the component's FMU variable table: the same names,
+    value references and causalities as its FMU (``time`` and derivatives excluded)."""
+    return {
+        v.name: UnitVariable(v.name, v.value_reference, v.causality, v.type, v.start,
+                             v.unit, v.description)
+        for v in table.variables if v.kind not in ("time", "derivative")
+    }
 
 
-def _dependencies(component: Component) -> dict[str, tuple[str, ...]]:
-    """Structural feedthrough: output i depends on input j where d y_i / d u_j is not
-    structurally zero (CasADi Jacobian sparsity of ``output`` w.r.t. ``u``)."""
-    deps: dict[str, list[str]] = {y: [] for y in component.names("outputs")}
-    if component.nu:
-        rows, cols = component.output.jac_sparsity(0, 2).get_triplet()
-        for i, j in sorted(zip(rows, cols)):
-            deps[component.outputs[i].name].append(component.inputs[j].name)
-    return {y: tuple(us) for y, us in deps.items()}
+def _dependencies(table: VariableTable) -> dict[str, tuple[str, ...]]:
+    """Direct feedthrough, output -> inputs, from the table's ModelStructure (the CasADi
+    Jacobian sparsity of ``output`` w.r.t. ``u``), as the FMU declares it."""
+    inputs = {v.value_reference: v.name for v in table.of_kind("input")}
+    return {
+        y.name: tuple(inputs[vr] for vr in deps if vr in inputs)
+        for y, deps in zip(table.of_kind("output"), table.output_dependencies)
+    }
+
+
+def advance(c: Component, t, x, u, p, h: float):
+    """One communication step of ``c`` as CasADi expressions, the rule both backends and
+    the fused engine apply: ``substep_count(h, c.max_step)`` equal substeps, substep i
+    from ``t + i*hs``, each followed by the status check. Returns (x after the step, the
+    output at ``t + h``, the status code at the end of each substep: 0 valid, k > 0 the
+    component's status k, -1 a non-finite state)."""
+    n = substep_count(h, c.max_step)
+    hs = h / n
+    xi = x
+    codes = []
+    for i in range(n):
+        ti = t + i * hs  # as component.substep_times: t + (i * hs)
+        xi = c.step(ti, xi, u, p, hs)
+        codes.append(ca.if_else(all_finite(xi), c.status(ti + hs, xi, u, p), -1))
+    return xi, c.output(t + h, xi, u, p), ca.vertcat(*codes)
+
+
+def is_sx(c: Component) -> bool:
+    """Whether ``c``'s step, status and output are SX functions: a composition of them
+    can be expanded into one SX graph (the same operations in the same order, so
+    bit-identical results, without the per-call overhead of MX)."""
+    return all(g.is_a("SXFunction") for g in (c.step, c.status, c.output))
+
+
+def status_message(c: Component, code: int, t: float) -> str:
+    """The text of status ``code`` of ``c`` at time ``t`` (s) (-1: non-finite state)."""
+    if code == -1:
+        return f"state is not finite (at t = {t:.6g} s)"
+    msgs = c.status_messages
+    text = msgs[code - 1] if 1 <= code <= len(msgs) else f"status code {code}"
+    return f"{text} (at t = {t:.6g} s)"
 
 
 class _Buffer:
@@ -96,31 +118,19 @@ class _InProcessPort(Port):
 
     @staticmethod
     def _advance_function(c: Component, h: float, n: int) -> ca.Function:
-        """(t, x, u, p) -> (x after the ``n`` substeps of ``h``, output at t + h, the
-        status code at the end of each substep, -1 for a non-finite state)."""
+        """(t, x, u, p) -> :func:`advance` (``n`` substeps of ``h``)."""
         t = ca.MX.sym("t")
         x = ca.MX.sym("x", c.nx)
         u = ca.MX.sym("u", c.nu)
         p = ca.MX.sym("p", c.np)
-        xi = x
-        codes = []
-        hs = h / n
-        for i in range(n):
-            ti = t + i * hs  # as component.substep_times: t + (i * hs)
-            xi = c.step(ti, xi, u, p, hs)
-            codes.append(ca.if_else(all_finite(xi), c.status(ti + hs, xi, u, p), -1))
-        y = c.output(t + h, xi, u, p)
         name = f"{c.name}_advance"
-        f = ca.Function(name, [t, x, u, p], [xi, y, ca.vertcat(*codes)])
-        if all(g.is_a("SXFunction") for g in (c.step, c.status, c.output)):
-            # One SX graph instead of MX calls of SX functions: the same operations in
-            # the same order (bit-identical results), without the per-call overhead.
-            f = f.expand(name)
-        return f
+        f = ca.Function(name, [t, x, u, p], list(advance(c, t, x, u, p, h)))
+        return f.expand(name) if is_sx(c) else f
 
-    def push(self) -> None:
+    def push(self) -> int:
         self._unit._u[self._in_idx] = self.inputs
         self._fresh = False
+        return _FMI_OK
 
     def step(self, t: float, h: float) -> int:
         unit = self._unit
@@ -138,12 +148,13 @@ class _InProcessPort(Port):
         self._fresh = True
         return _FMI_OK
 
-    def pull(self) -> None:
+    def pull(self) -> int:
         if not self._fresh:
             self._t[0] = self._unit._time
             self._output.eval()
             self._fresh = True
         np.take(self._unit._y, self._out_idx, out=self.outputs)
+        return _FMI_OK
 
 
 class InProcessUnit(Unit):
@@ -154,8 +165,9 @@ class InProcessUnit(Unit):
     def __init__(self, component: Component, name: str | None = None) -> None:
         self.component = component
         self.name = name or component.name
-        self._variables = _variables(component)
-        self._deps = _dependencies(component)
+        self.table = variable_table(component)
+        self._variables = _variables(self.table)
+        self._deps = _dependencies(self.table)
         c = component
         self._p = np.array(c.default_parameters(), dtype=float)
         self._u = np.array([v.start for v in c.inputs], dtype=float)
@@ -174,11 +186,7 @@ class InProcessUnit(Unit):
         return self._deps
 
     def status_message(self, code: int, t: float) -> str:
-        if code == -1:
-            return f"state is not finite (at t = {t:.6g} s)"
-        msgs = self.component.status_messages
-        text = msgs[code - 1] if 1 <= code <= len(msgs) else f"status code {code}"
-        return f"{text} (at t = {t:.6g} s)"
+        return status_message(self.component, code, t)
 
     def instantiate(self, start_time: float, stop_time: float) -> None:
         self._time = float(start_time)

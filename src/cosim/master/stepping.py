@@ -15,9 +15,11 @@ import numpy as np
 
 from cosim.errors import CosimError
 from cosim.master.schedule import Link, Schedule
-from cosim.master.unit import StepError, Unit, UnitError, status_name
+from cosim.master.unit import Port, StepError, Unit, UnitError, status_name
 
-__all__ = ["Experiment", "Recording", "simulate", "ExperimentError"]
+__all__ = ["Experiment", "Recording", "simulate", "start", "finish", "propagate_initial_outputs",
+           "initialisation_order",
+           "ExperimentError"]
 
 
 class ExperimentError(CosimError, ValueError):
@@ -71,6 +73,7 @@ class Recording:
     time: np.ndarray
     values: np.ndarray
     failure: StepError | None = None
+    engine: str = "python"  # the engine that produced it (see cosim.master.engine)
 
     @property
     def completed(self) -> bool:
@@ -80,6 +83,27 @@ class Recording:
         return self.values[:, self.names.index(name)]
 
 
+def initialisation_order(schedule: Schedule, initial_links: Sequence[Link]) -> list[int]:
+    """Unit indices in the order they are initialised: a unit whose parameters come from
+    initial links after the units feeding them, otherwise schedule order. Raises
+    :class:`UnitError` naming the units when the initial links form a cycle."""
+    index = {n: i for i, n in enumerate(schedule.unit_names)}
+    sources_of = {i: {index[l.source.unit] for l in initial_links if index[l.target.unit] == i}
+                  for i in range(schedule.n_units)}
+    pending = [int(i) for i in schedule.order]
+    done: list[int] = []
+    while pending:
+        for i in pending:
+            if sources_of[i] <= set(done):
+                break
+        else:
+            names = ", ".join(schedule.unit_names[i] for i in pending)
+            raise UnitError(f"initial links form a cycle among {names}")
+        done.append(i)
+        pending.remove(i)
+    return done
+
+
 def _initialise(units: Sequence[Unit], schedule: Schedule, experiment: Experiment,
                 start_values: Sequence[Mapping[str, float]], initial_links: Sequence[Link]) -> None:
     index = {n: i for i, n in enumerate(schedule.unit_names)}
@@ -87,17 +111,7 @@ def _initialise(units: Sequence[Unit], schedule: Schedule, experiment: Experimen
         unit.instantiate(experiment.start_time, experiment.stop_time)
         if values:
             unit.set_start(values)
-    # Units feeding initial links initialise first; order by dependency, then schedule order.
-    pending = [int(i) for i in schedule.order]
-    done: set[int] = set()
-    while pending:
-        for i in pending:
-            sources = {index[l.source.unit] for l in initial_links if index[l.target.unit] == i}
-            if sources <= done:
-                break
-        else:
-            names = ", ".join(schedule.unit_names[i] for i in pending)
-            raise UnitError(f"initial links form a cycle among {names}")
+    for i in initialisation_order(schedule, initial_links):
         links = [l for l in initial_links if index[l.target.unit] == i]
         if links:
             values = {}
@@ -105,8 +119,41 @@ def _initialise(units: Sequence[Unit], schedule: Schedule, experiment: Experimen
                 values[l.target.variable] = float(units[index[l.source.unit]].read([l.source.variable])[0])
             units[i].set_start(values)
         units[i].initialize()
-        done.add(i)
-        pending.remove(i)
+
+
+def propagate_initial_outputs(ports: Sequence[Port], schedule: Schedule, units: Sequence[Unit],
+                               values: np.ndarray, t0: float) -> None:
+    """Make the slot values consistent at ``t0``: ``schedule.init_passes`` passes over
+    the units in schedule order, each setting its inputs and reading its outputs.
+    A refused value raises :class:`StepError` (phase inputs or outputs)."""
+    for _ in range(schedule.init_passes):
+        for u in (int(i) for i in schedule.order):
+            p = ports[u]
+            values.take(schedule.input_slots_of(u), out=p.inputs)
+            code = p.push()
+            if code > 1:
+                raise _failed(units[u], t0, code, "inputs")
+            code = p.pull()
+            if code > 1:
+                raise _failed(units[u], t0, code, "outputs")
+            values[schedule.output_slots_of(u)] = p.outputs
+
+
+def start(units: Sequence[Unit], schedule: Schedule, experiment: Experiment,
+          start_values: Sequence[Mapping[str, float]] | None,
+          initial_links: Sequence[Link]) -> tuple[list[Port], np.ndarray]:
+    """Instantiate, set the start values, initialise (initial links first) and bind
+    every unit, then make the outputs consistent at the start time: the ports and the
+    slot values at ``t0``. Every engine that steps :class:`Unit` objects starts here."""
+    if [u.name for u in units] != list(schedule.unit_names):
+        raise UnitError("units do not match the schedule's unit names")
+    start_values = start_values or [{} for _ in units]
+    _initialise(units, schedule, experiment, start_values, initial_links)
+    ports = [units[u].bind(schedule.input_names[u], schedule.output_names[u], experiment.step_size)
+             for u in range(schedule.n_units)]
+    values = np.zeros(schedule.n_slots)
+    propagate_initial_outputs(ports, schedule, units, values, experiment.start_time)
+    return ports, values
 
 
 def simulate(
@@ -117,43 +164,26 @@ def simulate(
     initial_links: Sequence[Link] = (),
     progress: Callable[[int, int], None] | None = None,
 ) -> Recording:
-    """Run ``units`` (in the schedule's declaration order) through ``experiment``.
+    """Run ``units`` (in the schedule's declaration order) through ``experiment`` with
+    the Python loop.
 
     ``start_values[i]`` are parameters and input values set on unit ``i`` before
     initialisation; ``initial_links`` set a parameter from another unit's output at the
     start time (that unit is initialised first). ``progress(k, n)`` is called about a
     hundred times. The units are closed on return.
     """
-    if [u.name for u in units] != list(schedule.unit_names):
-        raise UnitError("units do not match the schedule's unit names")
-    start_values = start_values or [{} for _ in units]
     h = experiment.step_size
     n = experiment.n_steps
-    values = np.zeros(schedule.n_slots)
     data = np.zeros((n + 1, len(schedule.record_slots)))
     rec = schedule.record_slots
     k_done = -1
     failure: StepError | None = None
     try:
-        _initialise(units, schedule, experiment, start_values, initial_links)
-        ports = [
-            units[u].bind(schedule.input_names[u], schedule.output_names[u], h)
-            for u in range(schedule.n_units)
-        ]
-        in_slots = [schedule.input_slots_of(u) for u in range(schedule.n_units)]
-        out_slots = [schedule.output_slots_of(u) for u in range(schedule.n_units)]
-        order = [int(u) for u in schedule.order]
-        # Outputs consistent at t0.
-        for _ in range(schedule.init_passes):
-            for u in order:
-                p = ports[u]
-                values.take(in_slots[u], out=p.inputs)
-                p.push()
-                p.pull()
-                values[out_slots[u]] = p.outputs
+        ports, values = start(units, schedule, experiment, start_values, initial_links)
         values.take(rec, out=data[0])
         k_done = 0
-        plan = [(ports[u], in_slots[u], out_slots[u], u) for u in order]
+        plan = [(ports[u], schedule.input_slots_of(u), schedule.output_slots_of(u), u)
+                for u in (int(i) for i in schedule.order)]
         every = max(1, n // 100)
         # ndarray.take: the method costs ~0.5 us a call here, the np.take function ~1.5 us.
         take = values.take
@@ -171,15 +201,23 @@ def simulate(
     finally:
         for unit in units:
             unit.close()
+    return finish(schedule, experiment, data, k_done, failure)
+
+
+def finish(schedule: Schedule, experiment: Experiment, data: np.ndarray, k_done: int,
+           failure: StepError | None, engine: str = "python") -> Recording:
+    """The :class:`Recording` of the points ``0..k_done`` of ``data``; a failure before
+    the first point (``k_done < 0``) is raised instead."""
     if k_done < 0:
         raise failure if failure is not None else UnitError("initialisation failed")
     kept = k_done + 1
-    time = experiment.start_time + np.arange(kept) * h
-    return Recording(schedule.record_names, time, data[:kept].copy(), failure)
+    time = experiment.start_time + np.arange(kept) * experiment.step_size
+    values = data[:kept] if kept == len(data) else data[:kept].copy()
+    return Recording(schedule.record_names, time, values, failure, engine)
 
 
-def _failed(unit: Unit, t: float, code: int) -> StepError:
-    return StepError(unit.name, t, status_name(code), unit.last_message())
+def _failed(unit: Unit, t: float, code: int, phase: str = "step") -> StepError:
+    return StepError(unit.name, t, status_name(code), unit.last_message(), phase)
 
 
 # One communication step [t, t + h] of every unit: ``plan`` is (port, input slots,
@@ -192,11 +230,15 @@ def _gauss_seidel(plan, values: np.ndarray, units: Sequence[Unit], t: float, h: 
     take = values.take
     for p, si, so, u in plan:
         take(si, out=p.inputs)
-        p.push()
+        code = p.push()
+        if code > 1:
+            raise _failed(units[u], t, code, "inputs")
         code = p.step(t, h)
         if code > 1:
             raise _failed(units[u], t, code)
-        p.pull()
+        code = p.pull()
+        if code > 1:
+            raise _failed(units[u], t, code, "outputs")
         values[so] = p.outputs
 
 
@@ -205,13 +247,17 @@ def _jacobi(plan, values: np.ndarray, units: Sequence[Unit], t: float, h: float)
     take = values.take
     for p, si, so, u in plan:
         take(si, out=p.inputs)
-        p.push()
+        code = p.push()
+        if code > 1:
+            raise _failed(units[u], t, code, "inputs")
     for p, si, so, u in plan:
         code = p.step(t, h)
         if code > 1:
             raise _failed(units[u], t, code)
     for p, si, so, u in plan:
-        p.pull()
+        code = p.pull()
+        if code > 1:
+            raise _failed(units[u], t, code, "outputs")
         values[so] = p.outputs
 
 

@@ -99,15 +99,25 @@ class UnitError(CosimError, RuntimeError):
 
 
 class StepError(CosimError, RuntimeError):
-    """A communication step failed: names the unit, the time and the FMI status."""
+    """A communication step failed: names the unit, the time and the FMI status.
 
-    def __init__(self, unit: str, time: float, status: str, detail: str = "") -> None:
+    ``phase`` is what failed within the step: ``"step"`` (the unit's own step), or
+    ``"inputs"`` / ``"outputs"`` (a value refused on the way in or out)."""
+
+    def __init__(self, unit: str, time: float, status: str, detail: str = "",
+                 phase: str = "step") -> None:
         self.unit = unit
         self.time = time
         self.status = status
         self.detail = detail
+        self.phase = phase
         tail = f": {detail}" if detail else ""
-        super().__init__(f"{unit}: step from t = {time:.6g} s failed with {status}{tail}")
+        what = {"step": "step from", "inputs": "setting inputs for the step from",
+                "outputs": "reading outputs after the step from"}[phase]
+        super().__init__(f"{unit}: {what} t = {time:.6g} s failed with {status}{tail}")
+
+    def __reduce__(self):  # picklable (batches and sweeps ship failures between processes)
+        return (StepError, (self.unit, self.time, self.status, self.detail, self.phase))
 
 
 @dataclass(frozen=True)
@@ -132,21 +142,23 @@ class Port(ABC):
     ``inputs`` and ``outputs`` are float64 buffers in the order given to
     :meth:`Unit.bind`, whatever the variables' types (Integer as the number, Boolean as
     0.0/1.0). ``push`` hands ``inputs`` to the unit, ``step(t, h)`` advances
-    from the communication point ``t`` by ``h`` and returns the fmi2Status code,
-    ``pull`` fills ``outputs`` with the values at the unit's current time.
+    from the communication point ``t`` by ``h``, ``pull`` fills ``outputs`` with the
+    values at the unit's current time. Each returns the fmi2Status code (0 OK); on a
+    code above fmi2Warning, :meth:`Unit.last_message` says what failed (the call, the
+    variable, the FMU's own words), so the loop can stop with what it recorded.
     """
 
     inputs: np.ndarray
     outputs: np.ndarray
 
     @abstractmethod
-    def push(self) -> None: ...
+    def push(self) -> int: ...
 
     @abstractmethod
     def step(self, t: float, h: float) -> int: ...
 
     @abstractmethod
-    def pull(self) -> None: ...
+    def pull(self) -> int: ...
 
 
 class Unit(ABC):

@@ -5,7 +5,11 @@
 * ``torques.png``: control torque per joint (Figs. 9, 13; the paper plots voltage);
 * ``path.png``: end-effector path against the reference path (Figs. 10, 14).
 
-Drawn with matplotlib's object API on the Agg canvas (no pyplot state, no display).
+Drawn with matplotlib's object API on the Agg canvas (no pyplot state, no display). Time
+series longer than :data:`DISPLAY_BINS` x 2 points are drawn through
+:func:`display_points` (the minimum and maximum of each of ``DISPLAY_BINS`` bins, in time
+order): at 880 pixels across this looks the same, a switching torque's band included, and
+draws several times faster than all 10,001 points.
 """
 
 from __future__ import annotations
@@ -13,9 +17,28 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
+import numpy as np
+
 from cosim.scenario.schema import MetricsSpec
 
-__all__ = ["write_figures"]
+__all__ = ["write_figures", "display_points", "DISPLAY_BINS"]
+
+DISPLAY_BINS = 1000
+
+
+def display_points(t: np.ndarray, y: np.ndarray, bins: int = DISPLAY_BINS) -> tuple[np.ndarray, np.ndarray]:
+    """``(t, y)`` reduced to the first and last point and, in each of ``bins`` equal
+    runs of samples, its minimum and maximum in the order they occur."""
+    n = len(y)
+    if n <= 2 * bins + 2:
+        return t, y
+    edges = np.linspace(0, n, bins + 1).astype(int)
+    keep = [0, n - 1]
+    for a, b in zip(edges[:-1], edges[1:]):
+        seg = y[a:b]
+        keep += [a + int(np.argmin(seg)), a + int(np.argmax(seg))]
+    idx = np.unique(keep)
+    return t[idx], y[idx]
 
 
 def _figure(rows: int, height: float = 2.6):
@@ -47,9 +70,11 @@ def write_figures(runs: Sequence, spec: MetricsSpec, out_dir: str | Path, title:
     ref_run = runs[0].recording
     fig, axes = _figure(n)
     for ax, j in zip(axes, spec.joints):
-        ax.plot(ref_run.time, ref_run.column(str(j.reference)), "k--", lw=1.2, label="reference")
+        ax.plot(*display_points(ref_run.time, ref_run.column(str(j.reference))), "k--", lw=1.2,
+                label="reference")
         for r in runs:
-            ax.plot(r.recording.time, r.recording.column(str(j.position)), lw=1.0, label=r.label)
+            ax.plot(*display_points(r.recording.time, r.recording.column(str(j.position))), lw=1.0,
+                    label=r.label)
         ax.set_ylabel(f"{j.name}: {j.position.variable} (rad)")
         ax.grid(True, alpha=0.3)
     axes[0].legend(fontsize=7, loc="best")
@@ -66,7 +91,7 @@ def write_figures(runs: Sequence, spec: MetricsSpec, out_dir: str | Path, title:
                     y = rec.column(str(j.reference)) - rec.column(str(j.position))
                 else:
                     y = rec.column(str(j.torque))
-                ax.plot(rec.time, y, lw=0.8, label=r.label)
+                ax.plot(*display_points(rec.time, y), lw=0.8, label=r.label)
             ax.set_ylabel(f"{j.name}: {ylabel}")
             ax.grid(True, alpha=0.3)
         axes[0].legend(fontsize=7, loc="best")

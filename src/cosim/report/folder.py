@@ -3,8 +3,9 @@
     OUT/VARIANT.csv      recorded signals of each variant (time column first)
     OUT/metrics.json     metrics per variant and joint (SI units; see metrics.py)
     OUT/table.txt        the terminal table (Tables III/IV layout)
-    OUT/run.json         scenario file, backend of each unit, order, the parameters and
-                         constant inputs set on each unit, wall time, failures
+    OUT/run.json         scenario file, engine asked for and used, --set overrides, backend
+                         of each unit, order, the parameters and constant inputs set on
+                         each unit, wall time, failures
     OUT/figures/*.png    joints, errors, torques, path: every variant on shared axes
 
 The CSV and metrics files depend only on the scenario (bit-identical run to run);
@@ -50,9 +51,12 @@ def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool =
         "algorithm": scenario.algorithm,
         "step_size": scenario.step_size,
         "stop_time": scenario.stop_time,
+        "engine": scenario.engine,
+        "overrides": {str(o.target): o.value for o in scenario.overrides},
         "variants": {
             r.name: {
                 "label": r.label,
+                "engine": r.engine,
                 "backends": r.backends,
                 "order": list(r.order),
                 "settings": r.settings,

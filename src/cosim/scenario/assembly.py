@@ -36,11 +36,14 @@ from cosim.master import (
     UnitInterface,
     build_schedule,
 )
+from cosim.master.engine import Engine, EngineError, choose_engine, get_engine
+from cosim.master.stepping import Recording
 from cosim.master.unit import connection_problem, value_family, value_problem
 from cosim.scenario.located import Problem, ScenarioError
 from cosim.scenario.schema import Scenario, UnitSpec, Variant
 
-__all__ = ["Assembly", "assemble", "resolve_backend", "have_c_compiler", "system_problems"]
+__all__ = ["Assembly", "assemble", "choose_scenario_engine", "resolve_backend", "have_c_compiler",
+           "system_problems"]
 
 
 def resolve_backend(spec: UnitSpec, scenario: Scenario) -> str:
@@ -185,7 +188,7 @@ def system_problems(
 
 @dataclass
 class Assembly:
-    """Everything :func:`cosim.master.simulate` needs for one variant."""
+    """Everything an engine needs for one variant, and the engine chosen."""
 
     variant: Variant
     units: list[Unit]
@@ -194,6 +197,13 @@ class Assembly:
     experiment: Experiment
     start_values: list[dict[str, float]]
     initial_links: tuple[Link, ...]
+    engine: Engine | None = None
+
+    def simulate(self, progress=None) -> Recording:
+        """Run the variant on its engine; the units are closed on return."""
+        engine = self.engine or get_engine("python")
+        return engine.simulate(self.units, self.schedule, self.experiment, self.start_values,
+                               self.initial_links, progress)
 
     def close(self) -> None:
         for u in self.units:
@@ -211,14 +221,27 @@ def _record(scenario: Scenario, units: list[Unit]) -> list[Endpoint]:
     return ends
 
 
+def choose_scenario_engine(scenario: Scenario, variant: Variant) -> Engine:
+    """The engine ``scenario.engine`` names for ``variant`` (``auto``: the fastest that
+    applies, see :func:`cosim.master.engine.choose_engine`); raises :class:`ScenarioError`
+    at the ``engine`` key when the one asked for cannot run it."""
+    kinds = [(s.name, s.fmu is None, s.backend or scenario.backend) for s in scenario.units_of(variant)]
+    try:
+        return choose_engine(scenario.engine, kinds)
+    except EngineError as exc:
+        raise ScenarioError(Problem(scenario.engine_where, str(exc))) from None
+
+
 def assemble(scenario: Scenario, variant: Variant) -> Assembly:
-    """Load and check the units of ``variant``; raises :class:`ScenarioError`."""
+    """Choose the engine, load and check the units of ``variant``; raises
+    :class:`ScenarioError`."""
     specs = scenario.units_of(variant)
+    engine = choose_scenario_engine(scenario, variant)
     units: list[Unit] = []
     backends: dict[str, str] = {}
     try:
         for spec in specs:
-            backend = resolve_backend(spec, scenario)
+            backend = "fmu" if spec.fmu is not None else (engine.unit_backend or resolve_backend(spec, scenario))
             units.append(_open(spec, backend))
             backends[spec.name] = backend
         problems = system_problems(scenario, variant, {u.name: u for u in units})
@@ -240,5 +263,5 @@ def assemble(scenario: Scenario, variant: Variant) -> Assembly:
     start_values = [dict(s.parameters) | dict(s.inputs) for s in specs]
     return Assembly(
         variant, units, backends, schedule, experiment, start_values,
-        tuple(ls.link for ls in scenario.initial),
+        tuple(ls.link for ls in scenario.initial), engine,
     )

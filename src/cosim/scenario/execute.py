@@ -10,7 +10,7 @@ import time
 from dataclasses import dataclass, field
 from typing import Callable
 
-from cosim.master import Recording, simulate
+from cosim.master import Recording
 from cosim.scenario.assembly import assemble
 from cosim.scenario.schema import Scenario, Variant
 
@@ -36,6 +36,10 @@ class VariantRun:
     def label(self) -> str:
         return self.variant.label
 
+    @property
+    def engine(self) -> str:
+        return self.recording.engine
+
 
 def run_variant(
     scenario: Scenario, variant: Variant, progress: Callable[[int, int], None] | None = None
@@ -43,7 +47,7 @@ def run_variant(
     """Assemble and simulate ``variant``; assembly problems raise ScenarioError."""
     t0 = time.perf_counter()
     a = assemble(scenario, variant)
-    rec = simulate(a.units, a.schedule, a.experiment, a.start_values, a.initial_links, progress)
+    rec = a.simulate(progress)
     settings = {u.name: dict(v) for u, v in zip(a.units, a.start_values)}
     return VariantRun(variant, rec, a.backends, time.perf_counter() - t0,
                       a.schedule.order_names(), settings)

@@ -9,6 +9,7 @@ Format (every key except ``stop_time``, ``step_size``, ``components`` is optiona
     step_size: 0.001                # s, the communication step h
     algorithm: gauss_seidel         # gauss_seidel | jacobi
     backend: auto                   # auto | fmu | inprocess (project components)
+    engine: auto                    # auto | fused | c | python (cosim.master.engine)
     components:
       plant:
         component: fivebar          # catalog name, or "package.module:function"
@@ -42,6 +43,7 @@ from pathlib import Path
 
 import yaml
 
+from cosim.master.engine import ENGINE_NAMES
 from cosim.master.schedule import ALGORITHMS, Endpoint, Link
 from cosim.scenario.located import NodeReader, Problem, ScenarioError, compose_file
 from cosim.scenario.schema import (
@@ -65,6 +67,7 @@ _TOP = (
     "step_size",
     "algorithm",
     "backend",
+    "engine",
     "components",
     "initial",
     "connections",
@@ -236,6 +239,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
     step = get("step_size", r.number, None, True)
     algorithm = get("algorithm", r.string, "gauss_seidel", ALGORITHMS)
     backend = get("backend", r.string, "auto", BACKENDS)
+    engine = get("engine", r.string, "auto", ENGINE_NAMES)
     units = _units(r, m["components"][1], "components", base) if "components" in m else ()
     if "components" in m and not units and not r.problems:
         r.problem(m["components"][1], "components", "no components")
@@ -261,13 +265,14 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
                 m["stop_time"][1], "stop_time",
                 f"stop_time - start_time = {stop - start!r} s is not a whole number of steps of {step!r} s",
             )
-    if r.problems or None in (name, description, start, stop, step, algorithm, backend):
+    if r.problems or None in (name, description, start, stop, step, algorithm, backend, engine):
         return None, r.problems
     where = r.where(root, "(top level)")
     cwhere = r.where(m["connections"][0], "connections") if "connections" in m else where
     scenario = Scenario(
         path, name, description, start, stop, step, algorithm, backend, units,
-        connections, initial, record, variants, metrics, where, cwhere,
+        connections, initial, record, variants, metrics, where, cwhere, engine,
+        r.where(m["engine"][0], "engine") if "engine" in m else where,
     )
     return scenario, r.problems
 

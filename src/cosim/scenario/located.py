@@ -29,6 +29,8 @@ class Where:
     key: str
 
     def __str__(self) -> str:
+        if self.line <= 0:  # not in a file: the command line
+            return f"{self.file}: {self.key}"
         return f"{self.file}:{self.line}: {self.key}"
 
 

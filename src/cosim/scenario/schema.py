@@ -9,7 +9,7 @@ See ``scenarios/README.md`` (or :mod:`cosim.scenario.loader`) for the YAML form.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +18,7 @@ from cosim.scenario.located import Where
 
 __all__ = [
     "BACKENDS",
+    "Override",
     "UnitSpec",
     "LinkSpec",
     "Variant",
@@ -55,6 +56,19 @@ class UnitSpec:
     @property
     def source(self) -> str:
         return f"component {self.component}" if self.component else f"FMU {self.fmu}"
+
+
+@dataclass(frozen=True)
+class Override:
+    """A parameter value given outside the file (``--set unit.parameter=value``): it
+    replaces the file's value on that unit in every variant."""
+
+    target: Endpoint
+    value: float
+    where: Where = field(default=_NOWHERE, compare=False)
+
+    def __str__(self) -> str:
+        return f"{self.target}={self.value!r}"
 
 
 @dataclass(frozen=True)
@@ -132,6 +146,9 @@ class Scenario:
     metrics: MetricsSpec = MetricsSpec()
     where: Where = field(default=_NOWHERE, compare=False)
     connections_where: Where = field(default=_NOWHERE, compare=False)
+    engine: str = "auto"  # see cosim.master.engine
+    engine_where: Where = field(default=_NOWHERE, compare=False)
+    overrides: tuple[Override, ...] = ()
 
     def variant_names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.comparison())
@@ -147,8 +164,21 @@ class Scenario:
         raise KeyError(name)
 
     def units_of(self, variant: Variant) -> tuple[UnitSpec, ...]:
-        """The base units with the variant's replacements, in declaration order."""
+        """The base units with the variant's replacements, in declaration order, with
+        the :attr:`overrides` applied."""
         replaced = {u.name: u for u in variant.units}
         out = [replaced.pop(u.name, u) for u in self.units]
         out += [u for u in variant.units if u.name in replaced]
-        return tuple(out)
+        return tuple(_overridden(u, self.overrides) for u in out)
+
+
+def _overridden(spec: UnitSpec, overrides: tuple[Override, ...]) -> UnitSpec:
+    mine = [o for o in overrides if o.target.unit == spec.name]
+    if not mine:
+        return spec
+    values = dict(spec.parameters)
+    wheres = dict(spec.key_where)
+    for o in mine:
+        values[o.target.variable] = o.value
+        wheres[f"parameters.{o.target.variable}"] = o.where
+    return replace(spec, parameters=tuple(values.items()), key_where=tuple(wheres.items()))

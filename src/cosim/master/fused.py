@@ -1,0 +1,452 @@
+"""The fused engine: a schedule of CasADi components as one step map of the whole system.
+
+When every unit is a project :class:`~cosim.component.Component` (in-process), the
+schedule is composed symbolically (:class:`FusedSystem`):
+
+* the system state is ``X`` (every unit's state, stacked in declaration order) and ``V``
+  (the slot values: the held connection values of the schedule);
+* ``init(P, UC) -> (P_eff, X0, V0, codes)`` applies the initial links in
+  :func:`~cosim.master.stepping.initialisation_order`, each unit's ``initial_state``
+  and the schedule's propagation passes at ``t0``, exactly as the Python loop does;
+  ``P`` stacks every unit's parameters, ``UC`` every unit's input values (the constant
+  ones; connected entries are overwritten from ``V``);
+* ``step(t, X, V, P, UC) -> (X', V', codes)`` is one communication step with the
+  schedule's Gauss-Seidel or Jacobi semantics, each unit advanced by
+  :func:`cosim.master.inprocess.advance` (the substep rule of both backends) and its
+  status code after every substep returned;
+* the rollout is ``step`` accumulated over chunks of :data:`CHUNK` steps (CasADi
+  ``mapaccum``), one call a chunk, so the progress bar still moves. The communication
+  points are ``t_k = t0 + k h`` computed as :meth:`Experiment.time` does.
+
+The functions are generated as C, compiled once and cached by content (the serialised
+CasADi functions, the compiler and its flags: :mod:`cosim.master.compiled`); without a C
+compiler they run in CasADi's virtual machine. Both evaluate the same SX operations in
+the same order as the in-process units (no contraction), so the recordings are
+bit-identical to the Python loop's. A status code other than 0 stops the run at the
+first failing step: the recording keeps the points before it, and the failure names the
+unit, the time and the component's message, as the Python loop does.
+
+:meth:`FusedSystem.run_batch` rolls out many parameter sets in one call per chunk
+(CasADi ``map`` over runs); :meth:`FusedSystem.gradient` differentiates any scalar of
+the recorded signals with respect to chosen parameters in reverse mode through the
+whole rollout.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Mapping, Sequence
+
+import casadi as ca
+import numpy as np
+
+from cosim.component import Component, all_finite, substep_count
+from cosim.master.compiled import Compiled, compiled_functions
+from cosim.master.engine import Engine, UnitKind
+from cosim.master.inprocess import InProcessUnit, advance, is_sx, status_message
+from cosim.master.schedule import Link, Schedule
+from cosim.master.stepping import Experiment, Recording, finish, initialisation_order, start
+from cosim.master.unit import StepError, UnitError, status_name
+
+__all__ = ["FusedEngine", "FusedSystem", "CHUNK", "fused_system"]
+
+#: communication steps per call of the compiled rollout
+CHUNK = 100
+
+_FMI_ERROR = 3
+
+
+@dataclass(frozen=True)
+class _CodeRow:
+    unit: int  # unit index (declaration order)
+    substep: int
+    n_substeps: int
+
+
+class _Rollout:
+    """The state of ``B`` runs between chunk calls, in numpy buffers bound once to each
+    chunk function (no conversion per call)."""
+
+    def __init__(self, B: int, p_eff, X, V, UC, n_codes: int) -> None:
+        def rows(a, n=None):
+            a = np.asarray(a, dtype=float)
+            return np.ascontiguousarray(a.reshape(-1, B).T) if a.size else np.zeros((B, 0))
+        self.B = B
+        self.P, self.X, self.V, self.UC = rows(p_eff), rows(X), rows(V), rows(UC)
+        self.n_codes = n_codes
+        self._keep = []  # bound buffers hold raw pointers to these arrays
+
+    def bind(self, fn: ca.Function, m: int):
+        """A call ``(times of the m steps) -> (V at each point (B, m, n_slots), codes
+        (B, m, n_codes))`` that advances X and V in place."""
+        B = self.B
+        T = np.zeros(m)
+        x_end = np.zeros_like(self.X)
+        v_end = np.zeros_like(self.V)
+        v_all = np.zeros((B, m, self.V.shape[1]))
+        codes = np.zeros((B, m, self.n_codes))
+        buf, trigger = fn.buffer()
+        args = (self.X, self.V, T, self.P, self.UC)
+        outs = (x_end, v_end, v_all, codes)
+        for i, a in enumerate(args):
+            buf.set_arg(i, memoryview(a))
+        for i, r in enumerate(outs):
+            buf.set_res(i, memoryview(r))
+        self._keep.append((buf, args, outs))
+
+        def call(times: np.ndarray):
+            T[:] = times
+            trigger()
+            self.X[:] = x_end
+            self.V[:] = v_end
+            return v_all, codes
+        return call
+
+
+class FusedSystem:
+    """The schedule of ``components`` (declaration order) as CasADi functions; see the
+    module docstring. ``parameters`` and ``inputs`` name the entries of ``P`` and ``UC``
+    (``unit.name``)."""
+
+    def __init__(self, components: Sequence[Component], schedule: Schedule,
+                 experiment: Experiment, initial_links: Sequence[Link] = ()) -> None:
+        if len(components) != schedule.n_units:
+            raise UnitError("components do not match the schedule's units")
+        self.components = tuple(components)
+        self.schedule = schedule
+        self.experiment = experiment
+        self.initial_links = tuple(initial_links)
+        names = schedule.unit_names
+        self.parameters = tuple(f"{n}.{p}" for n, c in zip(names, components) for p in c.names("parameters"))
+        self.inputs = tuple(f"{n}.{u}" for n, c in zip(names, components) for u in c.names("inputs"))
+        self.states = tuple(f"{n}.{x}" for n, c in zip(names, components) for x in c.names("states"))
+        self._offsets = {k: np.cumsum([0] + [getattr(c, k) for c in components])
+                         for k in ("np", "nu", "nx")}
+        h = experiment.step_size
+        self._rows = tuple(
+            _CodeRow(u, i, substep_count(h, components[u].max_step))
+            for u in (int(j) for j in schedule.order)
+            for i in range(substep_count(h, components[u].max_step))
+        )
+        sx = all(is_sx(c) and c.initial_state.is_a("SXFunction") for c in components)
+        self._sym = ca.SX if sx else ca.MX
+        self._init = self._init_function()
+        self._step = self._step_function()
+        self._chunk = self._chunk_function(CHUNK)
+        self._one = self._chunk_function(1)
+        self._compiled: Compiled | None = None
+
+    # -- sizes and layout ------------------------------------------------------------
+    def _part(self, kind: str, vec, u: int):
+        o = self._offsets[kind]
+        return vec[int(o[u]):int(o[u + 1])]
+
+    @property
+    def n_codes(self) -> int:
+        return len(self._rows)
+
+    def index(self, name: str) -> int:
+        """Position of parameter ``unit.name`` in ``P``."""
+        try:
+            return self.parameters.index(name)
+        except ValueError:
+            raise UnitError(f"no parameter {name!r} in the fused system") from None
+
+    # -- the symbolic pieces ----------------------------------------------------------
+    def _unit_inputs(self, u: int, uc, v):
+        """Input column of unit ``u``: ``uc`` with the connected entries from slots ``v``."""
+        c = self.components[u]
+        entries = [uc[i] for i in range(c.nu)]
+        index_u = {n: i for i, n in enumerate(c.names("inputs"))}
+        for name, slot in zip(self.schedule.input_names[u], self.schedule.input_slots_of(u)):
+            entries[index_u[name]] = v[int(slot)]
+        return ca.vertcat(*entries) if entries else self._sym(0, 1)
+
+    def _store(self, u: int, y, v: list) -> None:
+        c = self.components[u]
+        index_y = {n: i for i, n in enumerate(c.names("outputs"))}
+        for name, slot in zip(self.schedule.output_names[u], self.schedule.output_slots_of(u)):
+            v[int(slot)] = y[index_y[name]]
+
+    def _init_function(self) -> ca.Function:
+        S, sch = self._sym, self.schedule
+        P = S.sym("P", int(self._offsets["np"][-1]))
+        UC = S.sym("UC", int(self._offsets["nu"][-1]))
+        t0 = self.experiment.start_time
+        index = {n: i for i, n in enumerate(sch.unit_names)}
+        p = [self._part("np", P, u) for u in range(sch.n_units)]
+        uc = [self._part("nu", UC, u) for u in range(sch.n_units)]
+        x: list = [None] * sch.n_units
+        codes: list = [None] * sch.n_units
+        for i in initialisation_order(sch, self.initial_links):
+            c = self.components[i]
+            links = [l for l in self.initial_links if index[l.target.unit] == i]
+            if links:
+                entries = [p[i][k] for k in range(c.np)]
+                pnames = c.names("parameters")
+                for l in links:
+                    s = index[l.source.unit]
+                    src = self.components[s]
+                    y = src.output(t0, x[s], uc[s], p[s])
+                    entries[pnames.index(l.target.variable)] = y[src.names("outputs").index(l.source.variable)]
+                p[i] = ca.vertcat(*entries)
+            x[i] = c.initial_state(p[i]) if c.nx else S(0, 1)
+            # as InProcessUnit.initialize: a non-finite state (-1), else the status at t0
+            codes[i] = ca.if_else(all_finite(x[i]), c.status(t0, x[i], uc[i], p[i]), -1)
+        v = [S(0)] * sch.n_slots
+        for _ in range(sch.init_passes):
+            for u in (int(j) for j in sch.order):
+                ui = self._unit_inputs(u, uc[u], v)
+                self._store(u, self.components[u].output(t0, x[u], ui, p[u]), v)
+        return ca.Function(
+            "fused_init", [P, UC],
+            [ca.vertcat(*p), ca.vertcat(*x), ca.vertcat(*v), ca.vertcat(*codes)],
+            ["P", "UC"], ["P_eff", "X0", "V0", "codes"])
+
+    def _step_function(self) -> ca.Function:
+        S, sch = self._sym, self.schedule
+        h = self.experiment.step_size
+        t = S.sym("t")
+        X = S.sym("X", int(self._offsets["nx"][-1]))
+        V = S.sym("V", sch.n_slots)
+        P = S.sym("P", int(self._offsets["np"][-1]))
+        UC = S.sym("UC", int(self._offsets["nu"][-1]))
+        v = [V[k] for k in range(sch.n_slots)]
+        x = [self._part("nx", X, u) for u in range(sch.n_units)]
+        codes = []
+        order = [int(j) for j in sch.order]
+        if sch.algorithm == "gauss_seidel":
+            for u in order:
+                c = self.components[u]
+                ui = self._unit_inputs(u, self._part("nu", UC, u), v)
+                x[u], y, code = advance(c, t, x[u], ui, self._part("np", P, u), h)
+                self._store(u, y, v)
+                codes.append(code)
+        else:  # jacobi: every input from the values at t, then every step and output
+            held = list(v)
+            outs = []
+            for u in order:
+                c = self.components[u]
+                ui = self._unit_inputs(u, self._part("nu", UC, u), held)
+                x[u], y, code = advance(c, t, x[u], ui, self._part("np", P, u), h)
+                outs.append((u, y))
+                codes.append(code)
+            for u, y in outs:
+                self._store(u, y, v)
+        xs = [xi for xi in x if xi.numel()]
+        return ca.Function(
+            "fused_step", [t, X, V, P, UC],
+            [ca.vertcat(*xs) if xs else S(0, 1), ca.vertcat(*v), ca.vertcat(*codes)],
+            ["t", "X", "V", "P", "UC"], ["X_next", "V_next", "codes"])
+
+    def _chunk_function(self, m: int) -> ca.Function:
+        """(X, V, T[1 x m], P, UC) -> (X after m steps, V after m steps, V at each of the
+        m points [n_slots x m], codes of each step [n_codes x m])."""
+        f = self._step
+        roll = f.mapaccum(f"fused_roll{m}", m, [1, 2], [0, 1])
+        X = ca.MX.sym("X", f.numel_in(1))
+        V = ca.MX.sym("V", f.numel_in(2))
+        T = ca.MX.sym("T", 1, m)
+        P = ca.MX.sym("P", f.numel_in(3))
+        UC = ca.MX.sym("UC", f.numel_in(4))
+        xs, vs, codes = roll(T, X, V, ca.repmat(P, 1, m), ca.repmat(UC, 1, m))
+        return ca.Function(f"fused_chunk{m}", [X, V, T, P, UC],
+                           [xs[:, m - 1], vs[:, m - 1], vs, codes],
+                           ["X", "V", "T", "P", "UC"], ["X_end", "V_end", "V_all", "codes"])
+
+    # -- evaluation ------------------------------------------------------------------
+    def functions(self, compile: bool = True) -> Compiled:
+        """The evaluated functions: compiled C where a compiler exists, else the VM
+        (``compile=False``: the VM in any case)."""
+        if self._compiled is None or (self._compiled.compiled and not compile):
+            self._compiled = compiled_functions("fused", [self._init, self._chunk, self._one],
+                                                compile=compile)
+        return self._compiled
+
+    @property
+    def mode(self) -> str:
+        """``compiled C`` or ``CasADi VM``."""
+        return self.functions().mode
+
+    def default_values(self) -> tuple[np.ndarray, np.ndarray]:
+        """``P`` and ``UC`` of every unit's declared defaults."""
+        p = np.concatenate([[v.start for v in c.parameters] for c in self.components] + [[]])
+        uc = np.concatenate([[v.start for v in c.inputs] for c in self.components] + [[]])
+        return p.astype(float), uc.astype(float)
+
+    def values_of(self, start_values: Sequence[Mapping[str, float]]) -> tuple[np.ndarray, np.ndarray]:
+        """``P`` and ``UC`` with ``start_values[i]`` (parameters and inputs by name) set on
+        unit ``i`` over the defaults; an unknown name raises :class:`UnitError`."""
+        p, uc = self.default_values()
+        for u, (name, values) in enumerate(zip(self.schedule.unit_names, start_values)):
+            c = self.components[u]
+            pi = {n: k for k, n in enumerate(c.names("parameters"))}
+            ui = {n: k for k, n in enumerate(c.names("inputs"))}
+            for key, value in values.items():
+                if key in pi:
+                    p[self._offsets["np"][u] + pi[key]] = float(value)
+                elif key in ui:
+                    uc[self._offsets["nu"][u] + ui[key]] = float(value)
+                else:
+                    raise UnitError(f"{name}: no parameter or input called {key!r}")
+        return p, uc
+
+    def _failure(self, codes: np.ndarray, t: float) -> StepError:
+        """The failure of the first nonzero row of the step's ``codes`` column."""
+        r = int(np.flatnonzero(codes)[0])
+        row = self._rows[r]
+        c = self.components[row.unit]
+        h = self.experiment.step_size
+        msg = status_message(c, int(codes[r]), t + (row.substep + 1) * (h / row.n_substeps))
+        return StepError(self.schedule.unit_names[row.unit], t, status_name(_FMI_ERROR), msg)
+
+    def run_batch(self, P: np.ndarray, UC: np.ndarray,
+                  progress: Callable[[int, int], None] | None = None,
+                  init_failure: Callable[[int], BaseException] | None = None) -> list[Recording]:
+        """Roll out ``B`` runs at once: ``P`` (n_p x B) and ``UC`` (n_u x B) columns.
+
+        Returns one :class:`Recording` per run, each stopping at its own first failing
+        step. A run whose initialisation fails raises ``init_failure(b)`` (default: a
+        :class:`UnitError` naming the unit)."""
+        P = np.asarray(P, dtype=float).reshape(len(self.parameters), -1)
+        B = P.shape[1]
+        UC = np.broadcast_to(np.asarray(UC, dtype=float).reshape(len(self.inputs), -1),
+                             (len(self.inputs), B)).copy()
+        fns = self.functions()
+        init, chunk, one = (fns[k] for k in ("fused_init", f"fused_chunk{CHUNK}", "fused_chunk1"))
+        if B > 1:
+            init, chunk, one = init.map(B), chunk.map(B), one.map(B)
+        p_eff, X, V, codes0 = (np.asarray(a) for a in init(P, UC))
+        codes0 = codes0.reshape(-1, B)
+        for b in range(B):
+            if codes0[:, b].any():
+                if init_failure is not None:
+                    raise init_failure(b)
+                i = int(np.flatnonzero(codes0[:, b])[0])
+                msg = status_message(self.components[i], int(codes0[i, b]), self.experiment.start_time)
+                raise UnitError(f"{self.schedule.unit_names[i]}: initialisation failed: {msg}")
+        exp = self.experiment
+        n = exp.n_steps
+        rec = self.schedule.record_slots
+        data = np.empty((B, n + 1, len(rec)))
+        # Column-major CasADi matrices (rows x B) are C-ordered numpy (B, rows) arrays.
+        state = _Rollout(B, p_eff, X, V, UC, self.n_codes)
+        data[:, 0, :] = state.V[:, rec]
+        k_done = np.full(B, n)
+        failures: list[StepError | None] = [None] * B
+        alive = np.ones(B, dtype=bool)
+        times = exp.start_time + np.arange(n) * exp.step_size  # as Experiment.time(k)
+        calls = {CHUNK: state.bind(chunk, CHUNK), 1: state.bind(one, 1)}
+        k = 0
+        while k < n:
+            m = CHUNK if n - k >= CHUNK else 1
+            v_all, codes = calls[m](times[k:k + m])
+            data[:, k + 1:k + m + 1, :] = v_all[:, :, rec]
+            if codes.any():
+                for b in np.flatnonzero(alive & codes.any(axis=(1, 2))):
+                    j = int(np.flatnonzero(codes[b].any(axis=1))[0])
+                    k_done[b] = k + j
+                    failures[b] = self._failure(codes[b, j], times[k + j])
+                    alive[b] = False
+            k += m
+            if progress is not None and (k % CHUNK == 0 or k == n):
+                progress(k, n)
+            if not alive.any():
+                break
+        engine = f"fused ({fns.mode})"
+        return [finish(self.schedule, exp, data[b], int(k_done[b]), failures[b], engine)
+                for b in range(B)]
+
+    def rollout_function(self) -> ca.Function:
+        """(P, UC) -> (V at every point [n_slots x (n + 1)], codes [n_codes x n]): the whole
+        experiment as one differentiable MX function (for :meth:`gradient`)."""
+        n = self.experiment.n_steps
+        P = ca.MX.sym("P", len(self.parameters))
+        UC = ca.MX.sym("UC", len(self.inputs))
+        p_eff, X0, V0, _ = self._init(P, UC)
+        roll = self._step.mapaccum("fused_rollout", n, [1, 2], [0, 1])
+        exp = self.experiment
+        T = ca.DM(exp.start_time + np.arange(n) * exp.step_size).T
+        _, vs, codes = roll(T, X0, V0, ca.repmat(p_eff, 1, n), ca.repmat(UC, 1, n))
+        return ca.Function("fused_rollout", [P, UC], [ca.horzcat(V0, vs), codes], ["P", "UC"], ["V", "codes"])
+
+    def signals(self, V) -> dict[str, ca.MX]:
+        """Recorded signal name -> its row of ``V`` (a symbolic or numeric slot matrix)."""
+        return {name: V[int(slot), :] for name, slot in
+                zip(self.schedule.record_names, self.schedule.record_slots)}
+
+    def gradient(self, objective: Callable[[Mapping[str, ca.MX], np.ndarray], ca.MX],
+                 parameters: Sequence[str], P: np.ndarray, UC: np.ndarray,
+                 compile: bool = True) -> tuple[float, np.ndarray]:
+        """The value of ``objective(signals, time)`` (a scalar of the recorded signals,
+        each a 1 x (n + 1) row; ``time`` the communication points) at ``P``, ``UC`` and
+        its gradient with respect to ``parameters`` (``unit.name``), by reverse mode
+        through the whole rollout. A run that fails raises its :class:`StepError`."""
+        rec = self.run_batch(P, UC)[0]
+        if rec.failure is not None:
+            raise rec.failure
+        fn = self.gradient_function(objective, parameters, compile)
+        value, grad = fn(np.asarray(P, float), np.asarray(UC, float))
+        return float(value), np.asarray(grad).ravel()
+
+    def gradient_function(self, objective, parameters: Sequence[str], compile: bool = True) -> ca.Function:
+        """(P, UC) -> (objective, d objective / d parameters); see :meth:`gradient`."""
+        idx = [self.index(n) for n in parameters]
+        P = ca.MX.sym("P", len(self.parameters))
+        UC = ca.MX.sym("UC", len(self.inputs))
+        V, _ = self.rollout_function()(P, UC)
+        exp = self.experiment
+        time = exp.start_time + np.arange(exp.n_steps + 1) * exp.step_size
+        J = objective(self.signals(V), time)
+        g = ca.gradient(J, P)[idx]
+        fn = ca.Function("fused_gradient", [P, UC], [J, g], ["P", "UC"], ["J", "grad"])
+        if not compile:
+            return fn
+        return compiled_functions("fused_gradient", [fn])["fused_gradient"]
+
+
+
+def fused_system(units: Sequence[InProcessUnit], schedule: Schedule, experiment: Experiment,
+                 initial_links: Sequence[Link] = ()) -> FusedSystem:
+    """The :class:`FusedSystem` of in-process ``units`` (their components)."""
+    comps = []
+    for u in units:
+        if not isinstance(u, InProcessUnit):
+            raise UnitError(f"{u.name}: the fused engine needs in-process CasADi units, got a {u.backend} unit")
+        comps.append(u.component)
+    return FusedSystem(comps, schedule, experiment, initial_links)
+
+
+class FusedEngine(Engine):
+    """Every unit a CasADi component: one compiled step map (see the module docstring)."""
+
+    name = "fused"
+    unit_backend = "inprocess"
+
+    @classmethod
+    def problem(cls, units: Sequence[UnitKind]) -> str | None:
+        for name, is_component, backend in units:
+            if not is_component:
+                return f"unit {name!r} is an FMU given by path; the fused engine composes CasADi components only"
+            if backend == "fmu":
+                return f"unit {name!r} asks for backend 'fmu'; the fused engine runs CasADi definitions in-process"
+        return None
+
+    def simulate(self, units, schedule, experiment, start_values=None, initial_links=(),
+                 progress=None) -> Recording:
+        try:
+            system = fused_system(units, schedule, experiment, initial_links)
+            P, UC = system.values_of(start_values or [{} for _ in units])
+
+            def init_failure(_b: int) -> BaseException:
+                # the Python initialisation raises the same error with its own words
+                try:
+                    start(units, schedule, experiment, start_values, initial_links)
+                except (UnitError, StepError) as exc:
+                    return exc
+                return UnitError("initialisation failed in the fused engine but not in the Python loop")
+
+            return system.run_batch(P[:, None], UC[:, None], progress, init_failure)[0]
+        finally:
+            for u in units:
+                u.close()
