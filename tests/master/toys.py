@@ -6,6 +6,7 @@
   z_i of the error so that the state path matters).
 * ``gain``: y = k u, full feedthrough (for algebraic loops).
 * ``fuse``: an integrator of u that fails (status 1) once its state exceeds a limit.
+* ``blowup``: y = u, then +inf after t_bad (for values an FMU refuses).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import casadi as ca
 
 from cosim.component import Component, Variable
 
-__all__ = ["oscillator", "spring", "gain", "fuse"]
+__all__ = ["oscillator", "spring", "gain", "fuse", "blowup"]
 
 
 def _fns(t, x, u, p, h, x_next, y, code):
@@ -106,4 +107,22 @@ def fuse(limit: float = 1.0, name: str = "fuse") -> Component:
         status_messages=("fuse blown: z above limit",),
         max_step=1e-3,
         **_fns(t, x, u, p, h, x + h * u, x, ca.if_else(x[0] > p[0], 1, 0)),
+    )
+
+
+def blowup(t_bad: float = 0.05, name: str = "blowup") -> Component:
+    """y = u until t > t_bad, then +inf (a value an FMU downstream must refuse); no state."""
+    t, h = ca.SX.sym("t"), ca.SX.sym("h")
+    x, u, p = ca.SX.sym("x", 0), ca.SX.sym("u", 1), ca.SX.sym("p", 1)
+    return Component(
+        name=name,
+        description="passes its input, then an infinity",
+        inputs=(Variable("u"),),
+        outputs=(Variable("y"),),
+        parameters=(Variable("t_bad", t_bad),),
+        states=(),
+        initial_state=ca.Function("initial_state", [p], [ca.SX(0, 1)]),
+        status_messages=(),
+        max_step=1.0,
+        **_fns(t, x, u, p, h, x, ca.if_else(t > p[0], ca.inf, u[0]), ca.SX(0)),
     )

@@ -68,7 +68,7 @@ class _Rollout:
     chunk function (no conversion per call)."""
 
     def __init__(self, B: int, p_eff, X, V, UC, n_codes: int) -> None:
-        def rows(a, n=None):
+        def rows(a):
             a = np.asarray(a, dtype=float)
             return np.ascontiguousarray(a.reshape(-1, B).T) if a.size else np.zeros((B, 0))
         self.B = B
@@ -80,7 +80,7 @@ class _Rollout:
         """A call ``(times of the m steps) -> (V at each point (B, m, n_slots), codes
         (B, m, n_codes))`` that advances X and V in place."""
         B = self.B
-        T = np.zeros(m)
+        T = np.zeros(B * m)  # a mapped function takes each run's times: B copies
         x_end = np.zeros_like(self.X)
         v_end = np.zeros_like(self.V)
         v_all = np.zeros((B, m, self.V.shape[1]))
@@ -95,7 +95,7 @@ class _Rollout:
         self._keep.append((buf, args, outs))
 
         def call(times: np.ndarray):
-            T[:] = times
+            T.reshape(B, m)[:] = times
             trigger()
             self.X[:] = x_end
             self.V[:] = v_end

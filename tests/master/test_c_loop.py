@@ -1,0 +1,105 @@
+"""The c engine: the C loop over FMUs against the Python loop over the same FMUs, bit for
+bit (Gauss-Seidel and Jacobi, Real/Integer/Boolean ports of a foreign FMU), and the
+failures the Python loop reports: an FMU returning fmi2Error from its step, and a value
+an FMU refuses (fmi2GetReal of an infinity), each with the recording so far kept."""
+
+import numpy as np
+import pytest
+import toys
+from test_fmu_foreign import foreign  # noqa: F401  (fixture: tally.fmu)
+
+from cosim.fmu import build_fmu
+from cosim.master import (
+    Endpoint as E,
+    Experiment,
+    FmuUnit,
+    Link,
+    UnitInterface,
+    build_schedule,
+    simulate,
+)
+from cosim.master.c_loop import CEngine
+
+pytestmark = pytest.mark.needs_cc
+
+LINKS = [Link(E("plant", v), E("ctrl", v)) for v in ("q1", "q2", "dq1", "dq2")] + [
+    Link(E("ctrl", v), E("plant", v)) for v in ("tau1", "tau2")
+] + [Link(E("g", "t_out"), E("ctrl", "q_ref")), Link(E("plant", "q1"), E("g", "u"))]
+RECORD = [E("plant", "q1"), E("plant", "dq2"), E("ctrl", "tau1"), E("ctrl", "tau2"), E("g", "y")]
+
+
+@pytest.fixture(scope="module")
+def toy_fmus(tmp_path_factory):
+    out = tmp_path_factory.mktemp("toys")
+    return {name: build_fmu(make(), out) for name, make in
+            (("plant", toys.oscillator), ("ctrl", toys.spring), ("g", toys.gain),
+             ("fz", lambda: toys.fuse(limit=0.08)), ("bu", lambda: toys.blowup(t_bad=0.2)))}
+
+
+def _run(engine, paths, names, links, record, algorithm, exp, start=None):
+    units = [FmuUnit(paths[n], n) for n in names]
+    s = build_schedule([UnitInterface.of(u) for u in units], links, algorithm, record)
+    if engine == "c":
+        return CEngine().simulate(units, s, exp, start)
+    return simulate(units, s, exp, start)
+
+
+@pytest.mark.parametrize("algorithm", ["gauss_seidel", "jacobi"])
+def test_c_loop_equals_the_python_loop_bit_for_bit(toy_fmus, algorithm):
+    exp = Experiment(0.0, 1e-3, 437)  # not a whole number of progress chunks
+    start = [{"m": 0.7}, {"k": 5.0}, {}]
+    args = (toy_fmus, ["plant", "ctrl", "g"], LINKS, RECORD, algorithm, exp, start)
+    py, c = _run("python", *args), _run("c", *args)
+    assert c.engine == "c" and c.completed
+    assert np.array_equal(c.values, py.values) and np.array_equal(c.time, py.time)
+    assert np.ptp(py.column("ctrl.tau1")) > 0.1
+
+
+@pytest.mark.parametrize("algorithm", ["gauss_seidel", "jacobi"])
+def test_foreign_fmu_with_integer_and_boolean_ports(foreign, toy_fmus, algorithm):  # noqa: F811
+    paths = {"tally": foreign["tally"], "g": toy_fmus["g"]}
+    links = [Link(E("tally", "n"), E("g", "u")), Link(E("g", "y"), E("tally", "u"))]
+    record = [E("tally", "y"), E("tally", "n"), E("tally", "flag"), E("g", "y")]
+    start = [{"k": 3, "inc": 2, "hold": 0.0}, {"k": 0.5}]
+    exp = Experiment(0.0, 0.1, 10)
+    args = (paths, ["tally", "g"], links, record, algorithm, exp, start)
+    py, c = _run("python", *args), _run("c", *args)
+    assert np.array_equal(c.values, py.values)
+    assert c.column("tally.n")[-1] == 20 and set(c.column("tally.flag")) == {0.0, 1.0}
+
+
+def test_a_failing_fmu_step_is_reported_as_the_python_loop_does(toy_fmus):
+    links = LINKS + [Link(E("plant", "q1"), E("fz", "u"))]
+    record = RECORD + [E("fz", "z")]
+    exp = Experiment(0.0, 1e-3, 2000)
+    args = (toy_fmus, ["plant", "ctrl", "g", "fz"], links, record, "gauss_seidel", exp,
+            [{"q1_0": 0.25}, {}, {}, {}])
+    py, c = _run("python", *args), _run("c", *args)
+    assert py.failure is not None and py.failure.unit == "fz" and 0.05 < py.failure.time < 1.9
+    assert str(c.failure) == str(py.failure) and "fuse blown" in c.failure.detail
+    assert np.array_equal(c.values, py.values)
+
+
+@pytest.mark.parametrize("engine", ["python", "c"])
+def test_a_refused_value_keeps_the_recording_and_names_unit_variable_and_time(toy_fmus, engine):
+    """blowup.y turns +inf after 0.2 s; our wrapper's fmi2GetReal refuses to hand it out."""
+    links = [Link(E("g", "t_out"), E("bu", "u")), Link(E("bu", "y"), E("g2", "u"))]
+    paths = {"g": toy_fmus["g"], "bu": toy_fmus["bu"], "g2": toy_fmus["g"]}
+    record = [E("bu", "y"), E("g2", "y")]
+    rec = _run(engine, paths, ["g", "bu", "g2"], links, record, "gauss_seidel", Experiment(0.0, 0.01, 50))
+    f = rec.failure
+    assert f is not None and (f.unit, f.phase, f.status) == ("bu", "outputs", "fmi2Error")
+    assert f.time == pytest.approx(0.2)  # the step from 0.2 s gives bu.y = inf at 0.21 s
+    assert str(f).startswith("bu: reading outputs after the step from t = 0.2 s failed with "
+                             "fmi2Error: fmi2GetReal of y returned fmi2Error: fmi2GetReal: y is inf")
+    assert len(rec.time) == 21 and np.all(np.isfinite(rec.values))
+    assert rec.column("bu.y")[-1] == pytest.approx(0.2)  # t_out of the last good point
+
+
+def test_the_python_and_c_refusals_agree(toy_fmus):
+    links = [Link(E("g", "t_out"), E("bu", "u")), Link(E("bu", "y"), E("g2", "u"))]
+    paths = {"g": toy_fmus["g"], "bu": toy_fmus["bu"], "g2": toy_fmus["g"]}
+    args = (paths, ["g", "bu", "g2"], links, [E("bu", "y"), E("g2", "y")], "jacobi",
+            Experiment(0.0, 0.01, 50))
+    py, c = _run("python", *args), _run("c", *args)
+    assert str(c.failure) == str(py.failure) and np.array_equal(c.values, py.values)
