@@ -21,6 +21,9 @@ CATALOG: tuple[str, ...] = (
     "pd",
     "reference",
     "disturbance",
+    "srv02",
+    "voltage",
+    "encoder",
 )
 
 
