@@ -8,7 +8,9 @@ Each study runs with one command and leaves PNG figures and a CSV/markdown table
   the reachable workspace;
 - ``python -m cosim.analysis.bode --out DIR``: Bode magnitude at a few poses;
 - ``python -m cosim.analysis.margins --out DIR``: the plant closed with each controller's
-  linear part at its initial parameters, stability margins.
+  linear part at its initial parameters, stability margins;
+- ``python -m cosim.analysis.rig_figures RESULTS``: joints, errors, control voltage and
+  path of a rig scenario run (``cosim run scenarios/rig_*.yaml``), with a voltage table.
 """
 
-__all__ = ["singularity_map", "pole_map", "bode", "margins"]
+__all__ = ["singularity_map", "pole_map", "bode", "margins", "rig_figures"]
