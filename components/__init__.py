@@ -23,6 +23,9 @@ CATALOG: tuple[str, ...] = (
     "pd",
     "reference",
     "disturbance",
+    "srv02",
+    "voltage",
+    "encoder",
 )
 
 
