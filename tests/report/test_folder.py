@@ -35,6 +35,7 @@ def test_table_lists_paper_rows_in_units_of_1e3(tmp_path):
     class S:  # the attributes write_results reads
         name, description, path, algorithm, step_size, stop_time = "demo", "test", tmp_path / "d.yaml", "gauss_seidel", 0.01, 1.0
         metrics = SPEC
+        engine, overrides = "auto", ()
 
     runs = [_run("a", "Alpha", 1.0), _run("b", "Beta", 2.0)]
     doc = write_results(S, runs, tmp_path / "out", figures=False)

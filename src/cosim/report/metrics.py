@@ -29,7 +29,7 @@ import numpy as np
 from cosim.master import Recording
 from cosim.scenario.schema import MetricsSpec
 
-__all__ = ["JOINT_METRICS", "PATH_METRICS", "joint_metrics", "path_metrics", "run_metrics",
+__all__ = ["JOINT_METRICS", "PATH_METRICS", "joint_metrics", "path_metrics", "run_metrics", "metric_row",
            "metrics_document", "write_metrics", "flatten"]
 
 JOINT_METRICS = ("e", "mean_abs_e", "mse", "max_abs_e", "rms_tau", "chattering")
@@ -57,6 +57,12 @@ def path_metrics(x, y, x_ref, y_ref) -> dict[str, float]:
         "rms_path_error": float(math.sqrt(np.mean(d2))),
         "max_path_error": float(math.sqrt(np.max(d2))),
     }
+
+
+def metric_row(spec: MetricsSpec, recording: Recording) -> dict[str, float]:
+    """Every metric of ``recording`` by its flat name (as :func:`flatten` names them)."""
+    doc = {"variants": {"run": run_metrics(recording, spec)}}
+    return {k: v for (_, k), v in flatten(doc).items()}
 
 
 def run_metrics(recording: Recording, spec: MetricsSpec) -> dict[str, Any]:

@@ -32,7 +32,7 @@ import numpy as np
 
 from cosim.master.fused import FusedSystem, fused_system
 from cosim.master.stepping import Recording
-from cosim.report.metrics import flatten, run_metrics
+from cosim.report.metrics import metric_row
 from cosim.scenario.assembly import assemble
 from cosim.scenario.located import Problem, ScenarioError
 from cosim.scenario.schema import Scenario
@@ -67,12 +67,7 @@ class FusedVariant:
 
     def metrics(self, recordings: Sequence[Recording]) -> list[dict[str, float]]:
         """The scenario's metrics of each recording, flattened (``"A.mse"``, ...)."""
-        spec = self.scenario.metrics
-        rows = []
-        for rec in recordings:
-            doc = {"variants": {"run": run_metrics(rec, spec)}}
-            rows.append({k: v for (_, k), v in flatten(doc).items()})
-        return rows
+        return [metric_row(self.scenario.metrics, rec) for rec in recordings]
 
     def gradient(self, objective, parameters: Sequence[str],
                  values: Mapping[str, float] | None = None) -> tuple[float, np.ndarray]:
