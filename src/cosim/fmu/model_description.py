@@ -100,15 +100,13 @@ def model_description(table: VariableTable, source_files: tuple[str, ...],
         for v, deps in zip(derivatives, table.derivative_dependencies):
             lines.append(_unknown(index_of[v.value_reference], deps, index_of))
         lines.append("    </Derivatives>")
-    # Initial unknowns: outputs, and for Model Exchange the states and derivatives;
-    # their values depend on parameters through initial_state, so no dependency list
-    # is given (FMI 2.0: depends on all knowns).
-    initial = [v for v in table.variables
-               if v.kind == "output" or (table.model_exchange and v.kind in ("state", "derivative"))]
-    if initial:
+    # Initial unknowns (outputs; Model Exchange: also states and derivatives), with what
+    # they depend on in initialization mode (time, inputs, parameters through
+    # initial_state): without the list a master must assume every known.
+    if table.initial_dependencies:
         lines.append("    <InitialUnknowns>")
-        for v in sorted(initial, key=lambda v: index_of[v.value_reference]):
-            lines.append(_unknown(index_of[v.value_reference], None, index_of))
+        for vr, deps in table.initial_dependencies:
+            lines.append(_unknown(index_of[vr], deps, index_of))
         lines.append("    </InitialUnknowns>")
     lines.append("  </ModelStructure>")
     lines.append("</fmiModelDescription>")

@@ -9,7 +9,13 @@ Order, value references and dependencies all come from the component definition:
   the state itself (the build checks that ``output`` returns exactly that state entry),
   it is the continuous state of Model Exchange, and reading it needs no evaluation;
 * output and derivative dependencies are the structural sparsity of the CasADi Jacobians
-  of ``output`` and ``derivative`` w.r.t. the inputs and (continuous components) states.
+  of ``output`` and ``derivative`` w.r.t. the knowns of FMI 2.0 (section 2.2.8): time,
+  the inputs and (continuous components) the states;
+* initial unknowns (outputs; for Model Exchange also states and derivatives) are what
+  initialization mode computes from time, the inputs and the parameters, through
+  ``x0 = initial_state(p)``: their dependencies are the sparsity of
+  ``output(t, initial_state(p), u, p)`` (and of ``initial_state``, ``derivative``
+  composed the same way) w.r.t. (t, u, p).
 """
 
 from __future__ import annotations
@@ -23,7 +29,8 @@ import casadi as ca
 from cosim.component import Component
 from cosim.errors import CosimError
 
-__all__ = ["FmuVariable", "VariableTable", "variable_table", "VariableTableError"]
+__all__ = ["FmuVariable", "VariableTable", "variable_table", "VariableTableError",
+           "initialization_function"]
 
 Kind = Literal["time", "parameter", "input", "output", "state", "derivative"]
 
@@ -64,6 +71,8 @@ class VariableTable:
     variables: tuple[FmuVariable, ...]
     output_dependencies: tuple[tuple[int, ...], ...]  # per output, vrs of knowns
     derivative_dependencies: tuple[tuple[int, ...], ...]  # per state, vrs of knowns
+    # (vr of the unknown, vrs of the knowns it depends on in initialization mode)
+    initial_dependencies: tuple[tuple[int, tuple[int, ...]], ...] = ()
 
     @property
     def model_exchange(self) -> bool:
@@ -138,6 +147,37 @@ def _dependencies(fn: ca.Function, row: int, knowns: list[tuple[int, int, int]])
     return tuple(sorted(deps))
 
 
+def initialization_function(c: Component) -> ca.Function:
+    """``(t, u, p) -> (y, x, xdot)``: what initialization mode computes, with
+    ``x = initial_state(p)``; ``xdot`` is empty for a discrete component."""
+    t, u, p = ca.MX.sym("t"), ca.MX.sym("u", c.nu), ca.MX.sym("p", c.np)
+    x = c.initial_state(p)
+    xdot = c.derivative(t, x, u, p) if c.is_continuous else ca.MX(0, 1)
+    return ca.Function(f"{c.name}_initialization", [t, u, p],
+                       [c.output(t, x, u, p), x, xdot], ["t", "u", "p"], ["y", "x", "xdot"])
+
+
+def _initial_dependencies(c: Component, rows: list[FmuVariable],
+                          states: tuple[FmuVariable, ...]) -> tuple[tuple[int, tuple[int, ...]], ...]:
+    """(vr, dependencies) of each initial unknown, in value-reference order."""
+    fn = initialization_function(c)
+    # knowns in initialization mode: slots t=0, u=1, p=2 of initialization_function
+    knowns = [(0, 0, 0)]
+    knowns += [(1 if v.kind == "input" else 2, v.index, v.value_reference)
+               for v in rows if v.kind in ("input", "parameter")]
+
+    def deps(out: int, row: int) -> tuple[int, ...]:
+        return tuple(sorted(vr for slot, entry, vr in knowns
+                            if fn.jac_sparsity(out, slot).has_nz(row, entry)))
+
+    found = [(v.value_reference, deps(0, v.index)) for v in rows if v.kind == "output"]
+    if c.is_continuous:
+        found += [(s.value_reference, deps(1, i)) for i, s in enumerate(states)
+                  if s.kind == "state"]
+        found += [(v.value_reference, deps(2, v.index)) for v in rows if v.kind == "derivative"]
+    return tuple(sorted(found))
+
+
 def variable_table(c: Component) -> VariableTable:
     """The FMI variable table of component ``c`` (see the module docstring for the rules)."""
     continuous = c.is_continuous
@@ -191,10 +231,12 @@ def variable_table(c: Component) -> VariableTable:
                 derivative_of=s.value_reference)
 
     # knowns: (function input slot, entry, vr); the slots are t=0, x=1, u=2, p=3
-    knowns = [(2, v.index, v.value_reference) for v in rows if v.kind == "input"]
+    knowns = [(0, 0, 0)]  # time, the independent variable (vr 0)
+    knowns += [(2, v.index, v.value_reference) for v in rows if v.kind == "input"]
     if continuous:
         knowns += [(1, i, s.value_reference) for i, s in enumerate(states)]
     out_deps = tuple(_dependencies(c.output, j, knowns) for j in range(c.ny))
     der_deps = (tuple(_dependencies(c.derivative, i, knowns) for i in range(c.nx))
                 if continuous else ())
-    return VariableTable(c, tuple(rows), out_deps, der_deps)
+    return VariableTable(c, tuple(rows), out_deps, der_deps,
+                         _initial_dependencies(c, rows, states))
