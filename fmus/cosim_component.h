@@ -15,7 +15,11 @@
 #ifndef COSIM_COMPONENT_H
 #define COSIM_COMPONENT_H
 
-#if defined(__GNUC__)
+/* ELF: hidden visibility keeps everything but the FMI functions out of the export table.
+ * Windows DLLs export only what is declared dllexport (the FMI functions, through
+ * fmi2Functions.h), so nothing is needed there (GCC would warn that the attribute is
+ * ignored). */
+#if defined(__GNUC__) && !defined(_WIN32)
 #define COSIM_HIDDEN __attribute__((visibility("hidden")))
 #else
 #define COSIM_HIDDEN

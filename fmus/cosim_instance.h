@@ -5,7 +5,15 @@
 #ifndef COSIM_INSTANCE_H
 #define COSIM_INSTANCE_H
 
+/* MinGW: C99 printf (%zu, "inf") from the MinGW runtime instead of msvcrt's, so log
+ * messages read as on other systems. It must precede every system header, hence this
+ * header is the first include of each wrapper file. */
+#if defined(__MINGW32__) && !defined(__USE_MINGW_ANSI_STDIO)
+#define __USE_MINGW_ANSI_STDIO 1
+#endif
+
 #include <stddef.h>
+#include <stdio.h> /* MinGW: defines __MINGW_PRINTF_FORMAT */
 
 #include "fmi2Functions.h"
 #include "cosim_component.h"
@@ -48,14 +56,20 @@ typedef struct {
 } Instance;
 
 COSIM_HIDDEN const char *cosim_state_name(int state);
+/* The printf flavour the format checks assume: MinGW's own with ANSI stdio (above). */
+#if defined(__MINGW_PRINTF_FORMAT)
+#define COSIM_PRINTF_FORMAT __MINGW_PRINTF_FORMAT
+#else
+#define COSIM_PRINTF_FORMAT printf
+#endif
 COSIM_HIDDEN fmi2Status cosim_fail(Instance *c, const char *fmt, ...)
 #if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
+    __attribute__((format(COSIM_PRINTF_FORMAT, 2, 3)))
 #endif
     ;
 COSIM_HIDDEN fmi2Status cosim_model_failure(Instance *c, const char *fmt, ...)
 #if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
+    __attribute__((format(COSIM_PRINTF_FORMAT, 2, 3)))
 #endif
     ;
 COSIM_HIDDEN void cosim_trace(Instance *c, const char *fn);

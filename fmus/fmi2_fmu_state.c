@@ -6,10 +6,11 @@
  * count of doubles and an FNV-1a checksum of everything else (truncated or corrupted
  * bytes are refused). Every state is validated, field by field, before it is used.
  */
+#include "cosim_instance.h" /* first: it sets up the C library (MinGW) */
+
 #include <math.h>
 #include <string.h>
 
-#include "cosim_instance.h"
 
 #define SNAPSHOT_MAGIC 0x434f53494d465332ULL /* "COSIMFS2" */
 

@@ -2,10 +2,11 @@
  * fmi2Instantiate refuses fmi2ModelExchange for a component without a derivative).
  * Every function here refuses a Co-Simulation instance. No event indicators, no
  * time events: fmi2NewDiscreteStates has nothing to do. */
+#include "cosim_instance.h" /* first: it sets up the C library (MinGW) */
+
 #include <math.h>
 #include <string.h>
 
-#include "cosim_instance.h"
 
 #define ENTER_ME(fn, mask) ENTER_IF(fn, mask, fmi2ModelExchange)
 

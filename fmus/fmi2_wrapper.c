@@ -20,6 +20,8 @@
  * returns fmi2Error, logs time and reason, restores the state of the start of the step
  * and puts the instance in the error state (left by fmi2Reset or fmi2SetFMUstate).
  */
+#include "cosim_instance.h" /* first: it sets up the C library (MinGW) */
+
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
@@ -27,7 +29,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cosim_instance.h"
 
 /* A step needing more substeps is refused (keeps the count an int, the call bounded). */
 #define MAX_SUBSTEPS 100000000.0

@@ -1,4 +1,7 @@
-"""`cosim build [NAME...] [--out DIR] [--force]`: write ``fmus/NAME.fmu`` for components.
+"""`cosim build [NAME...] [--out DIR] [--force] [--platform P,...]`: write ``fmus/NAME.fmu``.
+
+``--platform linux64,win64`` puts a binary for each platform in every FMU (win64
+cross-compiled with MinGW-w64; see :mod:`cosim.fmu.build`); the default is this one.
 
 Without names, every component of ``cosim.components.CATALOG`` whose package exists is
 built (the others are reported as skipped); a component that exists and fails to build
@@ -30,6 +33,10 @@ def register(subparsers) -> None:
                              "i.e. ~/.cache/cosim/fmus)")
     parser.add_argument("--force", action="store_true",
                         help="rebuild even when the FMU is up to date")
+    parser.add_argument("--platform", default=None, metavar="P[,P...]",
+                        help="FMI platforms to put binaries in each FMU for, comma-separated "
+                             "(default: this one; win64 is cross-compiled with "
+                             "x86_64-w64-mingw32-gcc or $CC_WIN64)")
     parser.set_defaults(func=run)
 
 
@@ -46,7 +53,11 @@ def run(args) -> int:
     from cosim.fmu.archive import read_guid
     from cosim.fmu.build import FmuBuildError
 
+    from cosim.fmu.build import resolve_platforms
+
     out_dir = args.out if args.out is not None else default_fmu_dir()
+    platforms = resolve_platforms(
+        [p.strip() for p in args.platform.split(",")] if args.platform else None)
     names = list(args.names) or list(CATALOG)
     for name in names:
         if name not in CATALOG:
@@ -63,12 +74,12 @@ def run(args) -> int:
             component = load(name)
             path = out_dir / f"{name}.fmu"
             before = read_guid(path)
-            built = build_fmu(component, out_dir, force=args.force)
+            built = build_fmu(component, out_dir, force=args.force, platforms=platforms)
         except CosimError as exc:
             raise FmuBuildError(f"component {name!r}: {exc}") from exc
         except Exception as exc:  # a broken component definition: name it, one line
             raise FmuBuildError(f"component {name!r}: {type(exc).__name__}: {exc}") from exc
         guid = read_guid(built)
         state = "up to date" if (before == guid and not args.force) else "built"
-        print(f"{state} {built} ({time.perf_counter() - start:.2f} s)")
+        print(f"{state} {built} [{', '.join(platforms)}] ({time.perf_counter() - start:.2f} s)")
     return 0

@@ -1,22 +1,37 @@
-"""Where an FMU keeps the shared library for this platform (FMI 2.0, section 2.4.2).
+"""Where an FMU keeps the shared library of each platform (FMI 2.0, section 2.4.2).
 
-``binaries/<platform>/<modelIdentifier><suffix>``: fmpy's platform name (``linux64``,
-``darwin64``, ``win64``...) and the suffix of this operating system's shared libraries.
-One rule for building FMUs (:mod:`cosim.fmu.build`) and loading them
-(:mod:`cosim.master.fmu`).
+``binaries/<platform>/<modelIdentifier><suffix>``: the platform names of FMI 2.0 (as
+fmpy spells them: ``linux64``, ``darwin64``, ``win64``...) and the suffix of that
+operating system's shared libraries. One rule for building FMUs
+(:mod:`cosim.fmu.build`) and loading them (:mod:`cosim.master.fmu`).
+
+:data:`HOST_PLATFORM` is the platform of this process; :data:`CROSS_COMPILERS` the C
+compilers that build for another one from here (win64: MinGW-w64, Debian package
+``gcc-mingw-w64-x86-64``).
 """
 
 from __future__ import annotations
 
-import sys
-
 import fmpy
 
-__all__ = ["LIBRARY_SUFFIX", "binary_path"]
+__all__ = ["LIBRARY_SUFFIX", "PLATFORM_SUFFIX", "HOST_PLATFORM", "CROSS_COMPILERS",
+           "binary_path"]
 
-LIBRARY_SUFFIX: str = {"darwin": ".dylib", "win32": ".dll"}.get(sys.platform, ".so")
+# FMI 2.0 platform folder -> shared library suffix
+PLATFORM_SUFFIX: dict[str, str] = {
+    "linux64": ".so", "linux32": ".so", "darwin64": ".dylib", "win64": ".dll", "win32": ".dll",
+}
+HOST_PLATFORM: str = fmpy.platform
+LIBRARY_SUFFIX: str = PLATFORM_SUFFIX.get(HOST_PLATFORM, ".so")
+
+# platform -> (environment variable naming the compiler, default program on PATH)
+CROSS_COMPILERS: dict[str, tuple[str, str]] = {
+    "win64": ("CC_WIN64", "x86_64-w64-mingw32-gcc"),
+}
 
 
-def binary_path(model_identifier: str) -> str:
-    """The archive path of ``model_identifier``'s library for this platform."""
-    return f"binaries/{fmpy.platform}/{model_identifier}{LIBRARY_SUFFIX}"
+def binary_path(model_identifier: str, platform: str | None = None) -> str:
+    """The archive path of ``model_identifier``'s library for ``platform`` (default:
+    this one)."""
+    platform = platform or HOST_PLATFORM
+    return f"binaries/{platform}/{model_identifier}{PLATFORM_SUFFIX[platform]}"

@@ -4,9 +4,14 @@
 modelDescription.xml and ``NAME_config.c``; CasADi -> ``NAME_casadi.c``), derives the
 instantiation token from a hash of all of them, of the compiler flags and of the
 compiler's identity (:func:`compiler_identity`), compiles with the system C compiler and
-zips ``out_dir/NAME.fmu``. An existing FMU with the same token is left untouched
-(nothing changed), so rebuilding is cheap and the same input always gives a
-byte-identical FMU.
+zips ``out_dir/NAME.fmu``. An existing FMU with the same token and a binary for every
+requested platform is left untouched (nothing changed), so rebuilding is cheap and the
+same input always gives a byte-identical FMU.
+
+``platforms`` adds binaries for other platforms built here: ``win64`` with MinGW-w64
+(:data:`~cosim.fmu.binaries.CROSS_COMPILERS`), the same C and the same flags, so one FMU
+carries both. The token (and so modelDescription.xml) does not depend on which binaries
+the FMU carries; after changing the cross compiler, rebuild with ``force``.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ import os
 import shutil
 import subprocess
 import tempfile
+import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -25,18 +31,21 @@ import fmpy
 from cosim.component import Component
 from cosim.errors import CosimError
 from cosim.fmu.archive import read_guid, write_fmu
-from cosim.fmu.binaries import LIBRARY_SUFFIX, binary_path
+from cosim.fmu.binaries import CROSS_COMPILERS, HOST_PLATFORM, PLATFORM_SUFFIX, binary_path
 from cosim.fmu.codegen import casadi_source, config_source
 from cosim.fmu.model_description import GUID_PLACEHOLDER, model_description
 from cosim.fmu.variables import VariableTable, variable_table
 
 __all__ = ["FmuBuildError", "FmuSources", "generate_sources", "build_fmu",
-           "compile_binary", "find_c_compiler", "have_c_compiler", "compiler_identity", "C_COMPILERS", "project_root", "default_fmu_dir", "user_cache_fmu_dir",
+           "compile_binary", "find_c_compiler", "find_compiler", "resolve_platforms", "have_c_compiler", "compiler_identity", "C_COMPILERS", "project_root", "default_fmu_dir", "user_cache_fmu_dir",
            "wrapper_dir", "COMMON_FLAGS", "WRAPPER_FILES", "WRAPPER_PACKAGE"]
 
 # -ffp-contract=off: no fused multiply-add, so the C code rounds like CasADi's VM.
 COMMON_FLAGS = ("-O2", "-fPIC", "-fvisibility=hidden", "-ffp-contract=off", "-std=c99")
 STRICT_FLAGS = ("-Wall", "-Wextra", "-Werror")  # the wrapper and the generated config
+# Linker flags by platform: PE files carry a link time stamp unless told not to (a
+# byte-identical FMU for the same sources).
+LINK_FLAGS = {"win64": ("-Wl,--no-insert-timestamp",)}
 FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
 # The generic wrapper, kept in fmus/ of the checkout and shipped as the package data of
 # cosim.fmu.wrapper_sources (setup.py): compiled unchanged into every FMU.
@@ -117,13 +126,16 @@ class FmuSources:
         return tuple(n for n, _ in self.files if n.endswith(".c"))
 
 
-def _compile_commands(cc: str, name: str, sources: tuple[str, ...]) -> list[list[str]]:
+def _compile_commands(cc: str, name: str, sources: tuple[str, ...],
+                      platform: str = HOST_PLATFORM) -> list[list[str]]:
+    """The same commands for every platform; only the compiler and the suffix differ."""
     cmds = []
     for src in sources:
         strict = () if src.endswith("_casadi.c") else STRICT_FLAGS
         cmds.append([cc, "-c", *COMMON_FLAGS, *strict, "-I.", src, "-o", src[:-2] + ".o"])
-    lib = f"{name}{LIBRARY_SUFFIX}"
-    cmds.append([cc, "-shared", "-o", lib, *(s[:-2] + ".o" for s in sources), "-lm"])
+    lib = f"{name}{PLATFORM_SUFFIX[platform]}"
+    cmds.append([cc, "-shared", *LINK_FLAGS.get(platform, ()), "-o", lib,
+                 *(s[:-2] + ".o" for s in sources), "-lm"])
     return cmds
 
 
@@ -192,12 +204,44 @@ def compiler_identity() -> str:
     return "" if cc is None else f"{cc}\0{_version_line(cc)}"
 
 
+def find_compiler(platform: str) -> str | None:
+    """The C compiler that builds ``platform`` binaries here: :func:`find_c_compiler` for
+    this platform; for a cross target of :data:`CROSS_COMPILERS` its environment
+    variable (e.g. ``CC_WIN64``) when set, else its default program on PATH."""
+    if platform == HOST_PLATFORM:
+        return find_c_compiler()
+    env, default = CROSS_COMPILERS[platform]
+    return shutil.which(os.environ.get(env, "").strip() or default)
+
+
+def resolve_platforms(platforms) -> tuple[str, ...]:
+    """``platforms`` (names, or None for this platform) checked: each buildable here."""
+    names = tuple(dict.fromkeys(platforms or (HOST_PLATFORM,)))
+    for p in names:
+        if p not in PLATFORM_SUFFIX:
+            raise FmuBuildError(f"unknown platform {p!r} (FMI 2.0 platforms: "
+                                f"{', '.join(PLATFORM_SUFFIX)})")
+        if p != HOST_PLATFORM and p not in CROSS_COMPILERS:
+            raise FmuBuildError(f"platform {p!r} cannot be built here (this is {HOST_PLATFORM}; "
+                                f"cross-compiling supports {', '.join(CROSS_COMPILERS)})")
+    if not names:
+        raise FmuBuildError("no platform given")
+    return names
+
+
 def have_c_compiler() -> bool:
     """Whether :func:`find_c_compiler` finds one."""
     return find_c_compiler() is not None
 
 
-def _compiler() -> str:
+def _compiler(platform: str = HOST_PLATFORM) -> str:
+    if platform != HOST_PLATFORM:
+        cc = find_compiler(platform)
+        if cc is None:
+            env, default = CROSS_COMPILERS[platform]
+            raise FmuBuildError(f"no {platform} C compiler found (set {env} or install "
+                                f"{default}; Debian: gcc-mingw-w64-x86-64)")
+        return cc
     cc = find_c_compiler()
     if cc is None:
         cc_env = os.environ.get("CC", "").strip()
@@ -207,33 +251,48 @@ def _compiler() -> str:
     return cc
 
 
-def compile_binary(sources: FmuSources, workdir: Path) -> bytes:
-    """Compile the shared library in ``workdir`` (relative paths: reproducible objects)."""
+def compile_binary(sources: FmuSources, workdir: Path, platform: str = HOST_PLATFORM) -> bytes:
+    """Compile the shared library for ``platform`` in ``workdir`` (relative paths:
+    reproducible objects)."""
     for fname, text in sources.files:
         (workdir / fname).write_text(text)
-    for cmd in _compile_commands(_compiler(), sources.name, sources.compiled()):
+    for cmd in _compile_commands(_compiler(platform), sources.name, sources.compiled(), platform):
         proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
         if proc.returncode != 0:
             raise FmuBuildError(
                 f"FMU {sources.name}: `{' '.join(cmd)}` failed:\n{proc.stderr.strip()}")
-    return (workdir / f"{sources.name}{LIBRARY_SUFFIX}").read_bytes()
+    return (workdir / f"{sources.name}{PLATFORM_SUFFIX[platform]}").read_bytes()
+
+
+def _has_binaries(path: Path, name: str, platforms: tuple[str, ...]) -> bool:
+    try:
+        with zipfile.ZipFile(path) as zf:
+            names = set(zf.namelist())
+    except (OSError, zipfile.BadZipFile):
+        return False
+    return all(binary_path(name, p) in names for p in platforms)
 
 
 def build_fmu(component: Component, out_dir: Path | str | None = None, *,
-              force: bool = False) -> Path:
-    """Build ``out_dir/NAME.fmu`` (default :func:`default_fmu_dir`) and return its path.
+              force: bool = False, platforms=None) -> Path:
+    """Build ``out_dir/NAME.fmu`` (default :func:`default_fmu_dir`) with a binary for
+    each of ``platforms`` (default: this one) and return its path.
 
-    Skips compiling when the FMU there already has the guid of the current sources.
+    Skips compiling when the FMU there already has the guid of the current sources and
+    a binary for each requested platform.
     """
+    platforms = resolve_platforms(platforms)
     out_dir = Path(out_dir) if out_dir is not None else default_fmu_dir()
     sources = generate_sources(component)
     path = out_dir / f"{sources.name}.fmu"
-    if not force and read_guid(path) == sources.guid:
+    if (not force and read_guid(path) == sources.guid
+            and _has_binaries(path, sources.name, platforms)):
         return path
-    with tempfile.TemporaryDirectory(prefix=f"cosim-fmu-{sources.name}-") as tmp:
-        binary = compile_binary(sources, Path(tmp))
     entries = {"modelDescription.xml": sources.model_description.encode()}
-    entries[binary_path(sources.name)] = binary
+    for platform in platforms:
+        with tempfile.TemporaryDirectory(prefix=f"cosim-fmu-{sources.name}-") as tmp:
+            entries[binary_path(sources.name, platform)] = compile_binary(
+                sources, Path(tmp), platform)
     for fname, text in sources.files:
         entries[f"sources/{fname}"] = text.encode()
     return write_fmu(path, entries)

@@ -6,7 +6,7 @@ Two generated files per component ``NAME``:
   ``NAME_step``, ``NAME_output``, ``NAME_status``, ``NAME_derivative`` (continuous
   components) and ``NAME_directional`` (forward-mode AD of output and derivative w.r.t.
   x, u, p), every input and output a dense column; its symbols are given hidden
-  visibility and floating-point contraction is turned off in the file itself, so any
+  visibility (ELF; a Windows DLL exports only the FMI functions anyway) and floating-point contraction is turned off in the file itself, so any
   build of the sources (ours or ``fmpy compile``) rounds like CasADi's virtual machine;
 * ``NAME_config.c``: the ``cosim_component_config`` struct read by ``fmi2_wrapper.c``.
 """
@@ -36,7 +36,7 @@ _PREAMBLE = """\
 #if defined(__clang__)
 #pragma STDC FP_CONTRACT OFF
 #endif
-#if defined(__GNUC__)
+#if defined(__GNUC__) && !defined(_WIN32)
 #pragma GCC visibility push(hidden)
 #endif
 """
@@ -97,7 +97,7 @@ def casadi_source(table: VariableTable) -> str:
     lines = text.splitlines(keepends=True)
     last_include = max(i for i, line in enumerate(lines) if line.startswith("#include"))
     lines.insert(last_include + 1, _PREAMBLE)
-    lines.append("\n#if defined(__GNUC__)\n#pragma GCC visibility pop\n#endif\n")
+    lines.append("\n#if defined(__GNUC__) && !defined(_WIN32)\n#pragma GCC visibility pop\n#endif\n")
     return "".join(lines)
 
 
