@@ -1,4 +1,4 @@
-"""The .fmu zip: fixed order, timestamps and permissions, so equal content gives equal bytes."""
+"""The .fmu (and .ssp) zip: fixed order, timestamps and permissions, so equal content gives equal bytes."""
 
 from __future__ import annotations
 
@@ -7,17 +7,21 @@ import re
 import zipfile
 from pathlib import Path
 
-__all__ = ["write_fmu", "read_guid"]
+__all__ = ["write_archive", "write_fmu", "read_guid"]
 
 _EPOCH = (1980, 1, 1, 0, 0, 0)  # the earliest date a zip entry can carry
 
 
 def write_fmu(path: Path, entries: dict[str, bytes]) -> Path:
-    """Write ``entries`` (archive name -> content) to ``path`` atomically.
+    """Write the FMU ``entries`` (archive name -> content) to ``path`` atomically:
+    modelDescription.xml first, then the other names sorted."""
+    return write_archive(path, entries, first="modelDescription.xml")
 
-    modelDescription.xml first, then the other names sorted.
-    """
-    names = sorted(entries, key=lambda n: (n != "modelDescription.xml", n))
+
+def write_archive(path: Path, entries: dict[str, bytes], first: str = "") -> Path:
+    """Write ``entries`` to the zip ``path`` atomically: ``first`` (if present), then
+    the other names sorted (an FMU, an SSP)."""
+    names = sorted(entries, key=lambda n: (n != first, n))
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")

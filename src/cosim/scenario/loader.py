@@ -282,6 +282,9 @@ def scenario_problems(path: str | Path) -> list[Problem]:
 
 def load_scenario(path: str | Path) -> Scenario:
     """The :class:`Scenario` at ``path``; raises :class:`ScenarioError` (one line)."""
+    if Path(path).suffix.lower() == ".ssp":  # an SSP 1.0 system: cosim.ssp reads it
+        from cosim.ssp import load_ssp
+        return load_ssp(path)
     scenario, problems = _parse(Path(path))
     if problems or scenario is None:
         raise ScenarioError(problems or [f"{path}: cannot read scenario"])
