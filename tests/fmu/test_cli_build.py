@@ -42,3 +42,21 @@ def test_a_component_that_exists_but_fails_is_an_error(tmp_path, capsys, monkeyp
     assert main(["build", "--out", str(tmp_path), "fivebar"]) == 1
     err = capsys.readouterr().err
     assert "component 'fivebar': ValueError: definition of fivebar is broken" in err
+
+
+def test_build_platform_option(tmp_path, capsys):
+    """--platform names FMI platforms; one that cannot be built here is one line."""
+    from cosim.cli import main
+    from cosim.fmu.build import find_compiler
+
+    assert main(["build", "pd", "--out", str(tmp_path), "--platform", "linux64,darwin64"]) == 1
+    assert "platform 'darwin64' cannot be built here" in capsys.readouterr().err
+    assert main(["build", "pd", "--out", str(tmp_path), "--platform", "win65"]) == 1
+    assert "unknown platform 'win65'" in capsys.readouterr().err
+    if find_compiler("win64") is None:
+        pytest.skip("no MinGW-w64 (Debian: gcc-mingw-w64-x86-64): win64 build not tried")
+    assert main(["build", "pd", "--out", str(tmp_path), "--platform", "linux64,win64"]) == 0
+    assert "[linux64, win64]" in capsys.readouterr().out
+    import zipfile
+    names = zipfile.ZipFile(tmp_path / "pd.fmu").namelist()
+    assert "binaries/win64/pd.dll" in names and "binaries/linux64/pd.so" in names
