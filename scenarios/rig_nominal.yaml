@@ -101,10 +101,53 @@ variants:
     components: {controller: {component: pd}}
 
 # Errors from the measured angles (the rig sees only the encoders); "torque" is the srv02
-# shaft torque (N.m). The control voltage is in the CSVs (voltage.v1, voltage.v2) and
-# plotted by python -m cosim.analysis.rig_figures.
+# shaft torque (N.m). The control voltage (voltage.v1, voltage.v2) has its own rows in the
+# table and figures/voltages.png (as the paper's Figs. 9 and 13).
 metrics:
+  # Tables III and IV: e = q_ref - q per joint (eq. 12), mean and mean square
+  e_A: {mean: reference.q1_ref - encoder.q1_m, scale: 1e-3}
+  mse_A: {mean_square: reference.q1_ref - encoder.q1_m, scale: 1e-3}
+  e_B: {mean: reference.q2_ref - encoder.q2_m, scale: 1e-3}
+  mse_B: {mean_square: reference.q2_ref - encoder.q2_m, scale: 1e-3}
+  # more: mean and max |e|, rms torque, chattering (total variation per second), path
+  mean_abs_e_A: {mean_abs: reference.q1_ref - encoder.q1_m, scale: 1e-3, label: mean |e_A|, group: more}
+  max_abs_e_A: {max_abs: reference.q1_ref - encoder.q1_m, scale: 1e-3, label: max |e_A|, group: more}
+  rms_tau_A: {rms: srv02.tau1, label: rms tau_A, group: more}
+  chattering_A: {total_variation_rate: srv02.tau1, label: chattering tau_A, group: more}
+  mean_abs_e_B: {mean_abs: reference.q2_ref - encoder.q2_m, scale: 1e-3, label: mean |e_B|, group: more}
+  max_abs_e_B: {max_abs: reference.q2_ref - encoder.q2_m, scale: 1e-3, label: max |e_B|, group: more}
+  rms_tau_B: {rms: srv02.tau2, label: rms tau_B, group: more}
+  chattering_B: {total_variation_rate: srv02.tau2, label: chattering tau_B, group: more}
+  rms_path_error: {rms: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", scale: 1e-3, label: rms path error, group: more}
+  max_path_error: {max: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", scale: 1e-3, label: max path error, group: more}
+  rms_v_A: {rms: voltage.v1, label: rms v_A, group: voltage}
+  max_abs_v_A: {max_abs: voltage.v1, label: max |v_A|, group: voltage}
+  chattering_v_A: {total_variation_rate: voltage.v1, label: chattering v_A, group: voltage}
+  rms_v_B: {rms: voltage.v2, label: rms v_B, group: voltage}
+  max_abs_v_B: {max_abs: voltage.v2, label: max |v_B|, group: voltage}
+  chattering_v_B: {total_variation_rate: voltage.v2, label: chattering v_B, group: voltage}
+
+figures:
   joints:
-    A: {position: encoder.q1_m, reference: reference.q1_ref, torque: srv02.tau1}
-    B: {position: encoder.q2_m, reference: reference.q2_ref, torque: srv02.tau2}
-  path: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref}
+    title: joint positions against reference (Figs. 7, 11)
+    panels:
+      - {signals: [encoder.q1_m], reference: [reference.q1_ref], ylabel: "A: q1_m (rad)"}
+      - {signals: [encoder.q2_m], reference: [reference.q2_ref], ylabel: "B: q2_m (rad)"}
+  errors:
+    title: tracking error (Figs. 8, 12)
+    panels:
+      - {signals: [reference.q1_ref - encoder.q1_m], ylabel: "A: e (rad)"}
+      - {signals: [reference.q2_ref - encoder.q2_m], ylabel: "B: e (rad)"}
+  torques:
+    title: control torque at the shafts
+    panels:
+      - {signals: [srv02.tau1], ylabel: "A: tau (N.m)"}
+      - {signals: [srv02.tau2], ylabel: "B: tau (N.m)"}
+  voltages:
+    title: control voltage (Figs. 9, 13)
+    panels:
+      - {signals: [voltage.v1], ylabel: "A: v (V)"}
+      - {signals: [voltage.v2], ylabel: "B: v (V)"}
+  path:
+    title: end-effector path (Figs. 10, 14)
+    xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref, scale: 1e3, xlabel: x (mm), ylabel: y (mm)}

@@ -72,7 +72,39 @@ variants:
     components: {controller: {component: pd}}
 
 metrics:
+  # Tables III and IV: e = q_ref - q per joint (eq. 12), mean and mean square
+  e_A: {mean: reference.q1_ref - plant.q1, scale: 1e-3}
+  mse_A: {mean_square: reference.q1_ref - plant.q1, scale: 1e-3}
+  e_B: {mean: reference.q2_ref - plant.q2, scale: 1e-3}
+  mse_B: {mean_square: reference.q2_ref - plant.q2, scale: 1e-3}
+  # more: mean and max |e|, rms torque, chattering (total variation per second), path
+  mean_abs_e_A: {mean_abs: reference.q1_ref - plant.q1, scale: 1e-3, label: mean |e_A|, group: more}
+  max_abs_e_A: {max_abs: reference.q1_ref - plant.q1, scale: 1e-3, label: max |e_A|, group: more}
+  rms_tau_A: {rms: controller.tau1, label: rms tau_A, group: more}
+  chattering_A: {total_variation_rate: controller.tau1, label: chattering tau_A, group: more}
+  mean_abs_e_B: {mean_abs: reference.q2_ref - plant.q2, scale: 1e-3, label: mean |e_B|, group: more}
+  max_abs_e_B: {max_abs: reference.q2_ref - plant.q2, scale: 1e-3, label: max |e_B|, group: more}
+  rms_tau_B: {rms: controller.tau2, label: rms tau_B, group: more}
+  chattering_B: {total_variation_rate: controller.tau2, label: chattering tau_B, group: more}
+  rms_path_error: {rms: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", scale: 1e-3, label: rms path error, group: more}
+  max_path_error: {max: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", scale: 1e-3, label: max path error, group: more}
+
+figures:
   joints:
-    A: {position: plant.q1, reference: reference.q1_ref, torque: controller.tau1}
-    B: {position: plant.q2, reference: reference.q2_ref, torque: controller.tau2}
-  path: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref}
+    title: joint positions against reference (Figs. 7, 11)
+    panels:
+      - {signals: [plant.q1], reference: [reference.q1_ref], ylabel: "A: q1 (rad)"}
+      - {signals: [plant.q2], reference: [reference.q2_ref], ylabel: "B: q2 (rad)"}
+  errors:
+    title: tracking error (Figs. 8, 12)
+    panels:
+      - {signals: [reference.q1_ref - plant.q1], ylabel: "A: e (rad)"}
+      - {signals: [reference.q2_ref - plant.q2], ylabel: "B: e (rad)"}
+  torques:
+    title: control torque
+    panels:
+      - {signals: [controller.tau1], ylabel: "A: tau (N.m)"}
+      - {signals: [controller.tau2], ylabel: "B: tau (N.m)"}
+  path:
+    title: end-effector path (Figs. 10, 14)
+    xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref, scale: 1e3, xlabel: x (mm), ylabel: y (mm)}

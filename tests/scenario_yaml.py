@@ -4,7 +4,7 @@ Importable from any test below tests/ (pytest puts this folder on sys.path for t
 root conftest.py).
 """
 
-__all__ = ["tracking_connections", "write_scenario"]
+__all__ = ["tracking_connections", "tracking_metrics", "write_scenario"]
 
 _MEASURED = ("q1", "q2", "dq1", "dq2")
 _REFERENCE = ("q1_ref", "q2_ref", "dq1_ref", "dq2_ref", "ddq1_ref", "ddq2_ref")
@@ -24,3 +24,30 @@ def write_scenario(folder, text, name="s.yaml"):
     path = folder / name
     path.write_text(text)
     return path
+
+
+def tracking_metrics(joints=("A", "B"), plant="plant", reference="reference", controller="controller",
+                     path=True) -> str:
+    """``metrics:`` and ``figures:`` sections as the project's scenarios write them: per
+    joint e, mse, mean |e|, max |e|, rms tau, chattering; the path error; figures joints,
+    errors, torques (and path)."""
+    m, f = ["metrics:"], ["figures:"]
+    pairs = [(j, f"{reference}.q{i}_ref - {plant}.q{i}", f"{controller}.tau{i}", i)
+             for i, j in enumerate(joints, start=1)]
+    for j, e, tau, _ in pairs:
+        m += [f"  e_{j}: {{mean: {e}, scale: 1e-3}}", f"  mse_{j}: {{mean_square: {e}, scale: 1e-3}}",
+              f"  mean_abs_e_{j}: {{mean_abs: {e}, scale: 1e-3, group: more}}",
+              f"  max_abs_e_{j}: {{max_abs: {e}, scale: 1e-3, group: more}}",
+              f"  rms_tau_{j}: {{rms: {tau}, group: more}}",
+              f"  chattering_{j}: {{total_variation_rate: {tau}, group: more}}"]
+    f += ["  joints:", "    panels:"]
+    f += [f"      - {{signals: [{plant}.q{i}], reference: [{reference}.q{i}_ref]}}" for _, _, _, i in pairs]
+    f += ["  errors:", "    panels:"] + [f"      - {{signals: [{e}]}}" for _, e, _, _ in pairs]
+    f += ["  torques:", "    panels:"] + [f"      - {{signals: [{tau}]}}" for _, _, tau, _ in pairs]
+    if path:
+        d = f"hypot({plant}.x - {reference}.x_ref, {plant}.y - {reference}.y_ref)"
+        m += [f'  rms_path_error: {{rms: "{d}", scale: 1e-3, group: more}}',
+              f'  max_path_error: {{max: "{d}", scale: 1e-3, group: more}}']
+        f += ["  path:", f"    xy: {{x: {plant}.x, y: {plant}.y, x_ref: {reference}.x_ref, "
+                         f"y_ref: {reference}.y_ref, scale: 1e3}}"]
+    return "\n".join(m + f) + "\n"

@@ -10,7 +10,7 @@ import pytest
 from cosim.cli import main
 from cosim.cli.regress import DEFAULT_TOLERANCES
 from cosim.scenario import load_scenario
-from scenario_yaml import tracking_connections, write_scenario
+from scenario_yaml import tracking_connections, tracking_metrics, write_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -32,10 +32,7 @@ variants:
   pd_soft:
     label: soft PD
     components: {controller: {component: pd, parameters: {Kp: 20}}}
-metrics:
-  joints:
-    A: {position: plant.q1, reference: reference.q1_ref, torque: controller.tau1}
-"""
+""" + tracking_metrics(joints=("A",), path=False)
 
 
 def _setup(tmp_path):
@@ -55,14 +52,14 @@ def test_moved_metric_fails_naming_scenario_variant_metric(tmp_path, capsys):
     s, b = _setup(tmp_path)
     main(["regress", str(s), "--baselines", str(b), "--update", "--quiet"])
     doc = json.loads((b / "tiny.json").read_text())
-    mse = doc["metrics"]["variants"]["pd_soft"]["joints"]["A"]["mse"]
-    doc["metrics"]["variants"]["pd_soft"]["joints"]["A"]["mse"] = mse * (1 + 1e-5)  # rel tolerance 1e-6
+    mse = doc["metrics"]["variants"]["pd_soft"]["values"]["mse_A"]
+    doc["metrics"]["variants"]["pd_soft"]["values"]["mse_A"] = mse * (1 + 1e-5)  # rel tolerance 1e-6
     doc["tolerances"]["chattering"] = {"rel": 0.0, "abs": 0.0}
     (b / "tiny.json").write_text(json.dumps(doc))
     assert main(["regress", "--baselines", str(b), "--quiet"]) == 1
     err = capsys.readouterr().err.splitlines()
     assert len(err) == 1 and "Traceback" not in err[0]
-    assert err[0].startswith("cosim: regress: tiny / pd_soft / A.mse: ")
+    assert err[0].startswith("cosim: regress: tiny / pd_soft / mse_A: ")
     # --update keeps the edited tolerances and makes it pass again
     assert main(["regress", str(s), "--baselines", str(b), "--update", "--quiet"]) == 0
     assert json.loads((b / "tiny.json").read_text())["tolerances"]["chattering"] == {"rel": 0.0, "abs": 0.0}
@@ -73,7 +70,7 @@ def test_tolerance_lets_small_moves_pass(tmp_path):
     s, b = _setup(tmp_path)
     main(["regress", str(s), "--baselines", str(b), "--update", "--quiet"])
     doc = json.loads((b / "tiny.json").read_text())
-    doc["metrics"]["variants"]["pd"]["joints"]["A"]["mse"] *= 1 + 1e-7
+    doc["metrics"]["variants"]["pd"]["values"]["mse_A"] *= 1 + 1e-7
     (b / "tiny.json").write_text(json.dumps(doc))
     assert main(["regress", "--baselines", str(b), "--quiet"]) == 0
 
@@ -130,5 +127,5 @@ def test_default_tolerances_are_read_only():
     with pytest.raises(TypeError):
         DEFAULT_TOLERANCES["default"] = {"rel": 1.0}
     with pytest.raises(TypeError):
-        DEFAULT_TOLERANCES["chattering"]["rel"] = 1.0
+        DEFAULT_TOLERANCES["total_variation_rate"]["rel"] = 1.0
     assert DEFAULT_TOLERANCES["default"]["rel"] == 1e-6

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from cosim.cli import main
-from scenario_yaml import tracking_connections, write_scenario
+from scenario_yaml import tracking_connections, tracking_metrics, write_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 TOYS = ROOT / "tests" / "master"
@@ -35,12 +35,7 @@ variants:
   cmac_sd:
     label: CMAC-SD
     components: {controller: {component: cmac_sd}}
-metrics:
-  joints:
-    A: {position: plant.q1, reference: reference.q1_ref, torque: controller.tau1}
-    B: {position: plant.q2, reference: reference.q2_ref, torque: controller.tau2}
-  path: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref}
-"""
+""" + tracking_metrics()
 
 
 def _scenario(tmp_path, text=SHORT, name="s.yaml"):

@@ -115,3 +115,32 @@ def test_auto_backend_follows_the_one_compiler_rule(tmp_path, monkeypatch):
     monkeypatch.setenv("PATH", str(tmp_path / "empty"))
     monkeypatch.delenv("CC")
     assert resolve_backend(spec, s) == "inprocess"
+
+
+def test_a_metric_or_figure_on_a_signal_that_is_not_an_output_is_named(tmp_path):
+    from cosim.scenario import assemble, load_scenario
+    from scenario_yaml import tracking_connections
+
+    text = """\
+stop_time: 0.01
+step_size: 0.001
+backend: inprocess
+components:
+  reference: {component: reference}
+  controller: {component: pd}
+  plant: {component: fivebar, inputs: {tau_d1: 0.0, tau_d2: 0.0}}
+connections:
+""" + tracking_connections() + """\
+metrics:
+  e: {mean: reference.q1_ref - plant.q9}
+figures:
+  f: {panels: [{signals: [controller.torque]}]}
+"""
+    path = tmp_path / "m.yaml"
+    path.write_text(text)
+    sc = load_scenario(path)
+    with pytest.raises(ScenarioError) as exc:
+        assemble(sc, sc.comparison()[0])
+    problems = [str(p) for p in exc.value.problems]
+    assert problems[0].startswith(f"{path}:22: metrics.e: 'plant' has no output 'q9' (outputs: q1, q2,")
+    assert problems[1].startswith(f"{path}:24: figures.f: 'controller' has no output 'torque'")

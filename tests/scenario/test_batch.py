@@ -33,7 +33,7 @@ def test_batch_rows_equal_cosim_run_with_set(short, tmp_path):
             {"controller.lambda": 150.0}]
     recs = fv.run_batch(sets)
     rows = fv.metrics(recs)
-    assert rows[0]["A.mse"] != rows[1]["A.mse"]
+    assert rows[0]["mse_A"] != rows[1]["mse_A"]
     for i, s in enumerate(sets):
         out = tmp_path / f"r{i}"
         args = ["run", str(short), "--variant", "cmac_sd", "--out", str(out), "--no-figures", "--quiet",
@@ -45,8 +45,7 @@ def test_batch_rows_equal_cosim_run_with_set(short, tmp_path):
         assert names[1:] == recs[i].names
         assert np.array_equal(data[:, 1:], recs[i].values)
         doc = json.loads((out / "metrics.json").read_text())["variants"]["cmac_sd"]
-        assert rows[i]["A.mse"] == doc["joints"]["A"]["mse"]
-        assert rows[i]["path.max_path_error"] == doc["path"]["max_path_error"]
+        assert rows[i] == doc["values"]
 
 
 def test_gradient_of_the_tracking_cost_equals_central_differences(short):

@@ -38,7 +38,47 @@ def test_project_scenarios_load():
         s = load_scenario(ROOT / "scenarios" / f"{name}.yaml")
         assert s.variant_names() == ("cmac_sd", "cmac_smc", "rbf", "pd")
         assert (s.step_size, s.stop_time, s.algorithm) == (1e-3, 10.0, "gauss_seidel")
-        assert [j.name for j in s.metrics.joints] == ["A", "B"]
+        assert s.metrics.names()[:4] == ("e_A", "mse_A", "e_B", "mse_B")
+        assert [f.name for f in s.figures] == ["joints", "errors", "torques", "path"]
+
+
+METRICS = """\
+metrics:
+  e_A: {mean: ref.q1_ref - ctrl.tau1, scale: 1e-3, from: 0.005}
+figures:
+  f: {panels: [{signals: [ctrl.tau1]}]}
+"""
+
+
+def test_metrics_and_figures_sections(tmp_path):
+    s = load_scenario(_write(tmp_path, GOOD + METRICS))
+    (m,) = s.metrics.metrics
+    assert (m.name, m.reducer, m.expression.text, m.start, m.stop, m.scale) == (
+        "e_A", "mean", "ref.q1_ref - ctrl.tau1", 0.005, None, 1e-3)
+    assert [str(e) for e, _ in s.metrics.signals()] == ["ref.q1_ref", "ctrl.tau1"]
+    assert s.figures[0].panels[0].signals[0].text == "ctrl.tau1"
+    assert load_scenario(_write(tmp_path, GOOD)).figures is None
+
+
+@pytest.mark.parametrize("old, new, key, message", [
+    ("{mean: ref", "{median: ref", "metrics.e_A.median", "unknown key 'median'; allowed: mean,"),
+    ("{mean: ref.q1_ref - ctrl.tau1, ", "{mean: ref.q1_ref, max: ctrl.tau1, ", "metrics.e_A",
+     "give exactly one reducer"),
+    ("ref.q1_ref - ctrl.tau1", "ref.q1_ref -- ", "metrics.e_A.mean", "not a valid expression"),
+    ("ref.q1_ref - ctrl.tau1", "open('x')", "metrics.e_A.mean", "unknown function"),
+    ("scale: 1e-3", "scale: 0", "metrics.e_A.scale", "must be positive"),
+    ("from: 0.005", "from: 0.005, to: 0.001", "metrics.e_A.to", "must not be before 'from'"),
+    ("{panels: [{signals: [ctrl.tau1]}]}", "{panels: [{sigs: [ctrl.tau1]}]}", "figures.f.panels[0].sigs",
+     "unknown key"),
+    ("{panels: [{signals: [ctrl.tau1]}]}", "{xy: {x: ctrl.tau1}}", "figures.f.xy.y", "missing required key"),
+    ("{panels: [{signals: [ctrl.tau1]}]}", "{title: t}", "figures.f", "give exactly one of 'panels'"),
+])
+def test_metric_and_figure_errors_name_file_line_and_key(tmp_path, old, new, key, message):
+    path = _write(tmp_path, GOOD + METRICS.replace(old, new, 1))
+    with pytest.raises(ScenarioError) as exc:
+        load_scenario(path)
+    text = str(exc.value)
+    assert "\n" not in text and f": {key}: " in text and message in text, text
 
 
 def test_good_file(tmp_path):

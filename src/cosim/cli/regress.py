@@ -17,7 +17,7 @@ tolerances and the expected metrics of every variant::
      "metrics": <the metrics.json document of a run>}
 
 A metric passes when |value - baseline| <= abs + rel |baseline|, with the tolerance of
-its name (``e``, ``mse``, ``chattering``, ``rms_path_error``, ...) or ``default``. Every
+its name, else of its reducer (``max_abs``, ``total_variation_rate``, ...), else ``default``. Every
 failure is one line naming scenario, variant and metric; the exit status is then 1.
 ``--update`` re-runs and rewrites the metrics (keeping the tolerances), creating missing
 baselines for the scenarios named on the command line.
@@ -39,14 +39,16 @@ from cosim.scenario import load_scenario, run_scenario
 __all__ = ["register", "DEFAULT_TOLERANCES", "BaselineError", "compare", "default_baseline_dir",
            "baseline_path"]
 
-# Relative tolerances allow for libm and compiler differences between machines; the
-# chattering measure and maxima of switching controllers move most.
-# Read-only (metric name -> {"rel", "abs"}); a baseline file carries its own copy.
+# Relative tolerances allow for libm and compiler differences between machines; maxima
+# and the total variation of switching signals move most. Keyed by metric name first,
+# then by reducer, then "default". Read-only; a baseline file carries its own copy.
 DEFAULT_TOLERANCES: Mapping[str, Mapping[str, float]] = MappingProxyType({
     "default": MappingProxyType({"rel": 1e-6, "abs": 1e-12}),
-    "max_abs_e": MappingProxyType({"rel": 1e-4, "abs": 1e-12}),
-    "chattering": MappingProxyType({"rel": 1e-3, "abs": 1e-9}),
-    "max_path_error": MappingProxyType({"rel": 1e-4, "abs": 1e-12}),
+    "max_abs": MappingProxyType({"rel": 1e-4, "abs": 1e-12}),
+    "max": MappingProxyType({"rel": 1e-4, "abs": 1e-12}),
+    "min": MappingProxyType({"rel": 1e-4, "abs": 1e-12}),
+    "total_variation": MappingProxyType({"rel": 1e-3, "abs": 1e-9}),
+    "total_variation_rate": MappingProxyType({"rel": 1e-3, "abs": 1e-9}),
 })
 
 
@@ -68,9 +70,8 @@ def baseline_path(scenario_path: Path | str, name: str, baselines: Path | str | 
     return folder / f"{name}.json"
 
 
-def _tolerance(tolerances: Mapping, key: str) -> tuple[float, float]:
-    metric = key.rsplit(".", 1)[-1]
-    t = tolerances.get(metric, tolerances.get("default", DEFAULT_TOLERANCES["default"]))
+def _tolerance(tolerances: Mapping, metric: str, reducer: str) -> tuple[float, float]:
+    t = tolerances.get(metric) or tolerances.get(reducer) or tolerances.get("default", DEFAULT_TOLERANCES["default"])
     return float(t.get("rel", 0.0)), float(t.get("abs", 0.0))
 
 
@@ -90,7 +91,13 @@ def compare(name: str, current: dict, baseline: dict, tolerances: Mapping) -> li
                 lines.append(f"{name} / {vname} / {key}: metric missing from the run")
             continue
         c = cur[(vname, key)]
-        rel, abs_ = _tolerance(tolerances, key)
+        reducer = baseline.get("metrics", {}).get(key, {}).get("reducer", "")
+        rel, abs_ = _tolerance(tolerances, key, reducer)
+        c = None if isinstance(c, float) and c != c else c
+        if c is None or b is None:  # NaN (an empty window) is written as null
+            if c is not b:
+                lines.append(f"{name} / {vname} / {key}: {c}, baseline {b}")
+            continue
         if not abs(c - b) <= abs_ + rel * abs(b):
             lines.append(
                 f"{name} / {vname} / {key}: {c:.9g}, baseline {b:.9g} "

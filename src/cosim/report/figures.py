@@ -1,29 +1,33 @@
-"""PNG figures of a scenario run like Figs. 7-14 of the paper, every variant on shared axes.
+"""PNG figures of a scenario run, every variant on shared axes.
 
-* ``joints.png``: each joint's position against its reference (Figs. 7, 11);
-* ``errors.png``: tracking error e = q_ref - q per joint (Figs. 8, 12);
-* ``torques.png``: control torque per joint (Figs. 9, 13; the paper plots voltage);
-* ``path.png``: end-effector path against the reference path (Figs. 10, 14).
+The scenario's ``figures:`` section (:class:`~cosim.scenario.schema.FigureSpec`) names
+each figure: time panels of signal expressions (each drawn for every variant, a
+``reference`` drawn once, dashed, from the first variant) or one x-y path. Without that
+section every recorded signal is plotted: ``figures/UNIT.png`` per unit, one panel per
+signal, labelled with its unit.
 
 Drawn with matplotlib's object API on the Agg canvas (no pyplot state, no display). Time
 series longer than :data:`DISPLAY_BINS` x 2 points are drawn through
 :func:`display_points` (the minimum and maximum of each of ``DISPLAY_BINS`` bins, in time
 order): at 880 pixels across this looks the same, a switching torque's band included, and
-draws several times faster than all 10,001 points.
+draws several times faster than all 10,001 points. The figures are independent: where
+``fork`` exists and there is more than one core, half of them are drawn in a forked child.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
-from cosim.scenario.schema import MetricsSpec
+from cosim.scenario.schema import FigureSpec, PanelSpec
+from cosim.signals import parse_expression
 
-__all__ = ["write_figures", "display_points", "DISPLAY_BINS"]
+__all__ = ["write_figures", "display_points", "default_figures", "DISPLAY_BINS", "MAX_PANELS"]
 
 DISPLAY_BINS = 1000
+MAX_PANELS = 8  # per default figure; a unit with more signals gets more figures
 
 
 def display_points(t: np.ndarray, y: np.ndarray, bins: int = DISPLAY_BINS) -> tuple[np.ndarray, np.ndarray]:
@@ -41,41 +45,46 @@ def display_points(t: np.ndarray, y: np.ndarray, bins: int = DISPLAY_BINS) -> tu
     return t[idx], y[idx]
 
 
-def _figure(rows: int, height: float = 2.6):
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
+def default_figures(names: Sequence[str], units: Mapping[str, str]) -> tuple[FigureSpec, ...]:
+    """One figure per unit of the recorded ``names`` (at most :data:`MAX_PANELS` panels
+    each), one panel per signal."""
+    by_unit: dict[str, list[str]] = {}
+    for n in names:
+        by_unit.setdefault(n.partition(".")[0], []).append(n)
+    out = []
+    for unit, signals in by_unit.items():
+        for k in range(0, len(signals), MAX_PANELS):
+            part = signals[k:k + MAX_PANELS]
+            panels = tuple(PanelSpec((parse_expression(s),), (), f"{s.partition('.')[2]}"
+                                     + (f" ({units[s]})" if units.get(s) else "")) for s in part)
+            suffix = f"_{k // MAX_PANELS + 1}" if len(signals) > MAX_PANELS else ""
+            out.append(FigureSpec(f"{unit}{suffix}", f"{unit}: recorded signals", panels))
+    return tuple(out)
 
-    fig = Figure(figsize=(8.0, height * rows), dpi=110)
-    FigureCanvasAgg(fig)
-    axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
-    return fig, axes
 
-
-def write_figures(runs: Sequence, spec: MetricsSpec, out_dir: str | Path, title: str = "") -> list[Path]:
+def write_figures(runs: Sequence, figures: Sequence[FigureSpec] | None, out_dir: str | Path,
+                  title: str = "") -> list[Path]:
     """Write the figures of ``runs`` (VariantRun) into ``out_dir``; returns the paths.
-
-    The figures are independent: where ``fork`` exists and there is more than one core,
-    half of them are drawn in a forked child while this process draws the rest (the
-    same bytes either way; drawing dominates a run's wall time)."""
+    ``figures`` None: :func:`default_figures` of what the first run recorded."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    if not runs or not spec.joints:
+    if not runs:
         return []
-    jobs = [("joints.png", _joints), ("errors.png", _errors), ("torques.png", _torques)]
-    if spec.path is not None:
-        jobs.append(("path.png", _path))
+    if figures is None:
+        figures = default_figures(runs[0].recording.names, getattr(runs[0], "signal_units", {}))
+    jobs = list(figures)
     mine, theirs = jobs[::2], jobs[1::2]
-    child = _fork(lambda: [draw(runs, spec, title, out_dir / name) for name, draw in theirs])
+    child = _fork(lambda: [_draw(runs, f, title, out_dir) for f in theirs]) if len(jobs) > 1 else None
     if child is None:
         mine = jobs
-    for name, draw in mine:
-        draw(runs, spec, title, out_dir / name)
+    for f in mine:
+        _draw(runs, f, title, out_dir)
     if child is not None:
         child.join()
         if child.exitcode != 0:  # the child's error was printed; draw its figures here
-            for name, draw in theirs:
-                draw(runs, spec, title, out_dir / name)
-    return [out_dir / name for name, _ in jobs]
+            for f in theirs:
+                _draw(runs, f, title, out_dir)
+    return [out_dir / f"{f.name}.png" for f in jobs]
 
 
 def _fork(work):
@@ -93,73 +102,59 @@ def _fork(work):
 _META = {"Software": "cosim"}  # no matplotlib version: same bytes across installs
 
 
-def _save(fig, path: Path) -> None:
-    fig.tight_layout()
-    fig.savefig(path, metadata=_META)
-
-
-def _joints(runs, spec, title, path) -> None:
-    n = len(spec.joints)
-    ref_run = runs[0].recording
-    fig, axes = _figure(n)
-    for ax, j in zip(axes, spec.joints):
-        ax.plot(*display_points(ref_run.time, ref_run.column(str(j.reference))), "k--", lw=1.2,
-                label="reference")
-        for r in runs:
-            ax.plot(*display_points(r.recording.time, r.recording.column(str(j.position))), lw=1.0,
-                    label=r.label)
-        ax.set_ylabel(f"{j.name}: {j.position.variable} (rad)")
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=7, loc="best")
-    axes[0].set_title(f"{title}: joint positions against reference" if title else "joint positions")
-    axes[-1].set_xlabel("t (s)")
-    _save(fig, path)
-
-
-def _series(runs, spec, title, path, what: str, ylabel: str) -> None:
-    fig, axes = _figure(len(spec.joints))
-    for ax, j in zip(axes, spec.joints):
-        for r in runs:
-            rec = r.recording
-            if what == "error":
-                y = rec.column(str(j.reference)) - rec.column(str(j.position))
-            else:
-                y = rec.column(str(j.torque))
-            ax.plot(*display_points(rec.time, y), lw=0.8, label=r.label)
-        ax.set_ylabel(f"{j.name}: {ylabel}")
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=7, loc="best")
-    axes[0].set_title(f"{title}: tracking {what}" if title else f"tracking {what}")
-    axes[-1].set_xlabel("t (s)")
-    _save(fig, path)
-
-
-def _errors(runs, spec, title, path) -> None:
-    _series(runs, spec, title, path, "error", "e (rad)")
-
-
-def _torques(runs, spec, title, path) -> None:
-    _series(runs, spec, title, path, "torque", "tau (N.m)")
-
-
-def _path(runs, spec, title, path) -> None:
+def _canvas(size: tuple[float, float]):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    p = spec.path
-    ref_run = runs[0].recording
-    fig = Figure(figsize=(6.0, 6.0), dpi=110)
+    fig = Figure(figsize=size, dpi=110)
     FigureCanvasAgg(fig)
-    ax = fig.add_subplot(1, 1, 1)
-    ax.plot(1e3 * ref_run.column(str(p.x_ref)), 1e3 * ref_run.column(str(p.y_ref)), "k--", lw=1.2,
-            label="reference")
-    for r in runs:
-        rec = r.recording
-        ax.plot(1e3 * rec.column(str(p.x)), 1e3 * rec.column(str(p.y)), lw=0.9, label=r.label)
-    ax.set_aspect("equal", adjustable="datalim")
-    ax.set_xlabel("x (mm)")
-    ax.set_ylabel("y (mm)")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
-    ax.set_title(f"{title}: end-effector path" if title else "end-effector path")
-    _save(fig, path)
+    return fig
+
+
+def _signals(rec) -> dict[str, np.ndarray]:
+    return {n: rec.values[:, i] for i, n in enumerate(rec.names)}
+
+
+def _series(expr, rec) -> np.ndarray:
+    return np.broadcast_to(expr.evaluate(_signals(rec), rec.time), rec.time.shape)
+
+
+def _draw(runs, spec: FigureSpec, title: str, out_dir: Path) -> None:
+    heading = spec.title or spec.name
+    heading = f"{title}: {heading}" if title else heading
+    if spec.xy is not None:
+        fig = _canvas((6.0, 6.0))
+        ax = fig.add_subplot(1, 1, 1)
+        xy, s = spec.xy, spec.xy.scale
+        first = runs[0].recording
+        if xy.x_ref is not None:
+            ax.plot(s * _series(xy.x_ref, first), s * _series(xy.y_ref, first), "k--", lw=1.2,
+                    label="reference")
+        for r in runs:
+            ax.plot(s * _series(xy.x, r.recording), s * _series(xy.y, r.recording), lw=0.9, label=r.label)
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel(xy.xlabel or xy.x.text)
+        ax.set_ylabel(xy.ylabel or xy.y.text)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+        ax.set_title(heading)
+    else:
+        n = len(spec.panels)
+        fig = _canvas((8.0, 2.6 * n))
+        axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
+        first = runs[0].recording
+        for ax, panel in zip(axes, spec.panels):
+            for ref in panel.reference:
+                ax.plot(*display_points(first.time, _series(ref, first)), "k--", lw=1.2,
+                        label="reference" if len(panel.reference) == 1 else ref.text)
+            for r in runs:
+                for e in panel.signals:
+                    label = r.label if len(panel.signals) == 1 else f"{r.label}: {e.text}"
+                    ax.plot(*display_points(r.recording.time, _series(e, r.recording)), lw=0.9, label=label)
+            ax.set_ylabel(panel.ylabel or ", ".join(e.text for e in panel.signals), fontsize=8)
+            ax.grid(True, alpha=0.3)
+        axes[0].legend(fontsize=7, loc="best")
+        axes[0].set_title(heading)
+        axes[-1].set_xlabel("t (s)")
+    fig.tight_layout()
+    fig.savefig(out_dir / f"{spec.name}.png", metadata=_META)

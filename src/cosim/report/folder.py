@@ -1,12 +1,12 @@
 """What a scenario run leaves: one results folder.
 
     OUT/VARIANT.csv      recorded signals of each variant (time column first)
-    OUT/metrics.json     metrics per variant and joint (SI units; see metrics.py)
-    OUT/table.txt        the terminal table (Tables III/IV layout)
+    OUT/metrics.json     the scenario's metrics per variant, with their definitions and units
+    OUT/table.txt        the terminal table (one row per metric)
     OUT/run.json         scenario file, engine asked for and used, --set overrides, backend
                          of each unit, order, the parameters and constant inputs set on
                          each unit, wall time, failures
-    OUT/figures/*.png    joints, errors, torques, path: every variant on shared axes
+    OUT/figures/*.png    the scenario's figures (or one per unit): every variant on shared axes
 
 The CSV and metrics files depend only on the scenario (bit-identical run to run);
 run.json also holds wall times.
@@ -69,5 +69,5 @@ def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool =
     }
     (out / "run.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
     if figures:
-        write_figures(runs, scenario.metrics, out / "figures", scenario.name)
+        write_figures(runs, scenario.figures, out / "figures", scenario.name)
     return doc

@@ -1,122 +1,127 @@
-"""Tracking metrics of a run, per joint and for the task-space path.
+"""Metrics of a run: named reducers of signal expressions, defined in the scenario file.
 
-Per joint, with e = q_ref - q (eq. 12 of the paper) sampled at every communication
-point t_0..t_n (n + 1 samples):
+A metric (:class:`~cosim.scenario.schema.MetricSpec`) is a reducer
+(:mod:`cosim.signals.reducers`) applied to a signal expression
+(:mod:`cosim.signals.expressions`) over the samples t_0..t_n of a recording, optionally
+only inside a time window ``[from, to]`` (s)::
 
-* ``e``: mean error, mean(e) in rad (signed, as the paper's Tables III/IV, which print
-  negative values);
-* ``mean_abs_e``: mean(|e|) in rad;
-* ``mse``: mean(e^2) in rad^2;
-* ``max_abs_e``: max |e| in rad;
-* ``rms_tau``: sqrt(mean(tau^2)) in N.m;
-* ``chattering``: total variation of tau per second, sum |tau_k+1 - tau_k| / (t_n - t_0)
-  in N.m/s (large for a switching control signal, small for a smooth one).
+    metrics:
+      mse_A: {mean_square: reference.q1_ref - plant.q1, scale: 1e-3}
+      chattering_A: {total_variation_rate: controller.tau1}
+      e_A_after: {mean: reference.q1_ref - plant.q1, from: 4.0}
 
-Path: ``rms_path_error`` sqrt(mean((x - x_ref)^2 + (y - y_ref)^2)) and ``max_path_error``
-in m. A run that stopped early is scored on what it recorded and marked incomplete.
+Its unit is given (``unit:``) or follows from the expression's signals and the reducer.
+A run that stopped early is scored on what it recorded and marked incomplete; a window
+with no sample gives NaN.
+
+The metrics document (``metrics.json``)::
+
+    {"scenario": NAME,
+     "metrics": {NAME: {"reducer", "expression", "from", "to", "unit", "scale", "label", "group"}},
+     "variants": {VARIANT: {"label", "completed", "end_time", ["failure"], "values": {NAME: value}}}}
 """
 
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
-from types import MappingProxyType
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from cosim.master import Recording
-from cosim.scenario.schema import MetricsSpec
+from cosim.signals.reducers import reduce, reduce_symbolic, reduced_unit
+from cosim.scenario.schema import MetricSpec, MetricsSpec
 
-__all__ = ["JOINT_METRICS", "PATH_METRICS", "joint_metrics", "path_metrics", "run_metrics", "metric_row",
-           "metrics_document", "write_metrics", "flatten"]
-
-JOINT_METRICS = ("e", "mean_abs_e", "mse", "max_abs_e", "rms_tau", "chattering")
-PATH_METRICS = ("rms_path_error", "max_path_error")
+__all__ = ["metric_value", "metric_row", "metric_units", "metrics_document", "write_metrics",
+           "flatten", "metric_symbolic"]
 
 
-def joint_metrics(time: np.ndarray, q: np.ndarray, q_ref: np.ndarray, tau: np.ndarray) -> dict[str, float]:
-    """The joint metrics of the module docstring."""
-    e = q_ref - q
-    duration = float(time[-1] - time[0]) if len(time) > 1 else 0.0
-    tv = float(np.sum(np.abs(np.diff(tau))))
-    return {
-        "e": float(np.mean(e)),
-        "mean_abs_e": float(np.mean(np.abs(e))),
-        "mse": float(np.mean(e**2)),
-        "max_abs_e": float(np.max(np.abs(e))),
-        "rms_tau": float(math.sqrt(np.mean(tau**2))),
-        "chattering": tv / duration if duration > 0 else 0.0,
-    }
+def _window(spec: MetricSpec, time: np.ndarray) -> slice:
+    """The samples with from <= t <= to (to 1e-9 relative: t_k = t0 + k h is rounded)."""
+    a, b = 0, len(time)
+    if spec.start is not None:
+        a = int(np.searchsorted(time, spec.start - 1e-9 * max(1.0, abs(spec.start)), "left"))
+    if spec.stop is not None:
+        b = int(np.searchsorted(time, spec.stop + 1e-9 * max(1.0, abs(spec.stop)), "right"))
+    return slice(a, max(a, b))
 
 
-def path_metrics(x, y, x_ref, y_ref) -> dict[str, float]:
-    d2 = (x - x_ref) ** 2 + (y - y_ref) ** 2
-    return {
-        "rms_path_error": float(math.sqrt(np.mean(d2))),
-        "max_path_error": float(math.sqrt(np.max(d2))),
-    }
+def metric_value(spec: MetricSpec, recording: Recording) -> float:
+    """The value of one metric on ``recording``."""
+    keep = _window(spec, recording.time)
+    t = recording.time[keep]
+    if not len(t):
+        return float("nan")
+    # column views (not copies): numpy sums a strided column as it always has here
+    signals = {n: recording.values[keep, i] for i, n in enumerate(recording.names)}
+    y = np.broadcast_to(spec.expression.evaluate(signals, t), t.shape)
+    return reduce(spec.reducer, t, y)
+
+
+def metric_symbolic(spec: MetricSpec, signals: Mapping, time: np.ndarray):
+    """The metric as a CasADi expression of symbolic signal rows (1 x len(time))."""
+    import casadi as ca
+
+    w = _window(spec, time)
+    keep = np.arange(len(time))[w]
+    rows = {n: s[:, w.start:w.stop] for n, s in signals.items()}
+    y = spec.expression.symbolic(rows, ca.DM(time[keep]).T)
+    if not hasattr(y, "numel"):
+        y = ca.DM(y)
+    if y.numel() == 1 and len(keep) > 1:
+        y = ca.repmat(y, 1, len(keep))
+    return reduce_symbolic(spec.reducer, time[keep], y)
 
 
 def metric_row(spec: MetricsSpec, recording: Recording) -> dict[str, float]:
-    """Every metric of ``recording`` by its flat name (as :func:`flatten` names them)."""
-    doc = {"variants": {"run": run_metrics(recording, spec)}}
-    return {k: v for (_, k), v in flatten(doc).items()}
+    """Every metric of ``recording`` by name."""
+    return {m.name: metric_value(m, recording) for m in spec.metrics}
 
 
-def run_metrics(recording: Recording, spec: MetricsSpec) -> dict[str, Any]:
-    """``{"joints": {name: {...}}, "path": {...}}`` for one recording."""
-    col = recording.column
-    out: dict[str, Any] = {"joints": {}}
-    for j in spec.joints:
-        out["joints"][j.name] = joint_metrics(
-            recording.time, col(str(j.position)), col(str(j.reference)), col(str(j.torque))
-        )
-    if spec.path is not None:
-        p = spec.path
-        out["path"] = path_metrics(col(str(p.x)), col(str(p.y)), col(str(p.x_ref)), col(str(p.y_ref)))
-    return out
-
-
-# Read-only: each document gets its own copy.
-_UNITS = MappingProxyType({
-    "e": "rad", "mean_abs_e": "rad", "mse": "rad^2", "max_abs_e": "rad",
-    "rms_tau": "N.m", "chattering": "N.m/s", "rms_path_error": "m", "max_path_error": "m",
-})
+def metric_units(spec: MetricsSpec, signal_units: Mapping[str, str]) -> dict[str, str]:
+    """Each metric's unit: the one given, else from its signals' units and its reducer."""
+    return {m.name: m.unit if m.unit is not None else reduced_unit(m.reducer, m.expression.unit(signal_units))
+            for m in spec.metrics}
 
 
 def metrics_document(scenario_name: str, runs: Sequence, spec: MetricsSpec) -> dict[str, Any]:
-    """The metrics JSON of a scenario run: per variant label, completeness, metrics."""
+    """The metrics JSON of a scenario run (see the module docstring)."""
+    units = metric_units(spec, runs[0].signal_units if runs else {})
+    definitions = {
+        m.name: {"reducer": m.reducer, "expression": m.expression.text, "from": m.start, "to": m.stop,
+                 "unit": units[m.name], "scale": m.scale, "label": m.label or m.name, "group": m.group}
+        for m in spec.metrics
+    }
     variants = {}
     for r in runs:
         rec = r.recording
-        entry = {
-            "label": r.label,
-            "completed": rec.completed,
-            "end_time": float(rec.time[-1]),
-        }
+        entry: dict[str, Any] = {"label": r.label, "completed": rec.completed, "end_time": float(rec.time[-1])}
         if rec.failure is not None:
             entry["failure"] = str(rec.failure)
-        entry.update(run_metrics(rec, spec))
+        entry["values"] = metric_row(spec, rec)
         variants[r.name] = entry
-    return {"scenario": scenario_name, "units": dict(_UNITS), "variants": variants}
+    return {"scenario": scenario_name, "metrics": definitions, "variants": variants}
 
 
 def write_metrics(document: Mapping[str, Any], path: str | Path) -> Path:
-    """JSON with repr-exact floats in a fixed key order (deterministic bytes)."""
+    """JSON with repr-exact floats in a fixed key order (deterministic bytes); NaN as null."""
     path = Path(path)
-    path.write_text(json.dumps(document, indent=2) + "\n", encoding="utf-8")
+
+    def clean(x):
+        if isinstance(x, float) and not np.isfinite(x):
+            return None if np.isnan(x) else x
+        if isinstance(x, dict):
+            return {k: clean(v) for k, v in x.items()}
+        return x
+    path.write_text(json.dumps(clean(document), indent=2) + "\n", encoding="utf-8")
     return path
 
 
 def flatten(document: Mapping[str, Any]) -> dict[tuple[str, str], float]:
-    """``{(variant, "A.mse" or "path.rms_path_error"): value}`` of a metrics document."""
+    """``{(variant, metric): value}`` of a metrics document."""
     out: dict[tuple[str, str], float] = {}
     for vname, v in document.get("variants", {}).items():
-        for jname, metrics in v.get("joints", {}).items():
-            for m, value in metrics.items():
-                out[(vname, f"{jname}.{m}")] = value
-        for m, value in v.get("path", {}).items():
-            out[(vname, f"path.{m}")] = value
+        for m, value in v.get("values", {}).items():
+            out[(vname, m)] = value
     return out

@@ -1,36 +1,40 @@
-"""The terminal table of a scenario run, laid out like the paper's Tables III and IV.
+"""The terminal table of a scenario run: one row per metric, one column per variant.
 
-The first block is the paper's (e and mse per joint, in units of 1e-3 rad and 1e-3
-rad^2); the second adds mean |e| and max |e| (1e-3 rad), RMS torque (N.m), the
-chattering measure (total variation of tau per second, N.m/s) and the path error (mm).
+Rows follow the scenario's metric definitions in order; a change of ``group`` draws a
+rule. A metric with ``scale`` s and unit u is shown as value / s under the label
+``label (s u)`` (``e_A (1e-3 rad)``, as the paper's Tables III and IV print it).
 """
 
 from __future__ import annotations
 
+import math
 from typing import Any, Mapping
 
-__all__ = ["format_table"]
+__all__ = ["format_table", "row_label"]
 
 
-def _rows(joints: list[str]) -> list[tuple[str, str, str, float]]:
-    """(label, joint or "path", metric, scale) of every row."""
-    rows = []
-    for j in joints:
-        rows += [(f"e_{j} (1e-3 rad)", j, "e", 1e3), (f"mse_{j} (1e-3 rad^2)", j, "mse", 1e3)]
-    rows.append(("", "", "", 0.0))
-    for j in joints:
-        rows += [
-            (f"mean |e_{j}| (1e-3 rad)", j, "mean_abs_e", 1e3),
-            (f"max |e_{j}| (1e-3 rad)", j, "max_abs_e", 1e3),
-            (f"rms tau_{j} (N.m)", j, "rms_tau", 1.0),
-            (f"chattering tau_{j} (N.m/s)", j, "chattering", 1.0),
-        ]
-    rows += [("rms path error (mm)", "path", "rms_path_error", 1e3),
-             ("max path error (mm)", "path", "max_path_error", 1e3)]
-    return rows
+def _scale_text(scale: float) -> str:
+    if scale == 1.0:
+        return ""
+    exponent = math.log10(scale)
+    if abs(exponent - round(exponent)) < 1e-12:
+        return f"1e{int(round(exponent))} "
+    return f"{scale:g} "
 
 
-def _fmt(v: float) -> str:
+def row_label(name: str, definition: Mapping[str, Any]) -> str:
+    """``label (scale unit)`` of one metric definition of a metrics document."""
+    label = definition.get("label") or name
+    unit = definition.get("unit", "")
+    scale = float(definition.get("scale", 1.0))
+    if not unit and scale == 1.0:
+        return label
+    return f"{label} ({_scale_text(scale)}{unit or '1'})".replace(" )", ")")
+
+
+def _fmt(v) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return "-"
     if v == 0:
         return "0"
     a = abs(v)
@@ -42,26 +46,20 @@ def _fmt(v: float) -> str:
 def format_table(document: Mapping[str, Any], title: str = "") -> str:
     """The table of a metrics document (:func:`cosim.report.metrics.metrics_document`)."""
     variants = document["variants"]
+    definitions = document.get("metrics", {})
     names = list(variants)
-    joints: list[str] = []
-    for v in variants.values():
-        for j in v.get("joints", {}):
-            if j not in joints:
-                joints.append(j)
-    has_path = any("path" in v for v in variants.values())
     header = ["Symbol"] + [variants[n]["label"] for n in names]
-    body = []
-    for label, joint, metric, scale in _rows(joints):
-        if not label:
+    body: list[list[str] | None] = []
+    group = None
+    for metric, d in definitions.items():
+        if group is not None and d.get("group", "") != group:
             body.append(None)
-            continue
-        if joint == "path" and not has_path:
-            continue
-        cells = [label]
+        group = d.get("group", "")
+        scale = float(d.get("scale", 1.0))
+        cells = [row_label(metric, d)]
         for n in names:
-            v = variants[n]
-            src = v.get("path", {}) if joint == "path" else v.get("joints", {}).get(joint, {})
-            cells.append(_fmt(src[metric] * scale) if metric in src else "-")
+            v = variants[n].get("values", {}).get(metric)
+            cells.append(_fmt(None if v is None else v / scale))
         body.append(cells)
     notes = [f"{variants[n]['label']}: stopped at t = {variants[n]['end_time']:.6g} s ({variants[n].get('failure', '')})"
              for n in names if not variants[n].get("completed", True)]

@@ -39,7 +39,7 @@ from cosim.master import (
 from cosim.master.engine import Engine, EngineError, choose_engine, get_engine
 from cosim.master.stepping import Recording
 from cosim.master.unit import connection_problem, value_family, value_problem
-from cosim.scenario.located import Problem, ScenarioError
+from cosim.scenario.located import Problem, ScenarioError, Where
 from cosim.scenario.schema import Scenario, UnitSpec, Variant
 
 __all__ = ["Assembly", "assemble", "choose_scenario_engine", "resolve_backend", "have_c_compiler",
@@ -179,11 +179,19 @@ def system_problems(
             msg = f"{end} is a String output; only numbers are recorded"
         if msg:
             problems.append(Problem(where, msg))
-    for end, where in scenario.metrics.signals():
+    for end, where in _report_signals(scenario):
         msg = var(end, ("output",))
         if msg:
             problems.append(Problem(where, msg))
     return problems
+
+
+def _report_signals(scenario: Scenario) -> list[tuple[Endpoint, Where]]:
+    """The signals the metrics and figures read (recorded whether listed or not)."""
+    out = list(scenario.metrics.signals())
+    for f in scenario.figures or ():
+        out += f.signals()
+    return out
 
 
 @dataclass
@@ -198,6 +206,15 @@ class Assembly:
     start_values: list[dict[str, float]]
     initial_links: tuple[Link, ...]
     engine: Engine | None = None
+
+    def signal_units(self) -> dict[str, str]:
+        """The unit of each recorded signal, from its unit's variable."""
+        by_name = {u.name: u for u in self.units}
+        out = {}
+        for name in self.schedule.record_names:
+            unit, _, var = name.partition(".")
+            out[name] = by_name[unit].variables[var].unit
+        return out
 
     def simulate(self, progress=None) -> Recording:
         """Run the variant on its engine; the units are closed on return."""
@@ -215,7 +232,7 @@ def _record(scenario: Scenario, units: list[Unit]) -> list[Endpoint]:
         ends = [Endpoint(u.name, y) for u in units for y in u.names("output")]
     else:
         ends = [e for e, _ in scenario.record]
-    for e, _ in scenario.metrics.signals():
+    for e, _ in _report_signals(scenario):
         if e not in ends:
             ends.append(e)
     return ends

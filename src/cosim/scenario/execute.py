@@ -27,6 +27,7 @@ class VariantRun:
     wall_time: float = 0.0
     order: tuple[str, ...] = ()
     settings: dict[str, dict[str, float]] = field(default_factory=dict)  # unit -> values set
+    signal_units: dict[str, str] = field(default_factory=dict)  # recorded name -> unit
 
     @property
     def name(self) -> str:
@@ -50,7 +51,7 @@ def run_variant(
     rec = a.simulate(progress)
     settings = {u.name: dict(v) for u, v in zip(a.units, a.start_values)}
     return VariantRun(variant, rec, a.backends, time.perf_counter() - t0,
-                      a.schedule.order_names(), settings)
+                      a.schedule.order_names(), settings, a.signal_units())
 
 
 def run_scenario(

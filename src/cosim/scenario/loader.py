@@ -28,10 +28,18 @@ Format (every key except ``stop_time``, ``step_size``, ``components`` is optiona
       cmac_sd:
         label: CMAC with signed distance
         components: {controller: {component: cmac_sd}}   # replaces the unit
-    metrics:
+    metrics:                        # NAME: {REDUCER: expression, [from, to, unit, scale, label, group]}
+      mse_A: {mean_square: reference.q1_ref - plant.q1, scale: 1e-3, label: mse_A}
+      chattering_A: {total_variation_rate: controller.tau1, from: 4.0}
+    figures:                        # default: one figure per unit of what is recorded
       joints:
-        A: {position: plant.q1, reference: reference.q1_ref, torque: controller.tau1}
-      path: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref}
+        title: joint positions
+        panels:
+          - {signals: [plant.q1], reference: [reference.q1_ref], ylabel: q1 (rad)}
+      path: {xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref, scale: 1e3}}
+
+Reducers: cosim.signals.reducers; expressions (signal arithmetic, functions, ``t``):
+cosim.signals.expressions.
 
 :func:`scenario_problems` returns every problem found; :func:`load_scenario` raises the
 first as a one-line :class:`~cosim.scenario.located.ScenarioError` (file:line: key: ...).
@@ -46,15 +54,19 @@ import yaml
 from cosim.master.engine import ENGINE_NAMES
 from cosim.master.schedule import ALGORITHMS, Endpoint, Link
 from cosim.scenario.located import NodeReader, Problem, ScenarioError, compose_file
+from cosim.signals.expressions import ExpressionError, parse_expression
+from cosim.signals.reducers import REDUCERS
 from cosim.scenario.schema import (
     BACKENDS,
-    JointMetrics,
+    FigureSpec,
     LinkSpec,
+    MetricSpec,
     MetricsSpec,
-    PathMetrics,
+    PanelSpec,
     Scenario,
     UnitSpec,
     Variant,
+    XYSpec,
 )
 
 __all__ = ["load_scenario", "scenario_problems", "parse_endpoint"]
@@ -74,6 +86,7 @@ _TOP = (
     "record",
     "variants",
     "metrics",
+    "figures",
 )
 _UNIT = ("component", "fmu", "options", "parameters", "inputs", "backend")
 
@@ -187,30 +200,110 @@ def _variants(r: NodeReader, node: yaml.Node, base: Path) -> tuple[Variant, ...]
     return tuple(out)
 
 
+_METRIC_OPTIONS = ("from", "to", "unit", "scale", "label", "group")
+
+
+def _expression(r: NodeReader, node: yaml.Node, key: str):
+    text = r.value(node) if isinstance(node, yaml.ScalarNode) else None
+    if isinstance(text, (int, float)) and not isinstance(text, bool):
+        text = repr(text)
+    if not isinstance(text, str):
+        r.problem(node, key, f"expected a signal expression, got {r.kind(node)}")
+        return None
+    try:
+        return parse_expression(text)
+    except ExpressionError as exc:
+        r.problem(node, key, str(exc))
+        return None
+
+
 def _metrics(r: NodeReader, node: yaml.Node) -> MetricsSpec:
-    m = r.mapping(node, "metrics", ("joints", "path"))
-    if m is None:
-        return MetricsSpec()
-    joints = []
-    if "joints" in m:
-        for name, (knode, vnode) in (r.mapping(m["joints"][1], "metrics.joints") or {}).items():
-            key = f"metrics.joints.{name}"
-            fields = ("position", "reference", "torque")
-            jm = r.mapping(vnode, key, fields, fields)
-            if jm is None or any(f not in jm for f in fields):
+    out = []
+    for name, (knode, vnode) in (r.mapping(node, "metrics") or {}).items():
+        key = f"metrics.{name}"
+        if not name.isidentifier():
+            r.problem(knode, key, f"metric names must be identifiers, got {name!r}")
+            continue
+        m = r.mapping(vnode, key, REDUCERS + _METRIC_OPTIONS)
+        if m is None:
+            continue
+        reducers = [k for k in m if k in REDUCERS]
+        if len(reducers) != 1:
+            r.problem(vnode, key, f"give exactly one reducer ({', '.join(REDUCERS)}) with its expression, "
+                                  f"got {len(reducers)}")
+            continue
+        red = reducers[0]
+        expr = _expression(r, m[red][1], f"{key}.{red}")
+        start = r.number(m["from"][1], f"{key}.from") if "from" in m else None
+        stop = r.number(m["to"][1], f"{key}.to") if "to" in m else None
+        unit = r.string(m["unit"][1], f"{key}.unit") if "unit" in m else None
+        scale = r.number(m["scale"][1], f"{key}.scale", True) if "scale" in m else 1.0
+        label = r.string(m["label"][1], f"{key}.label") if "label" in m else ""
+        group = r.string(m["group"][1], f"{key}.group") if "group" in m else ""
+        if start is not None and stop is not None and not stop >= start:
+            r.problem(m["to"][1], f"{key}.to", f"must not be before 'from' ({start!r}), got {stop!r}")
+            continue
+        if expr is None or scale is None or label is None or group is None:
+            continue
+        out.append(MetricSpec(name, red, expr, start, stop, unit, scale, label, group, r.where(knode, key)))
+    return MetricsSpec(tuple(out))
+
+
+def _expressions(r: NodeReader, node: yaml.Node, key: str) -> tuple:
+    if isinstance(node, yaml.SequenceNode):
+        items = [(_expression(r, n, f"{key}[{i}]")) for i, n in enumerate(node.value)]
+    else:
+        items = [_expression(r, node, key)]
+    return tuple(items)
+
+
+def _figures(r: NodeReader, node: yaml.Node) -> tuple[FigureSpec, ...]:
+    out = []
+    for name, (knode, vnode) in (r.mapping(node, "figures") or {}).items():
+        key = f"figures.{name}"
+        if not name.isidentifier():
+            r.problem(knode, key, f"figure names must be identifiers, got {name!r}")
+            continue
+        m = r.mapping(vnode, key, ("title", "panels", "xy"))
+        if m is None:
+            continue
+        if ("panels" in m) == ("xy" in m):
+            r.problem(vnode, key, "give exactly one of 'panels' (time plots) or 'xy' (a path)")
+            continue
+        title = r.string(m["title"][1], f"{key}.title") if "title" in m else ""
+        panels: list[PanelSpec] = []
+        xy = None
+        ok = title is not None
+        if "panels" in m:
+            for i, pnode in enumerate(r.sequence(m["panels"][1], f"{key}.panels") or []):
+                pkey = f"{key}.panels[{i}]"
+                pm = r.mapping(pnode, pkey, ("signals", "reference", "ylabel"), ("signals",))
+                if pm is None or "signals" not in pm:
+                    ok = False
+                    continue
+                sig = _expressions(r, pm["signals"][1], f"{pkey}.signals")
+                ref = _expressions(r, pm["reference"][1], f"{pkey}.reference") if "reference" in pm else ()
+                ylabel = r.string(pm["ylabel"][1], f"{pkey}.ylabel") if "ylabel" in pm else ""
+                if None in sig or None in ref or ylabel is None:
+                    ok = False
+                    continue
+                panels.append(PanelSpec(sig, ref, ylabel))
+        else:
+            xkey = f"{key}.xy"
+            xm = r.mapping(m["xy"][1], xkey, ("x", "y", "x_ref", "y_ref", "scale", "xlabel", "ylabel"), ("x", "y"))
+            if xm is None or "x" not in xm or "y" not in xm:
                 continue
-            ends = [_endpoint(r, jm[f][1], f"{key}.{f}") for f in fields]
-            if None not in ends:
-                joints.append(JointMetrics(name, *ends, where=r.where(knode, key)))
-    path = None
-    if "path" in m:
-        fields = ("x", "y", "x_ref", "y_ref")
-        pm = r.mapping(m["path"][1], "metrics.path", fields, fields)
-        if pm is not None and all(f in pm for f in fields):
-            ends = [_endpoint(r, pm[f][1], f"metrics.path.{f}") for f in fields]
-            if None not in ends:
-                path = PathMetrics(*ends, where=r.where(m["path"][0], "metrics.path"))
-    return MetricsSpec(tuple(joints), path)
+            ex = {k: _expression(r, xm[k][1], f"{xkey}.{k}") for k in ("x", "y", "x_ref", "y_ref") if k in xm}
+            scale = r.number(xm["scale"][1], f"{xkey}.scale", True) if "scale" in xm else 1.0
+            labels = [r.string(xm[k][1], f"{xkey}.{k}") if k in xm else "" for k in ("xlabel", "ylabel")]
+            if None in ex.values() or scale is None or None in labels or (("x_ref" in ex) != ("y_ref" in ex)):
+                if ("x_ref" in ex) != ("y_ref" in ex):
+                    r.problem(m["xy"][1], xkey, "give both x_ref and y_ref, or neither")
+                continue
+            xy = XYSpec(ex["x"], ex["y"], ex.get("x_ref"), ex.get("y_ref"), scale, *labels)
+        if ok:
+            out.append(FigureSpec(name, title, tuple(panels), xy, r.where(knode, key)))
+    return tuple(out)
 
 
 def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
@@ -256,6 +349,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
         record = tuple(record)
     variants = _variants(r, m["variants"][1], base) if "variants" in m else ()
     metrics = _metrics(r, m["metrics"][1]) if "metrics" in m else MetricsSpec()
+    figures = _figures(r, m["figures"][1]) if "figures" in m else None
     if None not in (start, stop, step) and not stop > start:
         r.problem(m["stop_time"][1], "stop_time", f"must be after start_time ({start!r}), got {stop!r}")
     elif None not in (start, stop, step):
@@ -272,7 +366,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
     scenario = Scenario(
         path, name, description, start, stop, step, algorithm, backend, units,
         connections, initial, record, variants, metrics, where, cwhere, engine,
-        r.where(m["engine"][0], "engine") if "engine" in m else where,
+        r.where(m["engine"][0], "engine") if "engine" in m else where, (), figures,
     )
     return scenario, r.problems
 

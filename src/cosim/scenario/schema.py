@@ -22,9 +22,11 @@ __all__ = [
     "UnitSpec",
     "LinkSpec",
     "Variant",
-    "JointMetrics",
-    "PathMetrics",
+    "MetricSpec",
     "MetricsSpec",
+    "PanelSpec",
+    "XYSpec",
+    "FigureSpec",
     "Scenario",
 ]
 
@@ -90,40 +92,88 @@ class Variant:
 
 
 @dataclass(frozen=True)
-class JointMetrics:
-    """One joint of the metrics table: measured position, its reference, the torque."""
+class MetricSpec:
+    """A named metric: ``reducer`` (see :mod:`cosim.signals.reducers`) of ``expression``
+    (an :class:`~cosim.signals.expressions.Expression`) over the samples with
+    ``start <= t <= stop`` (s; None: unbounded). ``unit`` None: inferred from the
+    signals; ``scale``: the table shows value / scale in units of "scale unit";
+    ``group``: a rule separates groups in the table."""
 
     name: str
-    position: Endpoint
-    reference: Endpoint
-    torque: Endpoint
+    reducer: str
+    expression: Any
+    start: float | None = None
+    stop: float | None = None
+    unit: str | None = None
+    scale: float = 1.0
+    label: str = ""
+    group: str = ""
     where: Where = field(default=_NOWHERE, compare=False)
 
 
-@dataclass(frozen=True)
-class PathMetrics:
-    """Task-space path and reference (m) for the path error and figure."""
-
-    x: Endpoint
-    y: Endpoint
-    x_ref: Endpoint
-    y_ref: Endpoint
-    where: Where = field(default=_NOWHERE, compare=False)
+def _ends(expressions, where) -> list[tuple[Endpoint, Where]]:
+    out = []
+    for e in expressions:
+        for name in e.signals:
+            unit, _, var = name.partition(".")
+            out.append((Endpoint(unit, var), where))
+    return out
 
 
 @dataclass(frozen=True)
 class MetricsSpec:
-    joints: tuple[JointMetrics, ...] = ()
-    path: PathMetrics | None = None
+    metrics: tuple[MetricSpec, ...] = ()
 
     def signals(self) -> tuple[tuple[Endpoint, Where], ...]:
-        out = []
-        for j in self.joints:
-            out += [(j.position, j.where), (j.reference, j.where), (j.torque, j.where)]
-        if self.path is not None:
-            p = self.path
-            out += [(e, p.where) for e in (p.x, p.y, p.x_ref, p.y_ref)]
-        return tuple(out)
+        """Every signal a metric reads, with where the metric was written."""
+        return tuple(x for m in self.metrics for x in _ends([m.expression], m.where))
+
+    def names(self) -> tuple[str, ...]:
+        return tuple(m.name for m in self.metrics)
+
+
+@dataclass(frozen=True)
+class PanelSpec:
+    """One time plot: ``signals`` (expressions) drawn for every variant, ``reference``
+    (expressions) drawn once, dashed, from the first variant."""
+
+    signals: tuple[Any, ...]
+    reference: tuple[Any, ...] = ()
+    ylabel: str = ""
+
+
+@dataclass(frozen=True)
+class XYSpec:
+    """A parametric plot of ``y`` against ``x`` (expressions), each scaled by ``scale``,
+    with an optional reference path ``x_ref``, ``y_ref`` drawn once, dashed."""
+
+    x: Any
+    y: Any
+    x_ref: Any = None
+    y_ref: Any = None
+    scale: float = 1.0
+    xlabel: str = ""
+    ylabel: str = ""
+
+
+@dataclass(frozen=True)
+class FigureSpec:
+    """``figures/NAME.png``: time panels, or one x-y plot."""
+
+    name: str
+    title: str = ""
+    panels: tuple[PanelSpec, ...] = ()
+    xy: XYSpec | None = None
+    where: Where = field(default=_NOWHERE, compare=False)
+
+    def expressions(self) -> list:
+        out = [e for p in self.panels for e in (*p.signals, *p.reference)]
+        if self.xy is not None:
+            out += [e for e in (self.xy.x, self.xy.y, self.xy.x_ref, self.xy.y_ref) if e is not None]
+        return out
+
+    def signals(self) -> list[tuple[Endpoint, Where]]:
+        return _ends(self.expressions(), self.where)
 
 
 @dataclass(frozen=True)
@@ -149,6 +199,7 @@ class Scenario:
     engine: str = "auto"  # see cosim.master.engine
     engine_where: Where = field(default=_NOWHERE, compare=False)
     overrides: tuple[Override, ...] = ()
+    figures: tuple[FigureSpec, ...] | None = None  # None: a figure per unit of what is recorded
 
     def variant_names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.comparison())
