@@ -24,6 +24,7 @@ SUBCOMMANDS = (
     "cosim.cli.regress",
     "cosim.cli.linearize",
     "cosim.cli.ssp",
+    "cosim.cli.tune",
 )
 
 

@@ -47,8 +47,11 @@ def _window(spec: MetricSpec, time: np.ndarray) -> slice:
     return slice(a, max(a, b))
 
 
-def metric_value(spec: MetricSpec, recording: Recording) -> float:
-    """The value of one metric on ``recording``."""
+def metric_value(spec: MetricSpec, recording: Recording, known: Mapping[str, float] | None = None) -> float:
+    """The value of one metric on ``recording`` (``known``: the values of the metrics a
+    weighted sum refers to)."""
+    if spec.terms:
+        return float(sum(w * (known or {})[name] for name, w in spec.terms))
     keep = _window(spec, recording.time)
     t = recording.time[keep]
     if not len(t):
@@ -59,10 +62,13 @@ def metric_value(spec: MetricSpec, recording: Recording) -> float:
     return reduce(spec.reducer, t, y)
 
 
-def metric_symbolic(spec: MetricSpec, signals: Mapping, time: np.ndarray):
-    """The metric as a CasADi expression of symbolic signal rows (1 x len(time))."""
+def metric_symbolic(spec: MetricSpec, signals: Mapping, time: np.ndarray, known: Mapping | None = None):
+    """The metric as a CasADi expression of symbolic signal rows (1 x len(time))
+    (``known``: the expressions of the metrics a weighted sum refers to)."""
     import casadi as ca
 
+    if spec.terms:
+        return sum(w * (known or {})[name] for name, w in spec.terms)
     w = _window(spec, time)
     keep = np.arange(len(time))[w]
     rows = {n: s[:, w.start:w.stop] for n, s in signals.items()}
@@ -75,21 +81,34 @@ def metric_symbolic(spec: MetricSpec, signals: Mapping, time: np.ndarray):
 
 
 def metric_row(spec: MetricsSpec, recording: Recording) -> dict[str, float]:
-    """Every metric of ``recording`` by name."""
-    return {m.name: metric_value(m, recording) for m in spec.metrics}
+    """Every metric of ``recording`` by name (a weighted sum after its terms)."""
+    out: dict[str, float] = {}
+    for m in spec.metrics:
+        out[m.name] = metric_value(m, recording, out)
+    return out
 
 
 def metric_units(spec: MetricsSpec, signal_units: Mapping[str, str]) -> dict[str, str]:
     """Each metric's unit: the one given, else from its signals' units and its reducer."""
-    return {m.name: m.unit if m.unit is not None else reduced_unit(m.reducer, m.expression.unit(signal_units))
-            for m in spec.metrics}
+    out: dict[str, str] = {}
+    for m in spec.metrics:
+        if m.unit is not None:
+            out[m.name] = m.unit
+        elif m.terms:
+            units = {out.get(n, "") for n, _ in m.terms}
+            out[m.name] = units.pop() if len(units) == 1 else ""
+        else:
+            out[m.name] = reduced_unit(m.reducer, m.expression.unit(signal_units))
+    return out
 
 
 def metrics_document(scenario_name: str, runs: Sequence, spec: MetricsSpec) -> dict[str, Any]:
     """The metrics JSON of a scenario run (see the module docstring)."""
     units = metric_units(spec, runs[0].signal_units if runs else {})
     definitions = {
-        m.name: {"reducer": m.reducer, "expression": m.expression.text, "from": m.start, "to": m.stop,
+        m.name: {"reducer": m.reducer,
+                 "expression": m.expression.text if not m.terms else " + ".join(f"{w!r} {n}" for n, w in m.terms),
+                 "from": m.start, "to": m.stop,
                  "unit": units[m.name], "scale": m.scale, "label": m.label or m.name, "group": m.group}
         for m in spec.metrics
     }

@@ -24,10 +24,13 @@ Format (every key except ``stop_time``, ``step_size``, ``components`` is optiona
     connections:
       - plant.q1 -> controller.q1
     record: [plant.q1, controller.tau1]   # default: every output of every unit
+    parameter_files: [tuned/all.yaml]   # {unit.parameter: value} files, for every variant
     variants:                       # the comparison set; default: the system once
       cmac_sd:
         label: CMAC with signed distance
         components: {controller: {component: cmac_sd}}   # replaces the unit
+        parameter_files: [tuned/cmac_sd.yaml]            # this variant's values
+    tune: ...                       # cosim tune: see cosim.tune.spec
     metrics:                        # NAME: {REDUCER: expression, [from, to, unit, scale, label, group]}
       mse_A: {mean_square: reference.q1_ref - plant.q1, scale: 1e-3, label: mse_A}
       chattering_A: {total_variation_rate: controller.tau1, from: 4.0}
@@ -87,6 +90,8 @@ _TOP = (
     "variants",
     "metrics",
     "figures",
+    "tune",
+    "parameter_files",
 )
 _UNIT = ("component", "fmu", "options", "parameters", "inputs", "backend")
 
@@ -184,6 +189,25 @@ def _units(r: NodeReader, node: yaml.Node, key: str, base: Path) -> tuple[UnitSp
     return tuple(out)
 
 
+def _parameter_files(r: NodeReader, node: yaml.Node, key: str, base: Path) -> tuple:
+    """The overrides of every parameter file listed (relative to the scenario file)."""
+    from cosim.tune.spec import read_parameter_file
+
+    out = []
+    for i, item in enumerate(r.sequence(node, key) or []):
+        text = r.string(item, f"{key}[{i}]")
+        if text is None:
+            continue
+        path = (base / text).resolve()
+        if not path.is_file():
+            r.problem(item, f"{key}[{i}]", f"parameter file not found: {path}")
+            continue
+        overrides, problems = read_parameter_file(path)
+        r.problems.extend(problems)
+        out.extend(overrides)
+    return tuple(out)
+
+
 def _variants(r: NodeReader, node: yaml.Node, base: Path) -> tuple[Variant, ...]:
     out = []
     for name, (knode, vnode) in (r.mapping(node, "variants") or {}).items():
@@ -191,12 +215,14 @@ def _variants(r: NodeReader, node: yaml.Node, base: Path) -> tuple[Variant, ...]
         if not name.isidentifier():
             r.problem(knode, key, f"variant names must be identifiers, got {name!r}")
             continue
-        m = r.mapping(vnode, key, ("label", "components"))
+        m = r.mapping(vnode, key, ("label", "components", "parameter_files"))
         if m is None:
             continue
         label = r.string(m["label"][1], f"{key}.label") if "label" in m else name
         units = _units(r, m["components"][1], f"{key}.components", base) if "components" in m else ()
-        out.append(Variant(name, label or name, units, r.where(knode, key)))
+        files = _parameter_files(r, m["parameter_files"][1], f"{key}.parameter_files", base) \
+            if "parameter_files" in m else ()
+        out.append(Variant(name, label or name, units, r.where(knode, key), files))
     return tuple(out)
 
 
@@ -350,6 +376,16 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
     variants = _variants(r, m["variants"][1], base) if "variants" in m else ()
     metrics = _metrics(r, m["metrics"][1]) if "metrics" in m else MetricsSpec()
     figures = _figures(r, m["figures"][1]) if "figures" in m else None
+    tune = None
+    if "tune" in m:
+        from cosim.tune.spec import parse_tune
+
+        tune = parse_tune(r, m["tune"][1], metrics.names())
+        if tune is not None:  # cosim run reports the tune objective as a metric
+            metrics = MetricsSpec(metrics.metrics + (MetricSpec(
+                "objective", "sum", None, unit="", label="tune objective", group="tune",
+                where=tune.where, terms=tune.objective),))
+    files = _parameter_files(r, m["parameter_files"][1], "parameter_files", base) if "parameter_files" in m else ()
     if None not in (start, stop, step) and not stop > start:
         r.problem(m["stop_time"][1], "stop_time", f"must be after start_time ({start!r}), got {stop!r}")
     elif None not in (start, stop, step):
@@ -366,7 +402,8 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
     scenario = Scenario(
         path, name, description, start, stop, step, algorithm, backend, units,
         connections, initial, record, variants, metrics, where, cwhere, engine,
-        r.where(m["engine"][0], "engine") if "engine" in m else where, (), figures,
+        r.where(m["engine"][0], "engine") if "engine" in m else where, (), figures, tune,
+        files,
     )
     return scenario, r.problems
 

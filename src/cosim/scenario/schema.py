@@ -27,6 +27,10 @@ __all__ = [
     "PanelSpec",
     "XYSpec",
     "FigureSpec",
+    "TuneParameter",
+    "TuneConstraint",
+    "TuneCase",
+    "TuneSpec",
     "Scenario",
 ]
 
@@ -89,6 +93,7 @@ class Variant:
     label: str
     units: tuple[UnitSpec, ...] = ()
     where: Where = field(default=_NOWHERE, compare=False)
+    overrides: tuple["Override", ...] = ()  # from the variant's parameter_files
 
 
 @dataclass(frozen=True)
@@ -109,6 +114,7 @@ class MetricSpec:
     label: str = ""
     group: str = ""
     where: Where = field(default=_NOWHERE, compare=False)
+    terms: tuple[tuple[str, float], ...] = ()  # a weighted sum of other metrics (reducer "sum")
 
 
 def _ends(expressions, where) -> list[tuple[Endpoint, Where]]:
@@ -126,7 +132,8 @@ class MetricsSpec:
 
     def signals(self) -> tuple[tuple[Endpoint, Where], ...]:
         """Every signal a metric reads, with where the metric was written."""
-        return tuple(x for m in self.metrics for x in _ends([m.expression], m.where))
+        return tuple(x for m in self.metrics if m.expression is not None
+                     for x in _ends([m.expression], m.where))
 
     def names(self) -> tuple[str, ...]:
         return tuple(m.name for m in self.metrics)
@@ -177,6 +184,56 @@ class FigureSpec:
 
 
 @dataclass(frozen=True)
+class TuneParameter:
+    """A free parameter ``unit.name`` within [lower, upper] (optimised in log space when
+    ``log``); ``relative`` r instead: [nominal / r, nominal r]."""
+
+    name: str
+    lower: float | None = None
+    upper: float | None = None
+    log: bool = False
+    relative: float | None = None
+    where: Where = field(default=_NOWHERE, compare=False)
+
+
+@dataclass(frozen=True)
+class TuneConstraint:
+    """``lower <= metric <= upper`` (either may be None)."""
+
+    metric: str
+    lower: float | None = None
+    upper: float | None = None
+    where: Where = field(default=_NOWHERE, compare=False)
+
+
+@dataclass(frozen=True)
+class TuneCase:
+    """A case the objective is evaluated on: parameter values over the scenario's."""
+
+    name: str
+    values: tuple[tuple[str, float], ...] = ()
+
+
+@dataclass(frozen=True)
+class TuneSpec:
+    """The ``tune:`` section: ``objective`` is sum(weight x metric) on each case, the
+    cases combined by ``combine`` ("sum" or "worst"); ``parameters`` per variant."""
+
+    objective: tuple[tuple[str, float], ...]
+    parameters: tuple[tuple[str, tuple[TuneParameter, ...]], ...]
+    constraints: tuple[TuneConstraint, ...] = ()
+    cases: tuple[TuneCase, ...] = (TuneCase("as_written"),)
+    combine: str = "sum"
+    evaluations: int = 60
+    starts: int = 1
+    seed: int = 0
+    where: Where = field(default=_NOWHERE, compare=False)
+
+    def parameters_of(self, variant: str) -> tuple[TuneParameter, ...]:
+        return dict(self.parameters).get(variant, ())
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A validated scenario file (structure only; variables are checked on assembly)."""
 
@@ -200,6 +257,8 @@ class Scenario:
     engine_where: Where = field(default=_NOWHERE, compare=False)
     overrides: tuple[Override, ...] = ()
     figures: tuple[FigureSpec, ...] | None = None  # None: a figure per unit of what is recorded
+    tune: TuneSpec | None = None
+    parameter_overrides: tuple[Override, ...] = ()  # from the scenario's parameter_files
 
     def variant_names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.comparison())
@@ -220,7 +279,9 @@ class Scenario:
         replaced = {u.name: u for u in variant.units}
         out = [replaced.pop(u.name, u) for u in self.units]
         out += [u for u in variant.units if u.name in replaced]
-        return tuple(_overridden(u, self.overrides) for u in out)
+        # later wins: the scenario's parameter files, the variant's, then --set
+        overrides = (*self.parameter_overrides, *variant.overrides, *self.overrides)
+        return tuple(_overridden(u, overrides) for u in out)
 
 
 def _overridden(spec: UnitSpec, overrides: tuple[Override, ...]) -> UnitSpec:

@@ -1,0 +1,2 @@
+# placeholder until cosim tune writes it
+{}

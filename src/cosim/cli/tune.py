@@ -1,0 +1,90 @@
+"""`cosim tune SCENARIO.yaml`: tune each variant's free parameters by exact gradients.
+
+    cosim tune scenarios/tuned_nominal.yaml [--variant V ...] [--stop-time T] [--starts N]
+               [--evaluations N] [--json FILE] [--out DIR] [--derivative-free METHOD] [--quiet]
+
+For each variant (default: every variant with free parameters in ``tune.parameters``)
+it writes ``DIR/VARIANT.yaml``, a parameter file (``unit.parameter: value``) that a
+scenario includes with ``parameter_files:``, and ``DIR/VARIANT.json`` (or ``--json`` for a
+single variant) with variant, objective_initial, objective_final, parameters,
+evaluations, wall_s. ``--derivative-free Nelder-Mead|Powell`` also runs that method on the
+same budget and reports the evaluations it needed to reach the gradient result.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from cosim.scenario import load_scenario
+
+__all__ = ["register", "write_parameter_file"]
+
+
+def write_parameter_file(path: Path, parameters: dict[str, float], comment: str) -> Path:
+    """A parameter file: ``unit.parameter: value`` lines (repr-exact), with a comment."""
+    lines = [f"# {line}" for line in comment.splitlines()]
+    lines += [f"{name}: {value!r}" for name, value in parameters.items()]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path
+
+
+def _tune(args) -> int:
+    from cosim.tune.optimise import derivative_free, tune
+    from cosim.tune.problem import TuneError, tune_problem
+
+    scenario = load_scenario(args.scenario)
+    if scenario.tune is None:
+        raise TuneError(f"{scenario.path}: no 'tune:' section (see cosim.tune.spec)")
+    tuned = [v for v, params in scenario.tune.parameters if params]
+    variants = args.variant or tuned
+    for v in variants:
+        if v not in scenario.variant_names():
+            raise TuneError(f"{scenario.path}: no variant {v!r}; variants: {', '.join(scenario.variant_names())}")
+    if args.json and len(variants) != 1:
+        raise TuneError("--json names one file: give one --variant")
+    out = Path(args.out) if args.out else Path("results") / f"{scenario.name}-tune"
+    for v in variants:
+        problem = tune_problem(scenario, v, args.stop_time)
+        result = tune(problem, args.starts, args.evaluations)
+        doc = result.as_json()
+        if args.derivative_free:
+            doc["derivative_free"] = derivative_free(problem, result.objective_final,
+                                                     args.evaluations or scenario.tune.evaluations,
+                                                     args.derivative_free)
+        comment = (f"cosim tune {scenario.path} --variant {v}: objective {result.objective_initial:.6g} -> "
+                   f"{result.objective_final:.6g} in {result.evaluations} evaluations")
+        write_parameter_file(out / f"{v}.yaml", result.parameters, comment)
+        path = Path(args.json) if args.json else out / f"{v}.json"
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+        if not args.quiet:
+            values = ", ".join(f"{k} = {x:.6g}" for k, x in result.parameters.items())
+            print(f"{v}: objective {result.objective_initial:.6g} -> {result.objective_final:.6g} "
+                  f"({result.evaluations} evaluations, {result.wall_s:.1f} s): {values}")
+            if args.derivative_free:
+                d = doc["derivative_free"]
+                reached = (f"reached it after {d['reached_after']} evaluations" if d["reached_after"]
+                           else f"did not reach it in {d['evaluations']} (best {d['best']:.6g})")
+                print(f"  {d['method']} (no gradients): {reached}", file=sys.stdout)
+    if not args.quiet:
+        print(f"parameter files in {out}/")
+    return 0
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser("tune", help="tune controller gains by gradient through the closed loop",
+                              description=__doc__.split("\n\n")[0])
+    p.add_argument("scenario", help="scenario YAML file with a tune: section")
+    p.add_argument("--variant", action="append", metavar="V", help="tune this variant (repeatable; default: all tuned)")
+    p.add_argument("--stop-time", type=float, metavar="T", help="tune on [start_time, T] (s)")
+    p.add_argument("--starts", type=int, metavar="N", help="starts (default: the section's)")
+    p.add_argument("--evaluations", type=int, metavar="N", help="evaluations per start (default: the section's)")
+    p.add_argument("--json", metavar="FILE", help="result JSON for a single variant")
+    p.add_argument("--out", metavar="DIR", help="folder for the parameter files (default results/<name>-tune)")
+    p.add_argument("--derivative-free", choices=("Nelder-Mead", "Powell"),
+                   help="also run this derivative-free method on the same budget")
+    p.add_argument("--quiet", action="store_true", help="print errors only")
+    p.set_defaults(func=_tune)
