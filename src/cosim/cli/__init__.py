@@ -23,6 +23,7 @@ SUBCOMMANDS = (
     "cosim.cli.run",
     "cosim.cli.regress",
     "cosim.cli.linearize",
+    "cosim.cli.sweep",
 )
 
 

@@ -74,6 +74,7 @@ _TOP = (
     "record",
     "variants",
     "metrics",
+    "sweep",  # read by cosim.sweep.spec; a scenario run ignores it
 )
 _UNIT = ("component", "fmu", "options", "parameters", "inputs", "backend")
 

@@ -1,0 +1,124 @@
+"""The runs of a sweep, fixed up front from the seed: what each run sets, and its id.
+
+:func:`design` draws every value in the driver before anything runs, so the table does
+not depend on how many workers there are or in which order they finish:
+
+* one matrix of uniforms ``U`` (samples x random parameters) from
+  ``numpy.random.default_rng(seed)``, filled row by row, so the first N rows are the
+  same for any sample count (``--samples 500`` after 250 keeps the first 250 runs);
+* each random parameter maps its column through its inverse CDF
+  (:mod:`cosim.sweep.spec`), ``relative`` ones around the variant's nominal value;
+* the same draws serve every variant and every grid point (common random numbers:
+  the controllers are compared on the same plants, the grid points on the same draws);
+* grids give the full factorial in declaration order; run ``sample`` index
+  ``grid_point * samples + draw``.
+
+A run's id is the SHA-256 (first 16 hex digits) of the scenario file's bytes, the
+variant and the ``unit.parameter=repr(value)`` settings, so rerunning a sweep skips what
+is done and a changed scenario file runs again. ``repr`` of a float round-trips, so
+``cosim run FILE --variant V --set unit.parameter=VALUE`` with a row's printed values
+sets exactly the values the sweep ran.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from cosim.scenario.assembly import assemble
+from cosim.scenario.located import Problem, ScenarioError
+from cosim.scenario.schema import Scenario
+from cosim.sweep.spec import SweepSpec
+
+__all__ = ["Run", "run_id", "sweep_variants", "nominal_values", "design"]
+
+
+@dataclass(frozen=True)
+class Run:
+    """One run: a variant with ``values`` (``unit.parameter`` -> value) set."""
+
+    run_id: str
+    variant: str
+    sample: int
+    values: tuple[tuple[str, float], ...]
+
+    def settings(self) -> dict[str, float]:
+        return dict(self.values)
+
+    def set_args(self) -> tuple[str, ...]:
+        """The ``--set`` arguments that reproduce this run with ``cosim run``."""
+        return tuple(f"{name}={value!r}" for name, value in self.values)
+
+
+def run_id(fingerprint: str, variant: str, values) -> str:
+    text = "\n".join([fingerprint, variant, *(f"{n}={float(v)!r}" for n, v in values)])
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def sweep_variants(scenario: Scenario, spec: SweepSpec) -> tuple[str, ...]:
+    """The variants the sweep covers (``sweep.variants`` or all), checked."""
+    names = scenario.variant_names()
+    for v in spec.variants:
+        if v not in names:
+            raise ScenarioError(Problem(spec.variants_where, f"no variant {v!r}; variants: {', '.join(names)}"))
+    return spec.variants or names
+
+
+def nominal_values(scenario: Scenario, variant: str, spec: SweepSpec) -> dict[str, float]:
+    """Each swept parameter's value in ``variant`` without the sweep (the file's value or
+    the unit's default), after checking that it is a parameter of that unit, that no
+    initial link overwrites it and that every band's signals are recorded."""
+    a = assemble(scenario, scenario.variant(variant))
+    try:
+        units = {u.name: (u, values) for u, values in zip(a.units, a.start_values)}
+        initial = {str(link.target) for link in a.initial_links}
+        out = {}
+        for p in spec.parameters:
+            unit, values = units.get(p.target.unit, (None, None))
+            var = unit.variables.get(p.target.variable) if unit is not None else None
+            if unit is None:
+                why = f"no component called {p.target.unit!r} in variant {variant!r}"
+            elif var is None or var.causality != "parameter":
+                why = f"{p.target.unit} has no parameter {p.target.variable!r} (variant {variant!r})"
+            elif p.name in initial:
+                why = "set at the start by an initial link; sweeping it would change nothing"
+            else:
+                why = None
+            if why:
+                raise ScenarioError(Problem(p.where, why))
+            nominal = values.get(p.target.variable, var.start)
+            if nominal is None and p.relative:
+                raise ScenarioError(Problem(p.where, "relative needs a nominal value, and the unit gives none"))
+            out[p.name] = float(nominal) if nominal is not None else float("nan")
+        recorded = set(a.schedule.record_names)
+        for b in spec.bands:
+            missing = [s for s in b.expression.signals if s not in recorded]
+            if missing:
+                raise ScenarioError(Problem(b.where, f"signal {missing[0]} is not recorded (add it to record:)"))
+        return out
+    finally:
+        a.close()
+
+
+def design(scenario: Scenario, spec: SweepSpec) -> list[Run]:
+    """Every run of the sweep, variant by variant (see the module docstring)."""
+    variants = sweep_variants(scenario, spec)
+    grids, random = spec.grids, spec.random
+    samples = spec.samples if spec.samples is not None else 1
+    U = np.random.default_rng(spec.seed).random((samples, len(random)))
+    U[U == 0.0] = 0.5**54  # the inverse normal CDF of 0 is -inf
+    points = list(itertools.product(*(p.distribution.values for p in grids)))
+    runs = []
+    for variant in variants:
+        nominal = nominal_values(scenario, variant, spec)
+        drawn = {p.name: p.distribution.draw(U[:, j], nominal[p.name]) for j, p in enumerate(random)}
+        for g, point in enumerate(points):
+            fixed = dict(zip((p.name for p in grids), point))
+            for s in range(samples):
+                by_name = {**fixed, **{n: float(col[s]) for n, col in drawn.items()}}
+                values = tuple((p.name, float(by_name[p.name])) for p in spec.parameters)
+                runs.append(Run(run_id(spec.fingerprint, variant, values), variant, g * samples + s, values))
+    return runs

@@ -1,0 +1,146 @@
+"""Running a sweep on Dask distributed: batches of runs as tasks, results as they come.
+
+:func:`run_sweep` draws the design (:mod:`cosim.sweep.design`), drops the runs already
+in the results folder, cuts the rest into tasks (``batch`` runs of one variant each,
+fixed before anything runs) and submits them to a Dask cluster: a ``LocalCluster`` of
+``workers`` processes with one thread each, or the scheduler at ``scheduler``
+(``tcp://HOST:PORT``; its workers need this package installed and the scenario's FMU
+paths readable). Results are added to the :class:`~cosim.sweep.results.ResultsStore` as
+each task finishes and written every ``flush_every`` seconds and at the end (also on
+Ctrl-C).
+
+Failures: a failed run is a failed row (see :mod:`cosim.sweep.tasks`) and the sweep goes
+on. A task whose worker dies is retried once on another worker (the local cluster's
+scheduler is started with ``allowed-failures = 1``; a task that raises is resubmitted
+once, ``retries=1``); after that its runs are failed rows whose message starts with
+:data:`~cosim.sweep.results.LOST`, tried again by the next rerun.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Sequence
+
+from cosim.scenario.schema import Scenario
+from cosim.sweep.design import Run, design, sweep_variants
+from cosim.sweep.results import LOST, ResultsStore
+from cosim.sweep.spec import SweepSpec
+from cosim.sweep.tasks import FAILED, RunResult, run_task, uses_fused
+
+__all__ = ["SweepRun", "run_sweep", "tasks_of", "metric_names", "DEFAULT_WORKERS"]
+
+DEFAULT_WORKERS = 2
+#: runs per task on the fused engine (one run_batch call) and on the others
+FUSED_BATCH, OTHER_BATCH = 25, 2
+
+
+@dataclass(frozen=True)
+class SweepRun:
+    """What :func:`run_sweep` did: the design, the store, how many ran now."""
+
+    runs: tuple[Run, ...]
+    store: ResultsStore
+    executed: int
+    skipped: int
+    wall_time: float
+
+
+def metric_names(scenario: Scenario) -> tuple[str, ...]:
+    """The metric columns: the keys of :func:`~cosim.report.metrics.metric_row` for
+    this scenario, from a two-step run of the first variant on the Python loop (cheap,
+    and right whatever the metrics are)."""
+    import dataclasses
+
+    from cosim.report.metrics import metric_row
+    from cosim.scenario import run_variant
+
+    v = scenario.comparison()[0]
+    short = dataclasses.replace(scenario, stop_time=scenario.start_time + 2 * scenario.step_size,
+                                engine="python", backend="inprocess")
+    return tuple(metric_row(scenario.metrics, run_variant(short, v).recording))
+
+
+def tasks_of(runs: Sequence[Run], fused: dict[str, bool], batch: int | None = None) -> list[list[Run]]:
+    """``runs`` cut into tasks: consecutive runs of one variant, ``batch`` at most."""
+    out: list[list[Run]] = []
+    for r in runs:
+        size = batch or (FUSED_BATCH if fused[r.variant] else OTHER_BATCH)
+        if out and out[-1][0].variant == r.variant and len(out[-1]) < size:
+            out[-1].append(r)
+        else:
+            out.append([r])
+    return out
+
+
+def _client(scheduler: str | None, workers: int):
+    import dask
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler, timeout="30s"), None
+    # a task whose worker dies is rescheduled once, then fails with KilledWorker
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR)
+    return Client(cluster), cluster
+
+
+def run_sweep(scenario: Scenario, spec: SweepSpec, out: Path, *, scheduler: str | None = None,
+              workers: int = DEFAULT_WORKERS, batch: int | None = None, flush_every: float = 2.0,
+              progress: Callable[[int, int, int], None] | None = None,
+              task: Callable = run_task) -> SweepRun:
+    """Run the sweep into ``out`` (see the module docstring). ``progress(done, failed,
+    total)`` is called as results arrive; ``task`` is the worker function (a test may
+    wrap :func:`~cosim.sweep.tasks.run_task`)."""
+    t0 = time.perf_counter()
+    runs = tuple(design(scenario, spec))
+    variants = sweep_variants(scenario, spec)
+    store = ResultsStore(out, [p.name for p in spec.parameters], metric_names(scenario),
+                         [b.name for b in spec.bands], variants)
+    done = store.done()
+    todo = [r for r in runs if r.run_id not in done]
+    skipped = len(runs) - len(todo)
+    n_failed = sum(1 for r in runs if r.run_id in done and store.rows[r.run_id]["status"] == FAILED)
+    if progress is not None:
+        progress(skipped, n_failed, len(runs))
+    if not todo:
+        return SweepRun(runs, store, 0, skipped, time.perf_counter() - t0)
+    fused = {v: uses_fused(scenario, v) for v in variants}
+    groups = tasks_of(todo, fused, batch)
+    finished = skipped
+    client, cluster = _client(scheduler, workers)
+    try:
+        from distributed import as_completed
+
+        futures = {}
+        for i, group in enumerate(groups):
+            f = client.submit(task, scenario, spec.fingerprint, group[0].variant, group, spec.bands,
+                              fused[group[0].variant], retries=1, pure=False, key=f"sweep-{i}-{group[0].run_id}")
+            futures[f] = group
+        last = time.perf_counter()
+        for f in as_completed(list(futures)):
+            group = futures.pop(f)
+            try:
+                results: list[RunResult] = f.result()
+            except Exception as exc:  # the task failed twice, or its worker died twice
+                why = f"{LOST} (twice): {type(exc).__name__}: {exc}".replace("\n", " ")
+                results = [RunResult(r.run_id, FAILED, why) for r in group]
+            f.release()
+            for r, res in zip(group, results):
+                store.add(r, res)
+                n_failed += res.status == FAILED
+            finished += len(group)
+            if progress is not None:
+                progress(finished, n_failed, len(runs))
+            if time.perf_counter() - last >= flush_every:
+                store.flush()
+                last = time.perf_counter()
+    finally:
+        store.flush()
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return SweepRun(runs, store, len(todo), skipped, time.perf_counter() - t0)
