@@ -21,22 +21,29 @@ __all__ = ["distribution_figure", "band_figure", "scatter_figures"]
 _META = {"Software": "cosim"}
 
 
-def _figure(n: int, cols: int, width: float = 11.0, height: float = 2.4):
+def _figure(n: int, cols: int, width: float = 11.0, height: float = 2.2, sharex: bool = False):
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
 
     cols = max(1, min(cols, n))
     rows = max(1, math.ceil(n / cols))
-    fig = Figure(figsize=(width, height * rows), dpi=90)
+    fig = Figure(figsize=(width, height * rows + 0.5), dpi=90)
     FigureCanvasAgg(fig)
-    axes = fig.subplots(rows, cols, squeeze=False).ravel()
+    axes = fig.subplots(rows, cols, squeeze=False, sharex=sharex).ravel()
     for ax in axes[n:]:
         ax.set_visible(False)
+    for ax in axes[:n]:
+        ax.yaxis.set_major_locator(MaxNLocator(4))
+        ax.tick_params(labelsize=7)
+        ax.grid(True, alpha=0.3)
+    # a fixed layout: tight_layout costs more than drawing on figures of many axes
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.06 / rows + 0.03, top=1 - 0.5 / (height * rows + 0.5),
+                        wspace=0.35, hspace=0.55)
     return fig, axes[:n]
 
 
 def _save(fig, path: Path) -> Path:
-    fig.tight_layout()
     fig.savefig(path, metadata=_META)
     return path
 
@@ -61,9 +68,7 @@ def distribution_figure(rows: Sequence[dict], variants: Sequence[str], metrics: 
         values = np.concatenate([d for d in data if len(d)]) if any(len(d) for d in data) else np.array([])
         if len(values) and values.min() > 0 and values.max() > 100 * values.min():
             ax.set_yscale("log")
-        ax.set_title(_label(m, units), fontsize=8)
-        ax.tick_params(labelsize=7)
-        ax.grid(True, alpha=0.3)
+        ax.set_title(_label(m, units), fontsize=8, pad=2)
     if title:
         fig.suptitle(f"{title}: distribution per variant (box 25-75 %, whiskers 5-95 %)", fontsize=9)
     return _save(fig, path)
@@ -72,7 +77,7 @@ def distribution_figure(rows: Sequence[dict], variants: Sequence[str], metrics: 
 def band_figure(series: Mapping[str, Mapping[str, np.ndarray]], time: np.ndarray, path: Path,
                 title: str = "") -> Path:
     """``series[band][variant]``: runs x points."""
-    fig, axes = _figure(len(series), 1, 9.0, 3.0)
+    fig, axes = _figure(len(series), 1, 9.0, 3.0, sharex=True)
     for ax, (band, by_variant) in zip(axes, series.items()):
         for v, s in by_variant.items():
             if not len(s):
@@ -81,11 +86,10 @@ def band_figure(series: Mapping[str, Mapping[str, np.ndarray]], time: np.ndarray
             line, = ax.plot(time[:s.shape[1]], med, lw=0.9, label=f"{v} (median, {len(s)} runs)")
             ax.fill_between(time[:s.shape[1]], lo, hi, color=line.get_color(), alpha=0.2, lw=0)
         ax.set_ylabel(band, fontsize=8)
-        ax.set_xlabel("t (s)")
-        ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7, loc="upper left")
+    axes[-1].set_xlabel("t (s)")
     if title:
-        axes[0].set_title(f"{title}: median and 5-95 % over the runs", fontsize=9)
+        fig.suptitle(f"{title}: median and 5-95 % over the runs", fontsize=9)
     return _save(fig, path)
 
 
@@ -94,13 +98,11 @@ def scatter_figures(rows: Sequence[dict], variants: Sequence[str], parameters: S
                     title: str = "") -> list[Path]:
     out = []
     for p in parameters:
-        fig, axes = _figure(len(metrics), 4)
+        fig, axes = _figure(len(metrics), 4, sharex=True)
         for ax, m in zip(axes, metrics):
-            for v in variants:
-                ax.scatter(_ok(rows, v, p), _ok(rows, v, m), s=3, label=v, rasterized=True)
-            ax.set_title(_label(m, units), fontsize=8)
-            ax.tick_params(labelsize=6)
-            ax.grid(True, alpha=0.3)
+            for v in variants:  # plot with markers: the same picture as scatter, faster
+                ax.plot(_ok(rows, v, p), _ok(rows, v, m), ".", ms=2, label=v)
+            ax.set_title(_label(m, units), fontsize=8, pad=2)
         axes[0].legend(fontsize=6, markerscale=3)
         fig.suptitle(f"{title}: metrics against {p}" if title else f"metrics against {p}", fontsize=9)
         out.append(_save(fig, folder / f"scatter_{p}.png"))
