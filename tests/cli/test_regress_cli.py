@@ -8,6 +8,7 @@ from pathlib import Path
 import pytest
 
 from cosim.cli import main
+from cosim.sweep import is_sweep_file
 from cosim.cli.regress import DEFAULT_TOLERANCES
 from cosim.scenario import load_scenario
 from scenario_yaml import tracking_connections, write_scenario
@@ -95,7 +96,7 @@ def test_project_baselines_hold(capsys):
     # The regression CI runs: every baseline in scenarios/baselines, 10 s at h = 1 ms each.
     assert main(["regress", "--quiet"]) == 0, capsys.readouterr().err
     folder = ROOT / "scenarios"
-    scenarios = {load_scenario(p).name: p.resolve() for p in folder.glob("*.yaml")}
+    scenarios = {load_scenario(p).name: p.resolve() for p in folder.glob("*.yaml") if not is_sweep_file(p)}
     baselines = {p.stem: p for p in (folder / "baselines").glob("*.json")}
     assert scenarios and set(scenarios) == set(baselines)  # each scenario has one, and vice versa
     for name, path in baselines.items():

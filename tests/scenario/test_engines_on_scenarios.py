@@ -10,10 +10,12 @@ import numpy as np
 import pytest
 
 from cosim.scenario import load_scenario, run_variant
+from cosim.sweep import is_sweep_file
 
 pytestmark = pytest.mark.needs_cc
 
-SCENARIOS = sorted((Path(__file__).resolve().parents[2] / "scenarios").glob("*.yaml"))
+SCENARIOS = sorted(p for p in (Path(__file__).resolve().parents[2] / "scenarios").glob("*.yaml")
+                   if not is_sweep_file(p))  # a sweep file names one of these
 
 
 def _cases():
