@@ -92,6 +92,7 @@ _TOP = (
     "figures",
     "tune",
     "parameter_files",
+    "sweep",  # read by cosim.sweep.spec; a scenario run ignores it
 )
 _UNIT = ("component", "fmu", "options", "parameters", "inputs", "backend")
 
