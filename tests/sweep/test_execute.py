@@ -53,7 +53,7 @@ def test_one_or_two_workers_give_the_same_table(tiny):
     rows = a.to_pylist()
     assert {r["status"] for r in rows} == {"ok"} and all(r["end_time"] == 0.5 for r in rows)
     assert [r["variant"] for r in rows] == ["pd"] * 6 + ["cmac_smc"] * 6
-    assert all(r["A.mse"] > 0 for r in rows)
+    assert all(r["mse_A"] > 0 for r in rows)
 
 
 def test_a_row_is_reproduced_by_cosim_run_with_its_values(tiny, tmp_path):

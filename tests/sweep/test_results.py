@@ -13,13 +13,13 @@ from cosim.sweep.tasks import RunResult
 
 
 def _store(folder):
-    return ResultsStore(folder, ["plant.m1"], ["A.mse"], ["abs_e_A"], ["pd", "rbf"])
+    return ResultsStore(folder, ["plant.m1"], ["mse_A"], ["abs_e_A"], ["pd", "rbf"])
 
 
 def _add(store, variant, sample, status="ok", message=""):
     run = Run(f"{variant}{sample}", variant, sample, (("plant.m1", 0.06 + sample * 1e-3),))
     bands = {"abs_e_A": np.arange(3, dtype=np.float32) * sample} if status == "ok" else {}
-    store.add(run, RunResult(run.run_id, status, message, 0.5, {"A.mse": 1e-6 * sample} if bands else {}, bands))
+    store.add(run, RunResult(run.run_id, status, message, 0.5, {"mse_A": 1e-6 * sample} if bands else {}, bands))
     return run
 
 
@@ -31,8 +31,8 @@ def test_rows_are_sorted_by_variant_then_sample_whatever_the_arrival(tmp_path):
     s.flush()
     rows = pq.read_table(tmp_path / "runs.parquet").to_pylist()
     assert [(r["variant"], r["sample"]) for r in rows] == [("pd", 0), ("pd", 1), ("pd", 2), ("rbf", 0), ("rbf", 1)]
-    assert list(rows[0]) == ["run_id", "variant", "sample", "status", "message", "end_time", "plant.m1", "A.mse"]
-    assert math.isnan(rows[1]["A.mse"]) and rows[1]["message"] == "plant: step failed"
+    assert list(rows[0]) == ["run_id", "variant", "sample", "status", "message", "end_time", "plant.m1", "mse_A"]
+    assert math.isnan(rows[1]["mse_A"]) and rows[1]["message"] == "plant: step failed"
     bands = pq.read_table(tmp_path / "bands.parquet").to_pylist()
     assert [b["run_id"] for b in bands] == ["pd0", "pd2", "rbf0", "rbf1"]  # failed runs have none
     assert bands[1]["abs_e_A"] == [0.0, 2.0, 4.0]
@@ -71,4 +71,4 @@ def test_a_folder_with_another_sweeps_table_is_refused(tmp_path):
     _add(s, "pd", 0)
     s.flush()
     with pytest.raises(ResultsError, match=r"runs.parquet holds another sweep .*use another --out"):
-        ResultsStore(tmp_path, ["plant.m2"], ["A.mse"], ["abs_e_A"], ["pd"])
+        ResultsStore(tmp_path, ["plant.m2"], ["mse_A"], ["abs_e_A"], ["pd"])

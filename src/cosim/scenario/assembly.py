@@ -148,6 +148,10 @@ def system_problems(
             continue
         if units[ls.link.source.unit].output_dependencies.get(ls.link.source.variable):
             problems.append(Problem(ls.where, f"{ls.link.source} depends on inputs; an initial link needs an output that does not"))
+    for o in (*scenario.parameter_overrides, *variant.overrides, *scenario.overrides):
+        if o.target.unit not in specs:
+            problems.append(Problem(o.where, f"no component called {o.target.unit!r} in variant "
+                                             f"{variant.name!r} (components: {', '.join(specs)})"))
     for name, spec in specs.items():
         unit = units[name]
         for pname, value in spec.parameters:

@@ -49,18 +49,9 @@ class SweepRun:
 
 
 def metric_names(scenario: Scenario) -> tuple[str, ...]:
-    """The metric columns: the keys of :func:`~cosim.report.metrics.metric_row` for
-    this scenario, from a two-step run of the first variant on the Python loop (cheap,
-    and right whatever the metrics are)."""
-    import dataclasses
-
-    from cosim.report.metrics import metric_row
-    from cosim.scenario import run_variant
-
-    v = scenario.comparison()[0]
-    short = dataclasses.replace(scenario, stop_time=scenario.start_time + 2 * scenario.step_size,
-                                engine="python", backend="inprocess")
-    return tuple(metric_row(scenario.metrics, run_variant(short, v).recording))
+    """The metric columns: the scenario's metrics, in definition order (the keys of
+    :func:`~cosim.report.metrics.metric_row`)."""
+    return scenario.metrics.names()
 
 
 def tasks_of(runs: Sequence[Run], fused: dict[str, bool], batch: int | None = None) -> list[list[Run]]:

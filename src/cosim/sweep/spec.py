@@ -37,7 +37,7 @@ import yaml
 from scipy.special import ndtr, ndtri
 
 from cosim.master.schedule import Endpoint
-from cosim.report.expressions import Expression, ExpressionError, parse_expression
+from cosim.signals.expressions import Expression, ExpressionError, parse_expression
 from cosim.scenario.loader import load_scenario, parse_endpoint
 from cosim.scenario.located import NodeReader, Problem, ScenarioError, Where, compose_file
 from cosim.scenario.schema import Scenario

@@ -21,10 +21,18 @@ PERCENTILES = (5, 25, 50, 75, 95)
 
 
 def metric_units(scenario: Scenario, names: Sequence[str]) -> dict[str, str]:
-    """The unit of each metric column (the one place that knows where units come from)."""
-    from cosim.report.metrics import _UNITS
+    """The unit of each metric column: the scenario's metric definitions with the units
+    of the signals they read (from a two-step run of the first variant)."""
+    import dataclasses
 
-    return {n: _UNITS.get(n.rsplit(".", 1)[-1], "") for n in names}
+    from cosim.report.metrics import metric_units as units_of
+    from cosim.scenario import run_variant
+
+    v = scenario.comparison()[0]
+    short = dataclasses.replace(scenario, stop_time=scenario.start_time + 2 * scenario.step_size,
+                                engine="python", backend="inprocess")
+    units = units_of(scenario.metrics, run_variant(short, v).signal_units)
+    return {n: units.get(n, "") for n in names}
 
 
 @dataclass(frozen=True)

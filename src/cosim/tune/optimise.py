@@ -43,12 +43,14 @@ class TuneResult:
     cases: dict[str, float] = field(default_factory=dict)
     gradient_norm: float = float("nan")
     method: str = ""
+    feasible: bool = True
 
     def as_json(self) -> dict:
         return {"variant": self.variant, "objective_initial": self.objective_initial,
                 "objective_final": self.objective_final, "parameters": self.parameters,
                 "evaluations": self.evaluations, "wall_s": round(self.wall_s, 3),
                 "method": self.method, "cases": self.cases, "gradient_norm": self.gradient_norm,
+                "feasible": self.feasible,
                 "starts": self.starts}
 
 
@@ -66,6 +68,7 @@ class _Counted:
 
     def __init__(self, problem: TuneProblem, budget: int, gradient: bool = True):
         self.scale = _scales(problem)
+        self.g_lo, self.g_hi = problem.constraint_bounds()
         self.fn = problem.function() if gradient else problem.forward()
         self.gradient = gradient
         self.budget = budget
@@ -86,7 +89,9 @@ class _Counted:
         ok = not failed.any() and np.isfinite(J)
         value = J if ok else FAILED_OBJECTIVE
         self.trace.append(value)
-        if ok and value < self.best[0]:
+        tol = 1e-6 * np.maximum(1.0, np.abs(g))
+        feasible = bool(np.all(g >= self.g_lo - tol) and np.all(g <= self.g_hi + tol))
+        if ok and feasible and value < self.best[0]:  # the best point that holds the constraints
             self.best = (value, z.copy(), (J_cases, g))
         if not self.gradient:
             return value
@@ -159,7 +164,8 @@ def tune(problem: TuneProblem, starts: int | None = None, evaluations: int | Non
                         "evaluations": f.n, "message": message})
         if f.best[0] < best[0]:
             best = f.best
-    if best[1] is None or not np.isfinite(best[0]):
+    feasible = bool(best[1] is not None and np.isfinite(best[0]))
+    if not feasible:  # no point held the constraints (or every run failed): report the start
         best = (initial, z0, None)
     final = _Counted(problem, 1)
     J, dJ = final(final.y_of(best[1]))
@@ -173,7 +179,7 @@ def tune(problem: TuneProblem, starts: int | None = None, evaluations: int | Non
     gnorm = float(np.linalg.norm(dJ[free])) if free.any() else 0.0
     return TuneResult(problem.variant, float(initial), float(J),
                       dict(zip(problem.names, problem.p_of(best[1]).tolist())), total,
-                      time.perf_counter() - t0, records, cases, gnorm, method)
+                      time.perf_counter() - t0, records, cases, gnorm, method, feasible)
 
 
 def derivative_free(problem: TuneProblem, target: float, evaluations: int, method: str = "Nelder-Mead",
