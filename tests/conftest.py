@@ -1,5 +1,8 @@
 """Shared test configuration: the ``needs_cc`` marker skips where no C compiler exists
-(the same rule as building: :func:`cosim.fmu.build.have_c_compiler`)."""
+(the same rule as building: :func:`cosim.fmu.build.have_c_compiler`); FMUs built by the
+tests go to a temporary folder (``COSIM_FMU_DIR``), never into the checkout's fmus/."""
+
+import os
 
 import pytest
 
@@ -13,3 +16,14 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "needs_cc" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.fixture(autouse=True, scope="session")
+def _fmus_outside_the_checkout(tmp_path_factory):
+    old = os.environ.get("COSIM_FMU_DIR")
+    os.environ["COSIM_FMU_DIR"] = str(tmp_path_factory.mktemp("fmus"))
+    yield
+    if old is None:
+        os.environ.pop("COSIM_FMU_DIR", None)
+    else:
+        os.environ["COSIM_FMU_DIR"] = old

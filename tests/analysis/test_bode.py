@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-fivebar = pytest.importorskip("cosim.components.fivebar")
+from cosim.components import fivebar
 from cosim.analysis.bode import DEFAULT_POSES, frequency_responses, main  # noqa: E402
 
 

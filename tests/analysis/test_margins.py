@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-pytest.importorskip("cosim.components.fivebar")
+import cosim.components.fivebar  # noqa: F401  (fails loudly if the plant cannot be imported)
 from cosim.analysis import margins as mg  # noqa: E402
 from cosim.components import load  # noqa: E402
 

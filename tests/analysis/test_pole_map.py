@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-fivebar = pytest.importorskip("cosim.components.fivebar")
+from cosim.components import fivebar
 from cosim.analysis.pole_map import main, pole_map  # noqa: E402
 
 

@@ -5,7 +5,7 @@ import csv
 import numpy as np
 import pytest
 
-pytest.importorskip("cosim.components.fivebar")
+import cosim.components.fivebar  # noqa: F401  (fails loudly if the plant cannot be imported)
 from cosim.analysis.singularity_map import main, singularity_map  # noqa: E402
 from cosim.components.fivebar import FiveBarParameters  # noqa: E402
 

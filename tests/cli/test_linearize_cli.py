@@ -7,7 +7,7 @@ import pytest
 
 from cosim.cli import main
 
-fivebar = pytest.importorskip("cosim.components.fivebar")
+from cosim.components import fivebar
 
 
 def test_default_pose_prints_matrices_poles_and_ranks(capsys):

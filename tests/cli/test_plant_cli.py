@@ -43,10 +43,17 @@ def test_bad_input_is_one_line_error(tmp_path, capsys, argv, words):
     assert not (tmp_path / "fivebar.png").exists()
 
 
-def test_simulation_is_deterministic():
+def test_simulation_is_deterministic_across_processes(tmp_path):
+    """The same open-loop run in this process and in a fresh interpreter: the same bits."""
+    import subprocess
+    import sys
+
     a = simulate_open_loop(FiveBarParameters(), (0.05, 0.1, 0.0, 0.0), 0.2)
-    b = simulate_open_loop(FiveBarParameters(), (0.05, 0.1, 0.0, 0.0), 0.2)
-    assert np.array_equal(a.states, b.states)
+    code = ("import numpy as np, sys; from cosim.components.fivebar.demo import simulate_open_loop; "
+            "from cosim.components.fivebar import FiveBarParameters; "
+            "np.save(sys.argv[1], simulate_open_loop(FiveBarParameters(), (0.05, 0.1, 0.0, 0.0), 0.2).states)")
+    subprocess.run([sys.executable, "-c", code, str(tmp_path / "b.npy")], check=True)
+    assert np.array_equal(a.states, np.load(tmp_path / "b.npy"))
 
 
 def test_default_torques_hold_the_initial_pose_against_gravity(tmp_path, capsys):

@@ -130,3 +130,33 @@ def test_default_tolerances_are_read_only():
     with pytest.raises(TypeError):
         DEFAULT_TOLERANCES["total_variation_rate"]["rel"] = 1.0
     assert DEFAULT_TOLERANCES["default"]["rel"] == 1e-6
+
+
+def test_a_changed_gain_fails_naming_the_metrics_that_moved(tmp_path, capsys):
+    """The simulation itself changes (PD's Kd in the file, not the baseline's numbers)."""
+    s, b = _setup(tmp_path)
+    assert main(["regress", str(s), "--baselines", str(b), "--update", "--quiet"]) == 0
+    s.write_text(s.read_text().replace("{component: pd, parameters: {Kp: 20}}",
+                                       "{component: pd, parameters: {Kp: 20, Kd: 0.6}}"))
+    assert main(["regress", str(s), "--baselines", str(b)]) == 1
+    captured = capsys.readouterr()
+    err = captured.err.strip().splitlines()
+    assert err and all(line.startswith("cosim: regress: tiny / pd_soft / ") for line in err)
+    assert any(" / mse_A: " in line and "tolerance rel 1e-06" in line for line in err)
+    assert "FAIL tiny: 2 variants" in captured.out  # pd itself did not move
+
+
+@pytest.mark.parametrize("text, message", [
+    ('{"scenario": "../tiny.yaml", "metrics": ', "tiny.json:1: malformed baseline JSON"),
+    ('{"scenario": "../tiny.yaml"}', "tiny.json: baseline has no 'metrics' key"),
+    ('[1, 2]', "tiny.json: a baseline is a JSON object"),
+    ('{"scenario": "../tiny.yaml", "metrics": {"variants": {"pd": {"values": {"mse_A": "x"}}}}}',
+     "tiny.json: metrics.variants.pd.values.mse_A: expected a number or null, got 'x'"),
+])
+def test_malformed_or_incomplete_baselines_are_one_line(tmp_path, capsys, text, message):
+    s, b = _setup(tmp_path)
+    b.mkdir()
+    (b / "tiny.json").write_text(text)
+    assert main(["regress", str(s), "--baselines", str(b)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("cosim: error: ") and message in err[0], err

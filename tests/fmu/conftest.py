@@ -57,11 +57,7 @@ def open_fmu(tmp_path):
 
 @pytest.fixture(scope="session")
 def fivebar_fmu(tmp_path_factory):
-    """The plant FMU built once per session (skips while the plant package is missing)."""
-    import importlib.util
-
-    if importlib.util.find_spec("cosim.components.fivebar") is None:
-        pytest.skip("cosim.components.fivebar does not exist yet")
+    """The plant FMU built once per session."""
     from cosim.components import load
     from cosim.fmu import build_fmu
 

@@ -188,3 +188,38 @@ def test_parameters_that_break_the_chain_fail_at_initialization(open_fmu, fiveba
     _init(fmu, vr, START)
     fmu.doStep(0.0, 1e-3)
     assert np.isfinite(fmu.getReal([vr["x"], vr["y"]])).all()
+
+
+def test_after_leaving_its_workspace_the_fmu_holds_refuses_and_resets(open_fmu, fivebar_fmu, plant):
+    """No torque under gravity: the arm falls into the stretched pose (about 0.7 s from
+    this start) and the step is refused. The FMU then holds the state at the start of the
+    failed step (the in-process plant's, exactly), hands out no NaN, refuses to step
+    again, and fmi2Reset brings it back."""
+    start = {"q1_0": 1.9, "q2_0": 1.2}
+    fmu, log, vr = open_fmu(fivebar_fmu)
+    _init(fmu, vr, start)
+    p = _parameters(plant, start)
+    x = plant.initial_state(p)
+    h, k, u = 1e-3, 0, [0.0, 0.0, 0.0, 0.0]
+    y_vr = [vr[n] for n in OUTPUTS]
+    with pytest.raises(FMICallException):
+        while k < 5000:
+            fmu.doStep(k * h, h)
+            for ts, hs in substep_times(k * h, h, plant.max_step):
+                x = plant.step(ts, x, u, p, hs)
+            k += 1
+    assert 100 < k < 5000, k  # failed mid-run, at step k
+    assert "step" in log[-1][1] and ("singular" in log[-1][1] or "close" in log[-1][1]), log[-1]
+    held = np.array(fmu.getReal(y_vr))
+    expected = np.array(plant.output(k * h, x, u, p)).ravel()
+    assert np.all(np.isfinite(held)) and np.array_equal(held, expected)
+    with pytest.raises(FMICallException):
+        fmu.doStep(k * h, h)
+    assert "not allowed in state Error" in log[-1][1]
+    fmu.reset()
+    _init(fmu, vr, start)
+    fmu.doStep(0.0, h)
+    x0 = plant.initial_state(p)
+    for ts, hs in substep_times(0.0, h, plant.max_step):
+        x0 = plant.step(ts, x0, u, p, hs)
+    assert np.array_equal(np.array(fmu.getReal(y_vr)), np.array(plant.output(h, x0, u, p)).ravel())

@@ -16,14 +16,13 @@ OUTPUTS = ["q1", "q2", "q3", "q4", "dq1", "dq2", "x", "y"]
 
 
 def test_libcosim_steps_the_plant_like_fmpy(fivebar_fmu):
-    libcosimpy = pytest.importorskip("libcosimpy")
+    pytest.importorskip("libcosimpy")
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
     from libcosimpy.CosimSlave import CosimLocalSlave
 
-    assert libcosimpy
     log_output_level(CosimLogLevel.WARNING)
     md = read_model_description(str(fivebar_fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}

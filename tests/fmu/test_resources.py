@@ -43,6 +43,11 @@ def test_installed_layout_uses_the_package_data(tmp_path, monkeypatch):
 
 
 def test_without_a_checkout_fmus_go_to_the_user_cache(tmp_path, monkeypatch):
+    monkeypatch.setenv("COSIM_FMU_DIR", str(tmp_path / "env"))
+    assert default_fmu_dir() == tmp_path / "env"  # the variable wins (the suite sets it)
+    monkeypatch.setenv("COSIM_FMU_DIR", "relative/ignored")
+    assert default_fmu_dir(ROOT / "src") == ROOT / "fmus"
+    monkeypatch.delenv("COSIM_FMU_DIR")
     outside = tmp_path / "empty"
     outside.mkdir()
     monkeypatch.chdir(outside)

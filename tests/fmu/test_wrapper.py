@@ -148,7 +148,9 @@ def test_status_failure_in_a_substep_names_reason_and_time(open_fmu, toy_fmus):
     assert "substep 10 of 10 (t=0.5" in text, text
     # the error state refuses to step, still answers getters, and reset recovers
     _expect_error(log, lambda: fmu.doStep(t, h), "not allowed in state Error")
-    assert abs(fmu.getReal([vr["s"]])[0]) <= 5.0  # state of the start of the failed step
+    # rolled back to the state at the start of the failed step: four whole steps from 4.0
+    assert fmu.getReal([vr["s"]])[0] == _accumulated(4.0, 1.0, 0.1, 4)
+    assert 4.7 < _accumulated(4.0, 1.0, 0.1, 4) < 5.0
     fmu.reset()
     _init(fmu, vr)
     fmu.doStep(0.0, h)

@@ -9,7 +9,7 @@ from scipy.linalg import expm
 
 from cosim.linear import Linearizer, as_nlsys, linearize, operating_point, properties
 
-fivebar = pytest.importorskip("cosim.components.fivebar")
+from cosim.components import fivebar
 
 POSES = [(1.8, 1.35), (1.9, 1.2), (1.6, 0.9), (1.5, 1.6)]
 

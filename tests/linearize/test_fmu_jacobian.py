@@ -5,8 +5,8 @@ import pytest
 
 from cosim.linear import FmuJacobianError, Linearizer, fmu_matrices, operating_point
 
-fivebar = pytest.importorskip("cosim.components.fivebar")
-build = pytest.importorskip("cosim.fmu.build")
+from cosim.components import fivebar
+from cosim.fmu import build
 
 
 @pytest.fixture(scope="module")

@@ -116,9 +116,22 @@ def _read_baseline(path: Path) -> dict:
         raise BaselineError(f"{path}: baseline not found (create it with cosim regress --update)") from None
     except json.JSONDecodeError as exc:
         raise BaselineError(f"{path}:{exc.lineno}: malformed baseline JSON: {exc.msg}") from None
+    if not isinstance(doc, dict):
+        raise BaselineError(f"{path}: a baseline is a JSON object with 'scenario' and 'metrics'")
     for key in ("scenario", "metrics"):
         if key not in doc:
             raise BaselineError(f"{path}: baseline has no {key!r} key")
+    variants = doc["metrics"].get("variants", {}) if isinstance(doc["metrics"], dict) else None
+    if not isinstance(variants, dict):
+        raise BaselineError(f"{path}: metrics.variants: expected a mapping of variants")
+    for vname, v in variants.items():
+        values = v.get("values", {}) if isinstance(v, dict) else None
+        if not isinstance(values, dict):
+            raise BaselineError(f"{path}: metrics.variants.{vname}.values: expected a mapping of metrics")
+        for m, x in values.items():
+            if x is not None and (isinstance(x, bool) or not isinstance(x, (int, float))):
+                raise BaselineError(f"{path}: metrics.variants.{vname}.values.{m}: expected a number or "
+                                    f"null, got {x!r}")
     return doc
 
 

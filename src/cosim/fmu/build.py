@@ -81,9 +81,13 @@ def user_cache_fmu_dir() -> Path:
 
 
 def default_fmu_dir(start: Path | None = None) -> Path:
-    """Where ``cosim build`` writes ``NAME.fmu``: ``fmus/`` of the project root (see
-    :func:`project_root`), or, where there is none (a regular install used outside a
-    checkout), :func:`user_cache_fmu_dir`."""
+    """Where ``cosim build`` writes ``NAME.fmu``: ``$COSIM_FMU_DIR`` when set (an absolute
+    path; the test suite points it at a temporary folder), else ``fmus/`` of the project
+    root (see :func:`project_root`), or, where there is none (a regular install used
+    outside a checkout), :func:`user_cache_fmu_dir`."""
+    env = os.environ.get("COSIM_FMU_DIR", "")
+    if env and Path(env).is_absolute():
+        return Path(env)
     try:
         return project_root(start) / "fmus"
     except FmuBuildError:

@@ -100,7 +100,8 @@ def test_learning_helps_and_switching_chatters_on_toy_plant():
     e_off, tau_off = run(C, params(beta_w=0.0, beta_m=0.0, beta_sigma=0.0, **common))
     e_on, tau_on = run(C, params(**common))
     assert rms(e_on)[0] < 0.2 * rms(e_off)[0], (rms(e_on), rms(e_off))
-    assert rms(e_on)[1] < 1.5 * rms(e_off)[1] + 1e-6, (rms(e_on), rms(e_off))
+    # joint 2 barely moves on this toy (4e-6 rad): learning must not make it worse (by 1 %)
+    assert rms(e_on)[1] <= 1.01 * rms(e_off)[1], (rms(e_on), rms(e_off))
     # Same toy loop with cmac_sd (smooth robust term): far less torque variation.
     sd = cmac_sd.component()
     _, tau_sd = run(sd, params(sd, tau_max=100.0, w_max=100.0, zeta1=0.1, zeta2=0.1))

@@ -67,13 +67,25 @@ def test_one_substep_is_too_coarse_for_the_stiff_transient():
     assert err_one > 100 * err_default
 
 
-def test_component_step_is_the_model_step_and_deterministic():
+def test_component_step_is_four_rk4_substeps_of_the_ode():
+    """The component's step against RK4 written out here in numpy over MODEL.ode (an
+    independent loop: the same formula, other code), and the derivative against the ODE."""
     comp = fb.component()
     pv = comp.default_parameters()
-    x = [1.7, 1.4, 0.4, -0.3]
+    x = np.array([1.7, 1.4, 0.4, -0.3])
     u = [0.05, -0.02, 0.001, 0.0]
-    a = np.array(comp.step(0.0, x, u, pv, H)).ravel()
-    b = np.array(MODEL.step(x, u, pv, H)).ravel()
-    assert np.array_equal(a, b)
-    assert np.array_equal(a, np.array(comp.step(0.0, x, u, pv, H)).ravel())
-    assert np.allclose(np.array(comp.derivative(0.0, x, u, pv)), np.array(MODEL.ode(x, u, pv)), rtol=0, atol=0)
+    got = np.array(comp.step(0.0, x, u, pv, H)).ravel()
+
+    def f(xi):
+        return np.array(MODEL.ode(xi, u, pv)).ravel()
+
+    xi, hs = x.copy(), H / 4
+    for _ in range(4):
+        k1 = f(xi)
+        k2 = f(xi + 0.5 * hs * k1)
+        k3 = f(xi + 0.5 * hs * k2)
+        k4 = f(xi + hs * k3)
+        xi = xi + (hs / 6) * (k1 + 2 * k2 + 2 * k3 + k4)
+    assert np.allclose(got, xi, rtol=1e-14, atol=1e-15)
+    assert not np.allclose(got, x)  # it moved
+    assert np.array_equal(np.array(comp.derivative(0.0, x, u, pv)).ravel(), f(x))
