@@ -22,6 +22,7 @@ from cosim.master.engine import ENGINE_NAMES
 from cosim.scenario.located import Where
 from cosim.scenario.overrides import COMMAND_LINE, with_overrides
 from cosim.scenario import BACKENDS, Scenario, load_scenario, run_scenario
+from cosim.scenario.execute import Interrupted
 from cosim.report import format_table, scenario_title, write_results
 
 __all__ = ["register", "ProgressBar", "RunOptionError", "apply_overrides"]
@@ -83,7 +84,15 @@ def _run(args) -> int:
     def progress(variant):
         return None if quiet else ProgressBar(f"{variant.name}")
 
-    runs = run_scenario(scenario, progress, tuple(args.variant or ()))
+    try:
+        runs = run_scenario(scenario, progress, tuple(args.variant or ()))
+    except Interrupted as stop:  # Ctrl-C: keep every variant that finished
+        print(file=sys.stderr)
+        if stop.runs:
+            write_results(scenario, stop.runs, out, figures=False, not_run=stop.not_run)
+        kept = f"kept {', '.join(r.name for r in stop.runs)} in {out}/" if stop.runs else "nothing finished"
+        print(f"cosim: interrupted: not run: {', '.join(stop.not_run)}; {kept}", file=sys.stderr)
+        return 130
     doc = write_results(scenario, runs, out, figures=not args.no_figures)
     if not quiet:
         print(format_table(doc, scenario_title(scenario)), end="")

@@ -9,7 +9,9 @@
     OUT/figures/*.png    the scenario's figures (or one per unit): every variant on shared axes
 
 The CSV and metrics files depend only on the scenario (bit-identical run to run);
-run.json also holds wall times.
+run.json also holds wall times. The folder is written whole beside ``OUT`` and swapped in
+atomically (:mod:`cosim.report.atomic`): a run killed at any moment leaves the previous
+complete folder or the new one.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ import shutil
 from pathlib import Path
 from typing import Sequence
 
+from cosim.report.atomic import staging_folder, swap_in
 from cosim.report.csv import write_csv
 from cosim.report.figures import write_figures
 from cosim.report.metrics import metrics_document, write_metrics
@@ -31,43 +34,46 @@ def scenario_title(scenario) -> str:
     return f"{scenario.name}: {scenario.description}" if scenario.description else scenario.name
 
 
-def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool = True) -> dict:
-    """Write the folder for ``runs`` of ``scenario``; returns the metrics document."""
+def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool = True,
+                  not_run: Sequence[str] = ()) -> dict:
+    """Write the folder for ``runs`` of ``scenario`` and swap it in atomically
+    (:mod:`cosim.report.atomic`); returns the metrics document. ``not_run``: variants an
+    interruption left out (listed in run.json)."""
     out = Path(out_dir)
-    if out.exists():
-        for stale in list(out.glob("*.csv")) + [out / "figures"]:
-            if stale.is_dir():
-                shutil.rmtree(stale)
-            elif stale.exists():
-                stale.unlink()
-    out.mkdir(parents=True, exist_ok=True)
-    for r in runs:
-        write_csv(r.recording, out / f"{r.name}.csv")
-    doc = metrics_document(scenario.name, runs, scenario.metrics)
-    write_metrics(doc, out / "metrics.json")
-    (out / "table.txt").write_text(format_table(doc, scenario_title(scenario)), encoding="utf-8")
-    info = {
-        "scenario": str(scenario.path),
-        "algorithm": scenario.algorithm,
-        "step_size": scenario.step_size,
-        "stop_time": scenario.stop_time,
-        "engine": scenario.engine,
-        "overrides": {str(o.target): o.value for o in scenario.overrides},
-        "variants": {
-            r.name: {
-                "label": r.label,
-                "engine": r.engine,
-                "backends": r.backends,
-                "order": list(r.order),
-                "settings": r.settings,
-                "wall_time_s": round(r.wall_time, 3),
-                "completed": r.recording.completed,
-                "failure": None if r.recording.failure is None else str(r.recording.failure),
-            }
-            for r in runs
-        },
-    }
-    (out / "run.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
-    if figures:
-        write_figures(runs, scenario.figures, out / "figures", scenario.name)
+    stage = staging_folder(out)
+    try:
+        for r in runs:
+            write_csv(r.recording, stage / f"{r.name}.csv")
+        doc = metrics_document(scenario.name, runs, scenario.metrics)
+        write_metrics(doc, stage / "metrics.json")
+        (stage / "table.txt").write_text(format_table(doc, scenario_title(scenario)), encoding="utf-8")
+        info = {
+            "scenario": str(scenario.path),
+            "algorithm": scenario.algorithm,
+            "step_size": scenario.step_size,
+            "stop_time": scenario.stop_time,
+            "engine": scenario.engine,
+            "overrides": {str(o.target): o.value for o in scenario.overrides},
+            "not_run": list(not_run),
+            "variants": {
+                r.name: {
+                    "label": r.label,
+                    "engine": r.engine,
+                    "backends": r.backends,
+                    "order": list(r.order),
+                    "settings": r.settings,
+                    "wall_time_s": round(r.wall_time, 3),
+                    "completed": r.recording.completed,
+                    "failure": None if r.recording.failure is None else str(r.recording.failure),
+                }
+                for r in runs
+            },
+        }
+        (stage / "run.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
+        if figures and runs:
+            write_figures(runs, scenario.figures, stage / "figures", scenario.name)
+        swap_in(stage, out)
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
     return doc

@@ -14,7 +14,7 @@ from cosim.master import Recording
 from cosim.scenario.assembly import assemble
 from cosim.scenario.schema import Scenario, Variant
 
-__all__ = ["VariantRun", "run_variant", "run_scenario"]
+__all__ = ["VariantRun", "run_variant", "run_scenario", "Interrupted"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -54,6 +54,16 @@ def run_variant(
                       a.schedule.order_names(), settings, a.signal_units())
 
 
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a scenario run: ``runs`` finished, ``not_run`` names the rest (the
+    variant that was running included)."""
+
+    def __init__(self, runs: tuple[VariantRun, ...], not_run: tuple[str, ...]) -> None:
+        super().__init__(f"interrupted; not run: {', '.join(not_run)}")
+        self.runs = runs
+        self.not_run = not_run
+
+
 def run_scenario(
     scenario: Scenario,
     progress: Callable[[Variant], Callable[[int, int], None] | None] | None = None,
@@ -61,10 +71,13 @@ def run_scenario(
 ) -> tuple[VariantRun, ...]:
     """Run the comparison set (or the variants named in ``only``) in order.
 
-    ``progress(variant)`` returns the per-step progress callback of that variant."""
-    runs = []
-    for v in scenario.comparison():
-        if only and v.name not in only:
-            continue
-        runs.append(run_variant(scenario, v, progress(v) if progress else None))
+    ``progress(variant)`` returns the per-step progress callback of that variant. Ctrl-C
+    raises :class:`Interrupted` with the variants that finished."""
+    todo = [v for v in scenario.comparison() if not only or v.name in only]
+    runs: list[VariantRun] = []
+    for i, v in enumerate(todo):
+        try:
+            runs.append(run_variant(scenario, v, progress(v) if progress else None))
+        except KeyboardInterrupt:
+            raise Interrupted(tuple(runs), tuple(x.name for x in todo[i:])) from None
     return tuple(runs)
