@@ -4,8 +4,8 @@ import pytest
 
 from cosim.master.engine import AUTO_ORDER, ENGINE_NAMES, EngineError, choose_engine, get_engine
 
-COMPONENTS = [("plant", True, "auto"), ("controller", True, "auto")]
-WITH_FMU = COMPONENTS + [("other", False, "auto")]
+COMPONENTS = [("plant", True, "auto", False), ("controller", True, "auto", False)]
+WITH_FMU = COMPONENTS + [("other", False, "auto", False)]
 
 
 def test_names_and_order():
@@ -21,12 +21,15 @@ def test_auto_picks_fused_for_components_then_c_then_python(monkeypatch):
 
     assert choose_engine("auto", COMPONENTS).name == "fused"
     monkeypatch.setattr(build, "find_c_compiler", lambda: "/usr/bin/cc")
-    assert choose_engine("auto", [("plant", True, "fmu")]).name == "c"  # FMUs asked for
+    assert choose_engine("auto", [("plant", True, "fmu", False)]).name == "c"  # FMUs asked for
     assert choose_engine("auto", WITH_FMU).name == "c"
-    assert choose_engine("auto", COMPONENTS + [("x", True, "inprocess")]).name == "fused"
+    assert choose_engine("auto", COMPONENTS + [("x", True, "inprocess", False)]).name == "fused"
     monkeypatch.setattr(build, "find_c_compiler", lambda: None)
     assert choose_engine("auto", WITH_FMU).name == "python"
     assert choose_engine("auto", COMPONENTS).name == "fused"  # the VM needs no compiler
+    isolated = COMPONENTS + [("fault", False, "auto", True)]
+    monkeypatch.setattr(build, "find_c_compiler", lambda: "/usr/bin/cc")
+    assert choose_engine("auto", isolated).name == "python"  # neither fused nor c runs it
 
 
 def test_an_engine_that_does_not_apply_says_why(monkeypatch):

@@ -95,7 +95,9 @@ class CEngine(Engine):
 
         if not have_c_compiler():
             return "no C compiler found (the c engine compiles its loop and the project FMUs)"
-        for name, is_component, backend in units:
+        for name, is_component, backend, isolated in units:
+            if isolated:
+                return f"unit {name!r} runs isolated in a child process; the c engine calls FMUs in this one"
             if backend == "inprocess":
                 return f"unit {name!r} asks for backend 'inprocess'; the c engine steps FMUs"
         return None

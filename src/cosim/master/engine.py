@@ -40,8 +40,9 @@ AUTO_ORDER: tuple[str, ...] = ("fused", "c", "python")
 ENGINE_NAMES: tuple[str, ...] = ("auto", *_REGISTRY)
 
 #: what the engine choice needs to know of a unit before loading it: its name, whether it
-#: is a CasADi component (else an FMU given by path) and the backend asked for it
-UnitKind = tuple[str, bool, str]
+#: is a CasADi component (else an FMU given by path), the backend asked for it, and
+#: whether it runs isolated in a child process
+UnitKind = tuple[str, bool, str, bool]
 
 
 class EngineError(CosimError, ValueError):

@@ -425,7 +425,9 @@ class FusedEngine(Engine):
 
     @classmethod
     def problem(cls, units: Sequence[UnitKind]) -> str | None:
-        for name, is_component, backend in units:
+        for name, is_component, backend, isolated in units:
+            if isolated:
+                return f"unit {name!r} runs isolated in a child process; the fused engine composes CasADi components"
             if not is_component:
                 return f"unit {name!r} is an FMU given by path; the fused engine composes CasADi components only"
             if backend == "fmu":

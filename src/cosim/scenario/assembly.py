@@ -37,6 +37,7 @@ from cosim.master import (
     build_schedule,
 )
 from cosim.master.engine import Engine, EngineError, choose_engine, get_engine
+from cosim.master.isolated import IsolatedUnit
 from cosim.master.stepping import Recording
 from cosim.master.unit import connection_problem, value_family, value_problem
 from cosim.scenario.located import Problem, ScenarioError, Where
@@ -92,12 +93,18 @@ def _fmu_cache_dir(spec: UnitSpec) -> Path:
     return default_fmu_dir() / "options" / f"{spec.component.replace(':', '_')}-{digest}"
 
 
+def _fmu_unit(spec: UnitSpec, path) -> Unit:
+    try:
+        if spec.isolate is not None:
+            return IsolatedUnit(path, spec.name, spec.isolate)
+        return FmuUnit(path, spec.name)
+    except CosimError as exc:
+        raise ScenarioError(Problem(spec.where, str(exc))) from None
+
+
 def _open(spec: UnitSpec, backend: str) -> Unit:
     if spec.fmu is not None:
-        try:
-            return FmuUnit(spec.fmu, spec.name)
-        except CosimError as exc:
-            raise ScenarioError(Problem(spec.where, str(exc))) from None
+        return _fmu_unit(spec, spec.fmu)
     component = _component(spec)
     if backend == "inprocess":
         return InProcessUnit(component, spec.name)
@@ -107,7 +114,7 @@ def _open(spec: UnitSpec, backend: str) -> Unit:
         path = build_fmu(component, _fmu_cache_dir(spec))
     except FmuBuildError as exc:
         raise ScenarioError(Problem(spec.where, f"building the FMU failed: {exc}")) from None
-    return FmuUnit(path, spec.name)
+    return _fmu_unit(spec, path)
 
 
 def system_problems(
@@ -246,7 +253,8 @@ def choose_scenario_engine(scenario: Scenario, variant: Variant) -> Engine:
     """The engine ``scenario.engine`` names for ``variant`` (``auto``: the fastest that
     applies, see :func:`cosim.master.engine.choose_engine`); raises :class:`ScenarioError`
     at the ``engine`` key when the one asked for cannot run it."""
-    kinds = [(s.name, s.fmu is None, s.backend or scenario.backend) for s in scenario.units_of(variant)]
+    kinds = [(s.name, s.fmu is None, s.backend or scenario.backend, s.isolate is not None)
+             for s in scenario.units_of(variant)]
     try:
         return choose_engine(scenario.engine, kinds)
     except EngineError as exc:
@@ -262,7 +270,8 @@ def assemble(scenario: Scenario, variant: Variant) -> Assembly:
     backends: dict[str, str] = {}
     try:
         for spec in specs:
-            backend = "fmu" if spec.fmu is not None else (engine.unit_backend or resolve_backend(spec, scenario))
+            backend = "fmu" if spec.fmu is not None or spec.isolate is not None else (
+                engine.unit_backend or resolve_backend(spec, scenario))
             units.append(_open(spec, backend))
             backends[spec.name] = backend
         problems = system_problems(scenario, variant, {u.name: u for u in units})

@@ -17,6 +17,7 @@ Format (every key except ``stop_time``, ``step_size``, ``components`` is optiona
         parameters: {q1_0: 1.2}     # set before initialisation (true/false: 1/0)
         inputs: {tau_d1: 0.0}       # constant value; such an input needs no connection
         backend: inprocess          # per-unit override
+        isolate: {timeout: 10}      # or true: the FMU in a child process (a crash or hang fails the run)
       other:
         fmu: ../fmus/other.fmu      # any FMI 2.0 CS FMU, relative to this file
     initial:                        # parameter <- output at start_time
@@ -94,7 +95,7 @@ _TOP = (
     "parameter_files",
     "sweep",  # read by cosim.sweep.spec; a scenario run ignores it
 )
-_UNIT = ("component", "fmu", "options", "parameters", "inputs", "backend")
+_UNIT = ("component", "fmu", "options", "parameters", "inputs", "backend", "isolate")
 
 
 def parse_endpoint(text: str) -> Endpoint | None:
@@ -172,13 +173,29 @@ def _unit(r: NodeReader, name: str, knode: yaml.Node, node: yaml.Node, key: str,
             wheres.append(("options", r.where(m["options"][0], f"{key}.options")))
     if "backend" in m and component is not None:
         backend = r.string(m["backend"][1], f"{key}.backend", BACKENDS)
+    isolate = _isolate(r, m["isolate"][1], f"{key}.isolate") if "isolate" in m else None
+    if "isolate" in m and isolate is not None and backend == "inprocess":
+        r.problem(m["isolate"][0], f"{key}.isolate", "an isolated unit runs as an FMU; drop backend: inprocess")
     params = _values(r, m["parameters"][1], f"{key}.parameters", wheres) if "parameters" in m else ()
     inputs = _values(r, m["inputs"][1], f"{key}.inputs", wheres) if "inputs" in m else ()
     if component is None and fmu is None:
         return None
     return UnitSpec(
-        name, component, fmu, options, params, inputs, backend, r.where(knode, key), tuple(wheres)
+        name, component, fmu, options, params, inputs, backend, r.where(knode, key), tuple(wheres),
+        isolate,
     )
+
+
+def _isolate(r: NodeReader, node: yaml.Node, key: str) -> float | None:
+    """``isolate: true`` (the default timeout), ``false``, or ``{timeout: S}``."""
+    from cosim.master.isolated import DEFAULT_TIMEOUT
+
+    if isinstance(node, yaml.ScalarNode) and isinstance(r.value(node), bool):
+        return DEFAULT_TIMEOUT if r.value(node) else None
+    m = r.mapping(node, key, ("timeout",), ("timeout",))
+    if m is None or "timeout" not in m:
+        return None
+    return r.number(m["timeout"][1], f"{key}.timeout", True)
 
 
 def _units(r: NodeReader, node: yaml.Node, key: str, base: Path) -> tuple[UnitSpec, ...]:

@@ -54,6 +54,7 @@ class UnitSpec:
     backend: str | None = None
     where: Where = field(default=_NOWHERE, compare=False)
     key_where: tuple[tuple[str, Where], ...] = field(default=(), compare=False)
+    isolate: float | None = None  # run the FMU in a child process; the timeout per call (s)
 
     def located(self, key: str) -> Where:
         """Where ``parameters.NAME``, ``inputs.NAME`` or ``options`` was written."""
