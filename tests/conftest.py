@@ -5,6 +5,15 @@ tests go to a temporary folder (``COSIM_FMU_DIR``), never into the checkout's fm
 import os
 
 import pytest
+from hypothesis import HealthCheck, settings
+
+# Property-based tests: a bounded profile for CI (the default) and a long one for local
+# runs: HYPOTHESIS_PROFILE=long python -m pytest tests/ -k fuzz
+settings.register_profile("ci", max_examples=40, deadline=None, derandomize=True,
+                          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+settings.register_profile("long", max_examples=1000, deadline=None,
+                          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
 from cosim.fmu.build import have_c_compiler
 

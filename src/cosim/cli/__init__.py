@@ -15,7 +15,7 @@ import sys
 from cosim import __version__
 from cosim.errors import CosimError
 
-__all__ = ["main", "build_parser", "SUBCOMMANDS"]
+__all__ = ["main", "build_parser", "SUBCOMMANDS", "one_line"]
 
 SUBCOMMANDS = (
     "cosim.cli.plant",
@@ -41,6 +41,16 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+# control characters (a newline or carriage return in a --set value or a file's key)
+# shown escaped, so an error stays one line
+_CONTROL = {i: f"\\x{i:02x}" for i in (*range(32), *range(0x7F, 0xA0))} | {0x2028: "\\u2028", 0x2029: "\\u2029"}
+
+
+def one_line(message: str) -> str:
+    """``message`` with control characters escaped (one line on the terminal)."""
+    return message.translate(_CONTROL)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -50,11 +60,11 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args) or 0)
     except CosimError as exc:
-        print(f"cosim: error: {exc}", file=sys.stderr)
+        print(f"cosim: error: {one_line(str(exc))}", file=sys.stderr)
         return 1
     except OSError as exc:  # a folder or file the user named cannot be read or written
         where = f": {exc.filename}" if exc.filename else ""
-        print(f"cosim: error: {exc.strerror or exc}{where}", file=sys.stderr)
+        print(one_line(f"cosim: error: {exc.strerror or exc}{where}"), file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("cosim: interrupted", file=sys.stderr)

@@ -32,6 +32,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Mapping
 
+from cosim.cli import one_line
 from cosim.errors import CosimError
 from cosim.report import flatten, metrics_document
 from cosim.scenario import load_scenario, run_scenario
@@ -185,7 +186,7 @@ def _regress(args) -> int:
             state = "FAIL" if lines else "ok"
             print(f"{state:4} {scenario.name}: {len(runs)} variants, {n} metrics, {wall:.1f} s")
     for line in failures:
-        print(f"cosim: regress: {line}", file=sys.stderr)
+        print(one_line(f"cosim: regress: {line}"), file=sys.stderr)
     return 1 if failures else 0
 
 

@@ -16,6 +16,7 @@ import sys
 import time
 from pathlib import Path
 
+from cosim.cli import one_line
 from cosim.errors import CosimError
 from cosim.master import ALGORITHMS
 from cosim.master.engine import ENGINE_NAMES
@@ -103,8 +104,8 @@ def _run(args) -> int:
               f"wall time {walls})")
     failed = [r for r in runs if not r.recording.completed]
     for r in failed:
-        print(f"cosim: error: variant {r.name}: {r.recording.failure} (kept {len(r.recording.time)} "
-              f"samples to t = {r.recording.time[-1]:.6g} s in {out / (r.name + '.csv')})", file=sys.stderr)
+        print(one_line(f"cosim: error: variant {r.name}: {r.recording.failure} (kept {len(r.recording.time)} "
+                       f"samples to t = {r.recording.time[-1]:.6g} s in {out / (r.name + '.csv')})"), file=sys.stderr)
     return 1 if failed else 0
 
 

@@ -56,13 +56,57 @@ class ScenarioError(CosimError, ValueError):
         super().__init__(text)
 
 
+#: limits on what a scenario file may expand to: nodes once YAML aliases are followed
+#: (a "billion laughs" file is refused before anything is built) and nesting depth
+MAX_NODES = 200_000
+MAX_DEPTH = 64
+MAX_BYTES = 16 * 1024 * 1024
+
+
+def _expanded_size(root: yaml.Node) -> tuple[int, int]:
+    """(nodes, depth) of the tree with every alias followed, counted without expanding it
+    (each shared node's size is computed once)."""
+    sizes: dict[int, tuple[int, int]] = {}
+    stack = [(root, False)]
+    while stack:  # post-order, iteratively: no recursion limit on deep files
+        node, done = stack.pop()
+        if id(node) in sizes:
+            continue
+        kids = []
+        if isinstance(node, yaml.SequenceNode):
+            kids = node.value
+        elif isinstance(node, yaml.MappingNode):
+            kids = [x for pair in node.value for x in pair]
+        if done or not kids:
+            n, d = 1, 0
+            for k in kids:
+                kn, kd = sizes[id(k)]
+                n = min(n + kn, MAX_NODES + 1)
+                d = max(d, kd)
+            sizes[id(node)] = (n, d + 1)
+            continue
+        stack.append((node, True))
+        stack.extend((k, False) for k in kids if id(k) not in sizes)
+    return sizes[id(root)]
+
+
 def compose_file(path: Path) -> yaml.Node | None:
-    """The node tree of the YAML file ``path`` (None for an empty file)."""
+    """The node tree of the YAML file ``path`` (None for an empty file). Refused with one
+    line: no such file, a folder, not UTF-8 text, malformed YAML, more than
+    :data:`MAX_BYTES`, nesting deeper than :data:`MAX_DEPTH`, or aliases that expand to
+    more than :data:`MAX_NODES` nodes."""
+    if path.is_dir():
+        raise ScenarioError(f"{path}: is a folder, not a scenario file")
     if not path.is_file():
         raise ScenarioError(f"{path}: scenario file not found")
-    text = path.read_text(encoding="utf-8")
+    if path.stat().st_size > MAX_BYTES:
+        raise ScenarioError(f"{path}: larger than {MAX_BYTES // (1024 * 1024)} MiB; not a scenario file")
     try:
-        return yaml.compose(text, Loader=yaml.SafeLoader)
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not UTF-8 text (byte {exc.start}); a scenario file is YAML") from None
+    try:
+        root = yaml.compose(text, Loader=yaml.SafeLoader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark is not None else 1
@@ -70,6 +114,16 @@ def compose_file(path: Path) -> yaml.Node | None:
         raise ScenarioError(f"{path}:{line}: malformed YAML: {what}") from None
     except yaml.YAMLError as exc:
         raise ScenarioError(f"{path}: malformed YAML: {exc}".replace("\n", " ")) from None
+    except RecursionError:
+        raise ScenarioError(f"{path}: nested too deeply (more than {MAX_DEPTH} levels)") from None
+    if root is not None:
+        nodes, depth = _expanded_size(root)
+        if depth > MAX_DEPTH:
+            raise ScenarioError(f"{path}: nested too deeply ({depth} levels; at most {MAX_DEPTH})")
+        if nodes > MAX_NODES:
+            raise ScenarioError(f"{path}: expands to more than {MAX_NODES} values (YAML aliases "
+                                f"repeating anchors); not a scenario file")
+    return root
 
 
 _TYPE_NAMES = {
@@ -162,7 +216,11 @@ class NodeReader:
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             self.problem(node, key, f"expected a number, got {self.kind(node, v)}")
             return None
-        v = float(v)
+        try:
+            v = float(v)
+        except OverflowError:
+            self.problem(node, key, "expected a finite number, got an integer too large for a float")
+            return None
         if v != v or v in (float("inf"), float("-inf")):
             self.problem(node, key, f"expected a finite number, got {v!r}")
             return None
