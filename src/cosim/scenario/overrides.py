@@ -25,7 +25,7 @@ COMMAND_LINE = "command line"
 
 def parse_override(text: str) -> Override:
     """``unit.parameter=value`` as an :class:`Override`; raises :class:`ScenarioError`."""
-    where = Where(COMMAND_LINE, 0, f"--set {text}")
+    where = Where(COMMAND_LINE, 0, f"--set {text}" if text.isprintable() else f"--set {text!r}")
     name, eq, value = text.partition("=")
     target = parse_endpoint(name) if eq else None
     if target is None:
