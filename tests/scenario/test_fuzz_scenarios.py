@@ -236,6 +236,9 @@ FOUND = {  # files that found defects (each was a traceback before its fix)
     "deep": ("[" * 20000 + "]" * 20000, "nested too deeply"),
     "binary": (b"\x00\xc3\x28\xff\xfe", "not UTF-8 text"),
     "bigint": ("stop_time: " + "9" * 400 + "\nstep_size: 1\ncomponents: {}\n", "integer too large for a float"),
+    "value_tag": ("=", "expected a mapping of keys"),  # YAML's '=' value tag had no constructor
+    "python_tag": ("stop_time: !!python/object:os.system ls\nstep_size: 1\ncomponents: {}\n",
+                   "stop_time: expected a number"),
     "bomb": ("stop_time: 1\nstep_size: 0.1\ncomponents:\n  p: {component: pd, options: {x: ["
              + "".join(f"&{c} [{', '.join(['*' + p] * 10) if p else ', '.join(['1'] * 10)}], "
                        for c, p in zip("abcdef", ["", "a", "b", "c", "d", "e"]))

@@ -149,8 +149,12 @@ class NodeReader:
         self.problems.append(Problem(self.where(node, key), message))
 
     def value(self, node: yaml.Node) -> Any:
-        """Plain Python value of any node (mappings, lists, scalars)."""
-        return self._constructor.construct_object(node, deep=True)
+        """Plain Python value of any node (mappings, lists, scalars). A scalar no safe
+        constructor takes (a ``!!python/...`` or ``=`` tag) is its text."""
+        try:
+            return self._constructor.construct_object(node, deep=True)
+        except yaml.YAMLError:
+            return node.value if isinstance(node, yaml.ScalarNode) else None
 
     def mapping(
         self,
