@@ -140,7 +140,12 @@ def _bounded(seconds=60, memory=4 * 1024**3):
 def _cli(argv) -> tuple[int, str]:
     err = io.StringIO()
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()), _bounded():
-        code = main(argv)
+        try:
+            code = main(argv)
+        except SystemExit as exc:  # argparse: an option's value that looks like an option
+            code = exc.code
+            assert code == 2 and "error: argument" in err.getvalue(), err.getvalue()
+            return 1, "cosim: error: command line: " + err.getvalue().strip().splitlines()[-1]
     return code, err.getvalue()
 
 
