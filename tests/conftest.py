@@ -13,3 +13,38 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "needs_cc" in item.keywords:
             item.add_marker(skip)
+
+
+FOREIGN_FMUS = ("stairs", "label", "gear", "decay", "pulse")
+
+
+def build_foreign_fmu(name: str, out_dir):
+    """tests/master/foreign_fmu/NAME.c + NAME.xml compiled and zipped into out_dir/NAME.fmu:
+    small hand-written FMI 2.0 CS FMUs, independent of cosim's wrapper."""
+    import subprocess
+    import zipfile
+    from pathlib import Path
+
+    import fmpy
+
+    from cosim.fmu.build import find_c_compiler
+
+    here = Path(__file__).resolve().parent / "master" / "foreign_fmu"
+    out_dir = Path(out_dir)
+    so = out_dir / f"{name}.so"
+    subprocess.run([find_c_compiler(), "-std=c99", "-O2", "-fPIC", "-ffp-contract=off", "-shared",
+                    f"-I{Path(fmpy.__file__).parent / 'c-code'}", f"-I{here}", str(here / f"{name}.c"),
+                    "-o", str(so), "-lm"], check=True)
+    path = out_dir / f"{name}.fmu"
+    with zipfile.ZipFile(path, "w") as z:
+        z.writestr("modelDescription.xml", (here / f"{name}.xml").read_text())
+        z.writestr(f"binaries/{fmpy.platform}/{name}.so", so.read_bytes())
+    so.unlink()
+    return path
+
+
+@pytest.fixture(scope="session")
+def foreign_fmus(tmp_path_factory):
+    """{name: path} of the hand-written test FMUs (see :func:`build_foreign_fmu`)."""
+    out = tmp_path_factory.mktemp("foreign_fmus")
+    return {name: build_foreign_fmu(name, out) for name in FOREIGN_FMUS}

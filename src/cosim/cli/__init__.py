@@ -49,8 +49,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except CosimError as exc:
-        print(f"cosim: error: {exc}", file=sys.stderr)
+    except CosimError as exc:  # one line per problem (a scenario may have several)
+        for line in str(exc).splitlines() or [type(exc).__name__]:
+            print(f"cosim: error: {line}", file=sys.stderr)
         return 1
     except OSError as exc:  # a folder or file the user named cannot be read or written
         where = f": {exc.filename}" if exc.filename else ""

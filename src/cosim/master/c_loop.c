@@ -12,6 +12,8 @@
  *
  * Returns the number of steps completed; on a call returning more than fmi2Warning it
  * stops and fills fail[] = {unit, phase (0 inputs, 1 step, 2 outputs), status, family}.
+ * A doStep returning fmi2Discard also returns here: Python then asks the FMU whether it
+ * ended the simulation (fmi2GetBooleanStatus fmi2Terminated) and records the last point.
  */
 #include <stddef.h>
 

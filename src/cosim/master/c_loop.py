@@ -9,6 +9,11 @@ split by value family, and runs the communication steps with the schedule's Gaus
 or Jacobi semantics, returning to Python only at about a hundred progress points. The
 FMUs' log messages still reach each unit's log through the callbacks fmpy registered, so
 a failure is reported with the same unit, time, status and words as the Python loop's.
+A doStep returning fmi2Discard returns to Python, which asks the FMU whether it ended the
+simulation (:meth:`~cosim.master.unit.Unit.ended`) and then records the last point as
+the Python loop does (:func:`~cosim.master.stepping.record_end`). The loop moves numbers
+only: a schedule with String exchanges is refused (:meth:`CEngine.schedule_problem`), and
+``auto`` then picks the Python loop.
 """
 
 from __future__ import annotations
@@ -22,8 +27,8 @@ import numpy as np
 from cosim.master.compiled import cached_library
 from cosim.master.engine import Engine, UnitKind
 from cosim.master.fmu import FmuUnit
-from cosim.master.stepping import Recording, finish, start
-from cosim.master.unit import StepError, UnitError, status_name, value_family
+from cosim.master.stepping import Ended, Recording, call_failure, finish, record_end, start
+from cosim.master.unit import StepError, UnitError, value_family
 
 __all__ = ["CEngine", "c_loop_library"]
 
@@ -88,6 +93,7 @@ class CEngine(Engine):
 
     name = "c"
     unit_backend = "fmu"
+    moves_text = False
 
     @classmethod
     def problem(cls, units: Sequence[UnitKind]) -> str | None:
@@ -105,7 +111,7 @@ class CEngine(Engine):
         h, n = experiment.step_size, experiment.n_steps
         rec = schedule.record_slots
         data = np.zeros((n + 1, len(rec)))
-        k_done, failure = -1, None
+        k_done, failure, ended = -1, None, None
         try:
             for u in units:
                 if not isinstance(u, FmuUnit):
@@ -113,8 +119,12 @@ class CEngine(Engine):
             lib = c_loop_library()
             if lib is None:
                 raise UnitError("the c engine needs a C compiler; none found")
+            why = self.schedule_problem(schedule)
+            if why:
+                raise UnitError(f"the c engine cannot run this schedule: {why}")
+            # the loop calls the FMUs directly; the ports serve the t0 propagation and the
+            # last point of a run a unit ends
             ports, values = start(units, schedule, experiment, start_values, initial_links)
-            del ports  # the loop calls the FMUs directly; the ports served the t0 propagation
             data[0] = values[rec]
             k_done = 0
             keep, loop = self._loop(lib, units, schedule, values, data)
@@ -127,6 +137,12 @@ class CEngine(Engine):
                 k_done = k + int(done)
                 if k_done < k_end:
                     failure = self._failure(units, schedule, keep, fail, experiment.time(k_done))
+                    if isinstance(failure, Ended):
+                        end, failure = failure, None
+                        record_end(ports, units, schedule, values, data[k_done + 1],
+                                   schedule.unit_names.index(end.unit), end.time)
+                        ended = end
+                        k_done += 1
                     break
                 k = k_end
                 if progress is not None:
@@ -136,7 +152,7 @@ class CEngine(Engine):
         finally:
             for unit in units:
                 unit.close()
-        return finish(schedule, experiment, data, k_done, failure, "c")
+        return finish(schedule, experiment, data, k_done, failure, "c", ended)
 
     @staticmethod
     def _loop(lib, units, schedule, values, data):
@@ -167,11 +183,11 @@ class CEngine(Engine):
         return keep, loop
 
     @staticmethod
-    def _failure(units, schedule, keep, fail, t: float) -> StepError:
+    def _failure(units, schedule, keep, fail, t: float) -> StepError | Ended:
         u, phase, status, family = (int(fail[i]) for i in range(4))
         unit = units[u]
         if phase != 1:  # a refused value: name the call and the variables, as the Python port does
             labels = (keep["ins"] if phase == 0 else keep["outs"])[3][3 * u + family]
             call = ("fmi2Set" if phase == 0 else "fmi2Get") + _FAMILIES[family]
             unit._refused(call, labels, status)
-        return StepError(unit.name, t, status_name(status), unit.last_message(), _PHASES[phase])
+        return call_failure(unit, t, status, _PHASES[phase])

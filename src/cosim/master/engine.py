@@ -55,11 +55,23 @@ class Engine(ABC):
     #: the backend every unit is loaded with for this engine: "inprocess", "fmu", or
     #: None (each unit's own backend choice)
     unit_backend: ClassVar[str | None] = None
+    #: whether the engine exchanges and records String variables (text slots)
+    moves_text: ClassVar[bool] = True
 
     @classmethod
     @abstractmethod
     def problem(cls, units: Sequence[UnitKind]) -> str | None:
         """Why this engine cannot run ``units`` (one line naming the unit), or None."""
+
+    @classmethod
+    def schedule_problem(cls, schedule: Schedule) -> str | None:
+        """Why this engine cannot step ``schedule`` once the units are loaded (what only
+        their model descriptions tell: String exchanges on an engine that moves numbers
+        only), or None."""
+        if schedule.text_slot_names and not cls.moves_text:
+            return (f"it exchanges or records String variables ({', '.join(schedule.text_slot_names)}); "
+                    f"the {cls.name} engine moves numbers only (engine python does both)")
+        return None
 
     @abstractmethod
     def simulate(

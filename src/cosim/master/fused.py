@@ -422,6 +422,7 @@ class FusedEngine(Engine):
 
     name = "fused"
     unit_backend = "inprocess"
+    moves_text = False
 
     @classmethod
     def problem(cls, units: Sequence[UnitKind]) -> str | None:

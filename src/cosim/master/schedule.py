@@ -24,6 +24,14 @@ Algorithms (``t_k = t0 + k h``):
   read every output (a one-step delay through each connection).
 
 Both start from outputs made consistent at ``t0`` by propagating in the schedule order.
+
+Strings. The value array holds numbers; String outputs that feed String inputs or are
+recorded get *text slots* of their own (``text_slot_names``), exchanged beside the
+numbers by the units' :class:`~cosim.master.unit.TextPort` (the Python loop only).
+
+Recording. Any variable a unit can read after each step may be recorded (outputs, and
+for FMUs locals, derivatives, parameters: ``UnitInterface.recordable``); it gets a slot
+and is read with the unit's outputs.
 """
 
 from __future__ import annotations
@@ -35,7 +43,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from cosim.errors import CosimError
-from cosim.master.unit import connection_problem
+from cosim.master.unit import UnitVariable, connection_problem
 
 __all__ = [
     "ALGORITHMS",
@@ -91,6 +99,8 @@ class UnitInterface:
     value_references: Mapping[str, int]
     dependencies: Mapping[str, tuple[str, ...]]  # output -> inputs (direct feedthrough)
     types: Mapping[str, str] = field(default_factory=dict)  # variable -> FMI type; absent: Real
+    recordable: tuple[str, ...] = ()  # variables other than outputs that can be recorded
+    variables: Mapping[str, UnitVariable] = field(default_factory=dict)  # for connection checks
 
     @classmethod
     def of(cls, unit) -> "UnitInterface":
@@ -103,7 +113,15 @@ class UnitInterface:
             {n: var.value_reference for n, var in v.items()},
             dict(unit.output_dependencies),
             {n: var.type for n, var in v.items()},
+            tuple(n for n, var in v.items() if var.causality != "output" and unit.record_problem(n) is None),
+            dict(v),
         )
+
+    def variable(self, name: str) -> UnitVariable:
+        return self.variables.get(name) or UnitVariable(name, 0, "", self.types.get(name, "Real"))
+
+    def is_text(self, name: str) -> bool:
+        return self.types.get(name) == "String"
 
 
 def _csr(rows: Sequence[Sequence[int]]) -> tuple[np.ndarray, np.ndarray]:
@@ -132,6 +150,12 @@ class Schedule:
     output_names: tuple[tuple[str, ...], ...]
     record_slots: np.ndarray
     record_names: tuple[str, ...] = field(default=())
+    # Strings (see the module docstring): text slots, per unit (name, text slot) pairs
+    text_slot_names: tuple[str, ...] = ()
+    text_inputs: tuple[tuple[tuple[str, int], ...], ...] = ()
+    text_outputs: tuple[tuple[tuple[str, int], ...], ...] = ()
+    text_record_slots: tuple[int, ...] = ()
+    text_record_names: tuple[str, ...] = ()
 
     @property
     def n_units(self) -> int:
@@ -162,8 +186,8 @@ def _check_links(units: Mapping[str, UnitInterface], links: Sequence[Link]) -> N
                 raise ScheduleError(
                     f"connection {link}: {end.unit!r} has no {kind[:-1]} {end.variable!r}"
                 )
-        why = connection_problem(units[link.source.unit].types.get(link.source.variable, "Real"),
-                                 units[link.target.unit].types.get(link.target.variable, "Real"))
+        why = connection_problem(units[link.source.unit].variable(link.source.variable),
+                                 units[link.target.unit].variable(link.target.variable))
         if why:
             raise ScheduleError(f"connection {link}: {why}")
         if link.target in fed:
@@ -301,7 +325,8 @@ def build_schedule(
 ) -> Schedule:
     """The :class:`Schedule` of ``units`` (in declaration order) connected by ``links``.
 
-    ``record`` lists outputs to be recorded at every communication point. Raises
+    ``record`` lists variables to be recorded at every communication point (outputs or
+    ``recordable``; Strings go to text slots). Raises
     :class:`AlgebraicLoopError` naming the loop, :class:`ScheduleError` otherwise.
     """
     if algorithm not in ALGORITHMS:
@@ -312,26 +337,35 @@ def build_schedule(
     by_name = {u.name: u for u in units}
     _check_links(by_name, links)
     for end in record:
-        if end.unit not in by_name or end.variable not in by_name[end.unit].outputs:
-            raise ScheduleError(f"cannot record {end}: not an output")
+        iface = by_name.get(end.unit)
+        if iface is None or end.variable not in (*iface.outputs, *iface.recordable):
+            raise ScheduleError(f"cannot record {end}: not an output or a recordable variable")
     loop = _find_loop(by_name, links)
     if loop is not None:
         raise AlgebraicLoopError("algebraic loop: " + " -> ".join(map(str, loop)))
     order, passes = _unit_order(names, by_name, links)
 
-    # One slot per exchanged or recorded output, numbered unit by unit in declaration order.
+    # One slot per exchanged or recorded variable, numbered unit by unit in declaration
+    # order (outputs first); Strings in text slots.
     needed = {link.source for link in links} | set(record)
     slots: dict[Endpoint, int] = {}
+    text_slots: dict[Endpoint, int] = {}
     for u in units:
-        for y in u.outputs:
+        for y in (*u.outputs, *u.recordable):
             end = Endpoint(u.name, y)
             if end in needed:
-                slots[end] = len(slots)
+                table = text_slots if u.is_text(y) else slots
+                table[end] = len(table)
     fed_by = {link.target: link.source for link in links}
     in_names, in_vrs, in_slots, out_names, out_vrs, out_slots = [], [], [], [], [], []
+    text_in, text_out = [], []
     for u in units:
-        ins = tuple(x for x in u.inputs if Endpoint(u.name, x) in fed_by)
-        outs = tuple(y for y in u.outputs if Endpoint(u.name, y) in slots)
+        fed = [x for x in u.inputs if Endpoint(u.name, x) in fed_by]
+        text_in.append(tuple((x, text_slots[fed_by[Endpoint(u.name, x)]]) for x in fed if u.is_text(x)))
+        text_out.append(tuple((y, text_slots[Endpoint(u.name, y)]) for y in (*u.outputs, *u.recordable)
+                              if Endpoint(u.name, y) in text_slots))
+        ins = tuple(x for x in fed if not u.is_text(x))
+        outs = tuple(y for y in (*u.outputs, *u.recordable) if Endpoint(u.name, y) in slots)
         in_names.append(ins)
         in_vrs.append([u.value_references[x] for x in ins])
         in_slots.append([slots[fed_by[Endpoint(u.name, x)]] for x in ins])
@@ -356,6 +390,11 @@ def build_schedule(
         output_vrs=ovr,
         output_slots=osl,
         output_names=tuple(out_names),
-        record_slots=np.array([slots[e] for e in record], dtype=np.int64),
-        record_names=tuple(str(e) for e in record),
+        record_slots=np.array([slots[e] for e in record if e in slots], dtype=np.int64),
+        record_names=tuple(str(e) for e in record if e in slots),
+        text_slot_names=tuple(str(e) for e in text_slots),
+        text_inputs=tuple(text_in),
+        text_outputs=tuple(text_out),
+        text_record_slots=tuple(text_slots[e] for e in record if e in text_slots),
+        text_record_names=tuple(str(e) for e in record if e in text_slots),
     )

@@ -4,6 +4,17 @@ Communication points are ``t_k = t0 + k h`` (multiplied, never accumulated). The
 touches only the schedule's arrays and the units' :class:`~cosim.master.unit.Port`
 buffers. A step returning more than ``fmi2Warning`` stops the run: the result keeps
 every communication point recorded so far and names unit, time and FMI status.
+
+A unit that ends the simulation itself (FMI 2.0: doStep returns fmi2Discard and
+``fmi2Terminated`` is true, see :meth:`~cosim.master.unit.Unit.ended`) ends the run
+normally: one last point is recorded at the time it reached (fmi2LastSuccessfulTime),
+holding its outputs there and the other units' latest exchanged values, and the
+recording names it (:attr:`Recording.ended_by`), as fmpy's ``simulate_fmu`` keeps that
+point.
+
+String exchanges (the schedule's text slots) run beside the numbers: a unit with String
+inputs or outputs gets its port wrapped (:class:`_TextExchange`), so the numeric loop is
+the same with and without Strings.
 """
 
 from __future__ import annotations
@@ -15,9 +26,10 @@ import numpy as np
 
 from cosim.errors import CosimError
 from cosim.master.schedule import Link, Schedule
-from cosim.master.unit import Port, StepError, Unit, UnitError, status_name
+from cosim.master.unit import Port, StepError, TextPort, Unit, UnitError, status_name
 
 __all__ = ["Experiment", "Recording", "simulate", "start", "finish", "propagate_initial_outputs",
+           "record_end", "Ended", "call_failure",
            "initialisation_order",
            "ExperimentError"]
 
@@ -67,13 +79,19 @@ class Experiment:
 class Recording:
     """Recorded outputs: ``time`` (n,) s and ``values`` (n, len(names)).
 
-    ``failure`` is the :class:`StepError` that stopped the run early, else None."""
+    ``failure`` is the :class:`StepError` that stopped the run early, else None;
+    ``ended_by`` the unit that ended the run itself before the stop time (the last point
+    is then at the time it reached, off the grid), else "". Recorded Strings:
+    ``text_names`` and ``text`` (one tuple of str per point)."""
 
     names: tuple[str, ...]
     time: np.ndarray
     values: np.ndarray
     failure: StepError | None = None
     engine: str = "python"  # the engine that produced it (see cosim.master.engine)
+    ended_by: str = ""
+    text_names: tuple[str, ...] = ()
+    text: tuple[tuple[str, ...], ...] = ()
 
     @property
     def completed(self) -> bool:
@@ -81,6 +99,50 @@ class Recording:
 
     def column(self, name: str) -> np.ndarray:
         return self.values[:, self.names.index(name)]
+
+    def text_column(self, name: str) -> list[str]:
+        j = self.text_names.index(name)
+        return [row[j] for row in self.text]
+
+
+class _TextExchange(Port):
+    """A unit's numeric :class:`Port` with its String exchange around it: ``push`` sets
+    the String inputs from the text slots, then the numbers; ``pull`` reads the numbers,
+    then the String outputs into the text slots."""
+
+    def __init__(self, port: Port, text: TextPort, inputs, outputs, texts: list):
+        self._port, self._text, self._texts = port, text, texts
+        self._in_slots = [s for _, s in inputs]
+        self._out_slots = [s for _, s in outputs]
+        self.inputs, self.outputs = port.inputs, port.outputs
+
+    def push(self) -> int:
+        self._text.inputs[:] = [self._texts[s] for s in self._in_slots]
+        code = self._text.push()
+        return code if code > 1 else self._port.push()
+
+    def step(self, t: float, h: float) -> int:
+        return self._port.step(t, h)
+
+    def pull(self) -> int:
+        code = self._port.pull()
+        if code > 1:
+            return code
+        code = self._text.pull()
+        if code <= 1:
+            for s, v in zip(self._out_slots, self._text.outputs):
+                self._texts[s] = v
+        return code
+
+
+class Ended(Exception):
+    """Raised inside the loop when the unit called ``unit`` ended the simulation at ``time``
+    s (FMI 2.0: fmi2Discard with fmi2Terminated); the run ends normally there."""
+
+    def __init__(self, unit: str, time: float) -> None:
+        super().__init__(unit, time)
+        self.unit = unit
+        self.time = time
 
 
 def initialisation_order(schedule: Schedule, initial_links: Sequence[Link]) -> list[int]:
@@ -132,28 +194,52 @@ def propagate_initial_outputs(ports: Sequence[Port], schedule: Schedule, units: 
             values.take(schedule.input_slots_of(u), out=p.inputs)
             code = p.push()
             if code > 1:
-                raise _failed(units[u], t0, code, "inputs")
+                raise call_failure(units[u], t0, code, "inputs")
             code = p.pull()
             if code > 1:
-                raise _failed(units[u], t0, code, "outputs")
+                raise call_failure(units[u], t0, code, "outputs")
             values[schedule.output_slots_of(u)] = p.outputs
 
 
 def start(units: Sequence[Unit], schedule: Schedule, experiment: Experiment,
           start_values: Sequence[Mapping[str, float]] | None,
-          initial_links: Sequence[Link]) -> tuple[list[Port], np.ndarray]:
+          initial_links: Sequence[Link], texts: list | None = None) -> tuple[list[Port], np.ndarray]:
     """Instantiate, set the start values, initialise (initial links first) and bind
     every unit, then make the outputs consistent at the start time: the ports and the
-    slot values at ``t0``. Every engine that steps :class:`Unit` objects starts here."""
+    slot values at ``t0``. Every engine that steps :class:`Unit` objects starts here.
+    ``texts`` (a list, filled here) receives the text slots of String exchanges; a
+    schedule with text slots needs it."""
     if [u.name for u in units] != list(schedule.unit_names):
         raise UnitError("units do not match the schedule's unit names")
     start_values = start_values or [{} for _ in units]
     _initialise(units, schedule, experiment, start_values, initial_links)
     ports = [units[u].bind(schedule.input_names[u], schedule.output_names[u], experiment.step_size)
              for u in range(schedule.n_units)]
+    if schedule.text_slot_names:
+        if texts is None:
+            raise UnitError("this engine does not exchange String variables")
+        texts[:] = [""] * len(schedule.text_slot_names)
+        for u in range(schedule.n_units):
+            ins, outs = schedule.text_inputs[u], schedule.text_outputs[u]
+            if ins or outs:
+                text = units[u].bind_text([n for n, _ in ins], [n for n, _ in outs])
+                ports[u] = _TextExchange(ports[u], text, ins, outs, texts)
     values = np.zeros(schedule.n_slots)
     propagate_initial_outputs(ports, schedule, units, values, experiment.start_time)
     return ports, values
+
+
+def record_end(ports: Sequence[Port], units: Sequence[Unit], schedule: Schedule, values: np.ndarray,
+               row: np.ndarray, unit: int, t: float) -> None:
+    """The last point of a run unit ``unit`` ended at ``t`` s: read its outputs there
+    into the slots and copy the recorded slots into ``row``. A refused read raises
+    :class:`StepError` (phase outputs)."""
+    p = ports[unit]
+    code = p.pull()
+    if code > 1:
+        raise call_failure(units[unit], t, code, "outputs")
+    values[schedule.output_slots_of(unit)] = p.outputs
+    values.take(schedule.record_slots, out=row)
 
 
 def simulate(
@@ -178,9 +264,15 @@ def simulate(
     rec = schedule.record_slots
     k_done = -1
     failure: StepError | None = None
+    ended: Ended | None = None
+    texts: list[str] = []
+    text_rec = schedule.text_record_slots
+    text_rows: list[tuple[str, ...]] = []
     try:
-        ports, values = start(units, schedule, experiment, start_values, initial_links)
+        ports, values = start(units, schedule, experiment, start_values, initial_links, texts)
         values.take(rec, out=data[0])
+        if text_rec:
+            text_rows.append(tuple(texts[s] for s in text_rec))
         k_done = 0
         plan = [(ports[u], schedule.input_slots_of(u), schedule.output_slots_of(u), u)
                 for u in (int(i) for i in schedule.order)]
@@ -193,30 +285,55 @@ def simulate(
             t = time_of(k)
             exchange(plan, values, units, t, h)
             take(rec, out=data[k + 1])
+            if text_rec:
+                text_rows.append(tuple(texts[s] for s in text_rec))
             k_done = k + 1
             if progress is not None and (k + 1) % every == 0:
                 progress(k + 1, n)
+    except Ended as exc:
+        ended = exc
+        try:
+            record_end(ports, units, schedule, values, data[k_done + 1],
+                       schedule.unit_names.index(exc.unit), exc.time)
+            if text_rec:
+                text_rows.append(tuple(texts[s] for s in text_rec))
+            k_done += 1
+        except StepError as fail:
+            failure, ended = fail, None
     except StepError as exc:
         failure = exc
     finally:
         for unit in units:
             unit.close()
-    return finish(schedule, experiment, data, k_done, failure)
+    return finish(schedule, experiment, data, k_done, failure, "python", ended, text_rows)
 
 
 def finish(schedule: Schedule, experiment: Experiment, data: np.ndarray, k_done: int,
-           failure: StepError | None, engine: str = "python") -> Recording:
+           failure: StepError | None, engine: str = "python", ended: "Ended | None" = None,
+           text_rows: Sequence[tuple[str, ...]] = ()) -> Recording:
     """The :class:`Recording` of the points ``0..k_done`` of ``data``; a failure before
-    the first point (``k_done < 0``) is raised instead."""
+    the first point (``k_done < 0``) is raised instead. ``ended``: the last point is at
+    the time a unit ended the run."""
     if k_done < 0:
         raise failure if failure is not None else UnitError("initialisation failed")
     kept = k_done + 1
     time = experiment.start_time + np.arange(kept) * experiment.step_size
+    ended_by = ""
+    if ended is not None:
+        time[-1] = ended.time
+        ended_by = ended.unit
     values = data[:kept] if kept == len(data) else data[:kept].copy()
-    return Recording(schedule.record_names, time, values, failure, engine)
+    return Recording(schedule.record_names, time, values, failure, engine, ended_by,
+                     schedule.text_record_names, tuple(text_rows[:kept]))
 
 
-def _failed(unit: Unit, t: float, code: int, phase: str = "step") -> StepError:
+def call_failure(unit: Unit, t: float, code: int, phase: str = "step") -> Exception:
+    """The exception a call returning ``code`` raises: :class:`StepError`, or
+    :class:`Ended` for a step the unit refused because it ended the simulation."""
+    if phase == "step" and code == 2:  # fmi2Discard: did the unit end the simulation?
+        t_end = unit.ended()
+        if t_end is not None:
+            return Ended(unit.name, t_end)
     return StepError(unit.name, t, status_name(code), unit.last_message(), phase)
 
 
@@ -232,13 +349,13 @@ def _gauss_seidel(plan, values: np.ndarray, units: Sequence[Unit], t: float, h: 
         take(si, out=p.inputs)
         code = p.push()
         if code > 1:
-            raise _failed(units[u], t, code, "inputs")
+            raise call_failure(units[u], t, code, "inputs")
         code = p.step(t, h)
         if code > 1:
-            raise _failed(units[u], t, code)
+            raise call_failure(units[u], t, code)
         code = p.pull()
         if code > 1:
-            raise _failed(units[u], t, code, "outputs")
+            raise call_failure(units[u], t, code, "outputs")
         values[so] = p.outputs
 
 
@@ -249,15 +366,15 @@ def _jacobi(plan, values: np.ndarray, units: Sequence[Unit], t: float, h: float)
         take(si, out=p.inputs)
         code = p.push()
         if code > 1:
-            raise _failed(units[u], t, code, "inputs")
+            raise call_failure(units[u], t, code, "inputs")
     for p, si, so, u in plan:
         code = p.step(t, h)
         if code > 1:
-            raise _failed(units[u], t, code)
+            raise call_failure(units[u], t, code)
     for p, si, so, u in plan:
         code = p.pull()
         if code > 1:
-            raise _failed(units[u], t, code, "outputs")
+            raise call_failure(units[u], t, code, "outputs")
         values[so] = p.outputs
 
 

@@ -33,6 +33,10 @@ __all__ = [
     "value_family",
     "connection_problem",
     "value_problem",
+    "typed_value",
+    "start_problem",
+    "INT32_RANGE",
+    "TextPort",
 ]
 
 # fmi2Status codes; a doStep returning more than fmi2Warning did not complete the step.
@@ -52,42 +56,128 @@ def status_name(code: int) -> str:
 
 
 def value_family(type_: str) -> str | None:
-    """The fmi2Get/fmi2Set family exchanging a variable of FMI type ``type_``: ``Real``,
-    ``Integer`` (also Enumeration), ``Boolean``; None for String (not exchanged)."""
+    """The fmi2Get/fmi2Set family exchanging a variable of FMI type ``type_`` through the
+    float64 slot array: ``Real``, ``Integer`` (also Enumeration), ``Boolean``; None for
+    String (exchanged as text, see :class:`TextPort`)."""
     return {"Real": "Real", "Integer": "Integer", "Enumeration": "Integer",
             "Boolean": "Boolean"}.get(type_)
 
 
-def connection_problem(source_type: str, target_type: str) -> str | None:
-    """Why an output of ``source_type`` cannot feed an input of ``target_type``, or None.
+#: the range of fmi2Integer (a C int, 32 bits on every FMI 2.0 platform)
+INT32_RANGE = (-2**31, 2**31 - 1)
 
-    Values travel as float64 between units. Allowed: the same family, and Integer or
-    Boolean outputs into Real inputs (exact: the integer, or 0.0/1.0). Refused: Real into
-    Integer or Boolean (it would need a rounding rule the scenario does not state),
-    Integer and Boolean into each other, and String anywhere."""
-    a, b = value_family(source_type), value_family(target_type)
-    if a is None or b is None:
-        return "String variables cannot be connected"
+
+def _variable(x) -> "UnitVariable":
+    return x if isinstance(x, UnitVariable) else UnitVariable("", 0, "", x)
+
+
+def _items_text(var: "UnitVariable") -> str:
+    return ", ".join(f"{n} ({v})" for n, v in var.items)
+
+
+def _enumeration(var: "UnitVariable") -> str:
+    return f"Enumeration {var.declared_type}" if var.declared_type else "Enumeration"
+
+
+def connection_problem(source, target) -> str | None:
+    """Why an output ``source`` can not feed an input ``target`` (each a
+    :class:`UnitVariable`, or an FMI type name), or None.
+
+    Numbers travel as float64 between units, Strings as text. Allowed: the same family,
+    Integer or Boolean outputs into Real inputs (exact: the integer, or 0.0/1.0), and
+    String into String. An Enumeration input with declared items takes only an
+    Enumeration output whose items it also declares (an Integer may take any value).
+    Refused: Real into Integer or Boolean (it would need a rounding rule the scenario
+    does not state), Integer and Boolean into each other, Strings into numbers and back."""
+    src, dst = _variable(source), _variable(target)
+    if "String" in (src.type, dst.type):
+        if src.type == dst.type:
+            return None
+        return f"{_a(src.type)} output cannot feed {_a(dst.type)} input (a String feeds only a String)"
+    a, b = value_family(src.type), value_family(dst.type)
+    if dst.type == "Enumeration" and dst.items:
+        missing = sorted(set(src.items) - set(dst.items))
+        if src.type != "Enumeration" or not src.items:
+            return (f"{_a(src.type)} output cannot feed {_a(_enumeration(dst))} input: its values "
+                    f"need not be items ({_items_text(dst)}); connect an Enumeration output with these items")
+        if missing:
+            return (f"{_a(_enumeration(src))} output cannot feed {_a(_enumeration(dst))} input: "
+                    f"items {', '.join(f'{n} ({v})' for n, v in missing)} are not among {_items_text(dst)}")
+        return None
     if a == b or b == "Real":
         return None
-    return (f"{_a(source_type)} output cannot feed {_a(target_type)} input "
+    return (f"{_a(src.type)} output cannot feed {_a(dst.type)} input "
             f"(only the same type, or Integer/Boolean into Real)")
 
 
-def value_problem(type_: str, value: float) -> str | None:
-    """Why ``value`` cannot be set on a variable of FMI type ``type_``, or None.
+def typed_value(var, value):
+    """``value`` (a number, a bool, or a text from a scenario file or ``--set``) as the
+    value set on ``var`` (a :class:`UnitVariable` or an FMI type name): a float for
+    numbers (Integer as the integral number, Boolean as 0.0/1.0, an Enumeration item
+    given by name as its value), a str for String. Raises ValueError whose text reads
+    after the variable's name (``k: is Integer; it takes an integer, got 2.5``).
 
-    Real takes any float; Integer (also Enumeration) a float with an integral value;
-    Boolean 0.0 or 1.0 (false, true); String nothing. The text reads after the variable's
-    name (``k: is Integer; it takes an integer, got 2.5``)."""
-    family = value_family(type_)
+    Checked against the model description: Integer in the 32-bit range, Enumeration
+    among the declared items, and the declared ``min``/``max``."""
+    var = _variable(var)
+    kind = _enumeration(var) if var.type == "Enumeration" else var.type
+    if var.type == "String":
+        if isinstance(value, str):
+            return value
+        raise ValueError(f"is String; it takes a text, got {value!r}")
+    if isinstance(value, str):
+        if var.type == "Enumeration" and var.items:
+            by_name = dict(var.items)
+            if value in by_name:
+                return float(by_name[value])
+            raise ValueError(f"is {kind}; it takes one of {_items_text(var)}, got {value!r}")
+        if var.type == "Boolean":
+            raise ValueError(f"is Boolean; write true or false without quotes, got the text {value!r}")
+        raise ValueError(f"is {kind}; it takes a number, got the text {value!r}")
+    x = float(value)
+    family = value_family(var.type)
     if family is None:
-        return f"is {type_}; it cannot be set to a number"
-    if family == "Integer" and not (math.isfinite(value) and value == int(value)):
-        return f"is {type_}; it takes an integer, got {value!r}"
-    if family == "Boolean" and value not in (0.0, 1.0):
-        return f"is {type_}; it takes true or false (or 0, 1), got {value!r}"
+        raise ValueError(f"is {var.type}; it cannot be set to a number")
+    if family == "Integer":
+        if not (math.isfinite(x) and x == int(x)):
+            raise ValueError(f"is {kind}; it takes an integer, got {x!r}")
+        if not INT32_RANGE[0] <= x <= INT32_RANGE[1]:
+            raise ValueError(f"is {kind}; it takes a 32-bit integer "
+                             f"({INT32_RANGE[0]}..{INT32_RANGE[1]}), got {int(x)}")
+        if var.type == "Enumeration" and var.items and int(x) not in dict(var.items).values():
+            raise ValueError(f"is {kind}; it takes one of {_items_text(var)}, got {int(x)}")
+    if family == "Boolean" and x not in (0.0, 1.0):
+        raise ValueError(f"is Boolean; it takes true or false (or 0, 1), got {x!r}")
+    if var.min is not None and x < var.min or var.max is not None and x > var.max:
+        lo = "-inf" if var.min is None else f"{var.min:g}"
+        hi = "inf" if var.max is None else f"{var.max:g}"
+        raise ValueError(f"is declared within {lo}..{hi}, got {x!r}")
+    return x
+
+
+def value_problem(var, value) -> str | None:
+    """Why ``value`` cannot be set on ``var`` (see :func:`typed_value`), or None."""
+    try:
+        typed_value(var, value)
+    except ValueError as exc:
+        return str(exc)
     return None
+
+
+def start_problem(var: "UnitVariable") -> str | None:
+    """Why FMI 2.0 does not let an importer set ``var`` before initialisation, or None.
+
+    Settable: inputs, and variables that are not constant with ``initial`` exact or approx
+    (parameters are exact unless declared otherwise). The text reads after the name."""
+    if var.causality == "input":
+        return None
+    if var.variability == "constant":
+        return "is a constant"
+    initial = var.initial or ("exact" if var.causality == "parameter" else "calculated")
+    if var.causality != "independent" and initial in ("exact", "approx"):
+        return None
+    return (f"is {_a(var.causality)} with initial=\"{initial}\"; only inputs and variables with "
+            f"initial exact or approx can be given start values")
 
 
 def _a(word: str) -> str:
@@ -125,15 +215,23 @@ class UnitVariable:
     """One scalar of a unit. ``causality`` uses FMI 2.0 words (input, output, parameter,
     local, ...); ``type`` is Real, Integer, Enumeration, Boolean or String (value
     references are unique per type only, as in FMI 2.0); ``start`` is a number (Boolean
-    0.0/1.0) or None; ``unit`` an SI string."""
+    0.0/1.0), a str (String) or None; ``unit`` an SI string. From the model description,
+    where it says: ``variability``, ``initial``, the declared ``min`` and ``max``, and an
+    Enumeration's ``declared_type`` with its ``items`` ((name, value) pairs)."""
 
     name: str
     value_reference: int
     causality: str
     type: str = "Real"
-    start: float | None = None
+    start: float | str | None = None
     unit: str = ""
     description: str = ""
+    variability: str = ""
+    initial: str = ""
+    min: float | None = None
+    max: float | None = None
+    declared_type: str = ""
+    items: tuple[tuple[str, int], ...] = ()
 
 
 class Port(ABC):
@@ -156,6 +254,22 @@ class Port(ABC):
 
     @abstractmethod
     def step(self, t: float, h: float) -> int: ...
+
+    @abstractmethod
+    def pull(self) -> int: ...
+
+
+class TextPort(ABC):
+    """The String exchange of one unit in the stepping loop (the slot array holds numbers
+    only): ``inputs`` and ``outputs`` are lists of str in the order given to
+    :meth:`Unit.bind_text`; ``push`` and ``pull`` return the fmi2Status code as
+    :class:`Port` does."""
+
+    inputs: list
+    outputs: list
+
+    @abstractmethod
+    def push(self) -> int: ...
 
     @abstractmethod
     def pull(self) -> int: ...
@@ -199,6 +313,27 @@ class Unit(ABC):
     @abstractmethod
     def bind(self, inputs: Sequence[str], outputs: Sequence[str], step_size: float) -> Port:
         """The :class:`Port` exchanging ``inputs`` and ``outputs`` at steps of ``step_size``."""
+
+    def bind_text(self, inputs: Sequence[str], outputs: Sequence[str]) -> TextPort:
+        """The :class:`TextPort` exchanging String ``inputs`` and ``outputs``."""
+        raise UnitError(f"{self.name}: a {self.backend} unit exchanges no String variables")
+
+    def read_text(self, names: Sequence[str]) -> list[str]:
+        """Current values of the String variables ``names``, outside the loop."""
+        raise UnitError(f"{self.name}: a {self.backend} unit has no String variables")
+
+    def record_problem(self, name: str) -> str | None:
+        """Why the variable ``name`` cannot be recorded at every communication point, or
+        None (read after :meth:`initialize` like an output). Outputs here; an FMU says more."""
+        v = self.variables.get(name)
+        if v is None or v.causality != "output":
+            return f"{self.name!r} has no output {name!r} ({self.backend} units record outputs)"
+        return None
+
+    def ended(self) -> float | None:
+        """After a step returned fmi2Discard: the time the unit reached if it asked to end
+        the simulation there (FMI 2.0: fmi2Terminated), else None."""
+        return None
 
     @abstractmethod
     def last_message(self) -> str:

@@ -3,8 +3,9 @@
 The scenario's ``figures:`` section (:class:`~cosim.scenario.schema.FigureSpec`) names
 each figure: time panels of signal expressions (each drawn for every variant, a
 ``reference`` drawn once, dashed, from the first variant) or one x-y path. Without that
-section every recorded signal is plotted: ``figures/UNIT.png`` per unit, one panel per
-signal, labelled with its unit.
+section every recorded number is plotted: ``figures/UNIT.png`` per unit, one panel per
+signal, labelled with its unit from the unit's variables (an FMU's model description);
+recorded Strings are listed in the CSV only.
 
 Drawn with matplotlib's object API on the Agg canvas (no pyplot state, no display). Time
 series longer than :data:`DISPLAY_BINS` x 2 points are drawn through
@@ -22,7 +23,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from cosim.scenario.schema import FigureSpec, PanelSpec
-from cosim.signals import parse_expression
+from cosim.signals import signal_expression
 
 __all__ = ["write_figures", "display_points", "default_figures", "DISPLAY_BINS", "MAX_PANELS"]
 
@@ -55,7 +56,7 @@ def default_figures(names: Sequence[str], units: Mapping[str, str]) -> tuple[Fig
     for unit, signals in by_unit.items():
         for k in range(0, len(signals), MAX_PANELS):
             part = signals[k:k + MAX_PANELS]
-            panels = tuple(PanelSpec((parse_expression(s),), (), f"{s.partition('.')[2]}"
+            panels = tuple(PanelSpec((signal_expression(s),), (), f"{s.partition('.')[2]}"
                                      + (f" ({units[s]})" if units.get(s) else "")) for s in part)
             suffix = f"_{k // MAX_PANELS + 1}" if len(signals) > MAX_PANELS else ""
             out.append(FigureSpec(f"{unit}{suffix}", f"{unit}: recorded signals", panels))

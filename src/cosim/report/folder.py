@@ -62,6 +62,7 @@ def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool =
                 "settings": r.settings,
                 "wall_time_s": round(r.wall_time, 3),
                 "completed": r.recording.completed,
+                "ended_by": r.recording.ended_by or None,  # a unit that ended the run itself
                 "failure": None if r.recording.failure is None else str(r.recording.failure),
             }
             for r in runs

@@ -18,7 +18,13 @@ The metrics document (``metrics.json``)::
 
     {"scenario": NAME,
      "metrics": {NAME: {"reducer", "expression", "from", "to", "unit", "scale", "label", "group"}},
-     "variants": {VARIANT: {"label", "completed", "end_time", ["failure"], "values": {NAME: value}}}}
+     "variants": {VARIANT: {"label", "completed", "end_time", ["failure"], ["ended_by"],
+                            "values": {NAME: value}}}}
+
+``ended_by`` names the unit that ended the run itself before the stop time. A scenario
+that defines no metrics (a system of someone's FMUs, say) gets instead what it recorded:
+``"recorded": {SIGNAL: unit}`` and, per variant, ``"final": {SIGNAL: value}`` (the value
+at the last point; a String as its text), which the table lists.
 """
 
 from __future__ import annotations
@@ -118,9 +124,25 @@ def metrics_document(scenario_name: str, runs: Sequence, spec: MetricsSpec) -> d
         entry: dict[str, Any] = {"label": r.label, "completed": rec.completed, "end_time": float(rec.time[-1])}
         if rec.failure is not None:
             entry["failure"] = str(rec.failure)
+        if rec.ended_by:
+            entry["ended_by"] = rec.ended_by
         entry["values"] = metric_row(spec, rec)
+        if not spec.metrics:
+            entry["final"] = _final_values(rec)
         variants[r.name] = entry
-    return {"scenario": scenario_name, "metrics": definitions, "variants": variants}
+    doc: dict[str, Any] = {"scenario": scenario_name, "metrics": definitions, "variants": variants}
+    if not spec.metrics and runs:
+        signal_units = runs[0].signal_units
+        names = (*runs[0].recording.names, *runs[0].recording.text_names)
+        doc["recorded"] = {n: signal_units.get(n, "") for n in names}
+    return doc
+
+
+def _final_values(rec: Recording) -> dict[str, Any]:
+    out: dict[str, Any] = {n: float(v) for n, v in zip(rec.names, rec.values[-1])}
+    if rec.text:
+        out.update(zip(rec.text_names, rec.text[-1]))
+    return out
 
 
 def write_metrics(document: Mapping[str, Any], path: str | Path) -> Path:

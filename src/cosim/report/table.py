@@ -3,6 +3,8 @@
 Rows follow the scenario's metric definitions in order; a change of ``group`` draws a
 rule. A metric with ``scale`` s and unit u is shown as value / s under the label
 ``label (s u)`` (``e_A (1e-3 rad)``, as the paper's Tables III and IV print it).
+A scenario without metrics lists what it recorded instead: one row per signal with its
+unit, the value at each variant's last point.
 """
 
 from __future__ import annotations
@@ -51,6 +53,14 @@ def format_table(document: Mapping[str, Any], title: str = "") -> str:
     header = ["Symbol"] + [variants[n]["label"] for n in names]
     body: list[list[str] | None] = []
     group = None
+    if not definitions and "recorded" in document:
+        header[0] = "Recorded (value at the end)"
+        for signal, unit in document["recorded"].items():
+            cells = [f"{signal} ({unit})" if unit else signal]
+            for n in names:
+                v = variants[n].get("final", {}).get(signal)
+                cells.append(v if isinstance(v, str) else _fmt(v))
+            body.append(cells)
     for metric, d in definitions.items():
         if group is not None and d.get("group", "") != group:
             body.append(None)
@@ -63,6 +73,8 @@ def format_table(document: Mapping[str, Any], title: str = "") -> str:
         body.append(cells)
     notes = [f"{variants[n]['label']}: stopped at t = {variants[n]['end_time']:.6g} s ({variants[n].get('failure', '')})"
              for n in names if not variants[n].get("completed", True)]
+    ended = [f"{variants[n]['label']}: {variants[n]['ended_by']} ended the simulation at "
+             f"t = {variants[n]['end_time']:.6g} s" for n in names if variants[n].get("ended_by")]
     widths = [max(len(r[i]) for r in [header] + [b for b in body if b]) for i in range(len(header))]
 
     def line(cells):
@@ -78,4 +90,5 @@ def format_table(document: Mapping[str, Any], title: str = "") -> str:
     out += [rule if b is None else line(b) for b in body]
     out.append(rule)
     out += [f"incomplete: {n}" for n in notes]
+    out += [f"ended early: {n}" for n in ended]
     return "\n".join(out) + "\n"

@@ -9,8 +9,12 @@ Backend of a project component (key ``backend``, per scenario or per unit):
 
 Units given by ``fmu: PATH`` always run as FMUs. Variables are checked against what
 the loaded units declare: unknown parameters, inputs and connection ends, inputs fed
-twice or not at all, initial links, recorded and metric signals; each problem names the
-file, line and key where it was written.
+twice or not at all, initial links, recorded and metric signals, start values (settable
+at all, and fitting the model description: type, 32-bit range, min/max, Enumeration
+items); each problem names the file, line and key where it was written, and every
+problem is reported. Whatever cannot be recorded is known here, before any unit is
+initialised. An engine that cannot step what the loaded units exchange (Strings on the
+c engine) is replaced by the Python loop under ``engine: auto``, else refused.
 """
 
 from __future__ import annotations
@@ -38,8 +42,9 @@ from cosim.master import (
 )
 from cosim.master.engine import Engine, EngineError, choose_engine, get_engine
 from cosim.master.stepping import Recording
-from cosim.master.unit import connection_problem, value_family, value_problem
+from cosim.master.unit import connection_problem, start_problem, value_problem
 from cosim.scenario.located import Problem, ScenarioError, Where
+from cosim.scenario.overrides import COMMAND_LINE
 from cosim.scenario.schema import Scenario, UnitSpec, Variant
 
 __all__ = ["Assembly", "assemble", "choose_scenario_engine", "resolve_backend", "have_c_compiler",
@@ -137,8 +142,8 @@ def system_problems(
             problems.append(Problem(ls.where, f"input {ls.link.target} is already fed by {fed[ls.link.target].source}"))
         else:
             fed[ls.link.target] = ls.link  # even when refused below: the input is not "unconnected"
-            why = connection_problem(units[ls.link.source.unit].variables[ls.link.source.variable].type,
-                                     units[ls.link.target.unit].variables[ls.link.target.variable].type)
+            why = connection_problem(units[ls.link.source.unit].variables[ls.link.source.variable],
+                                     units[ls.link.target.unit].variables[ls.link.target.variable])
             if why:
                 problems.append(Problem(ls.where, f"{ls.link}: {why}"))
     for ls in scenario.initial:
@@ -156,12 +161,29 @@ def system_problems(
         unit = units[name]
         for pname, value in spec.parameters:
             v = unit.variables.get(pname)
-            if v is None or v.causality != "parameter":
+            where = spec.located(f"parameters.{pname}")
+            if where.file == COMMAND_LINE and v is not None:  # --set: a parameter or any start value
+                why = start_problem(v)
+                if why:
+                    problems.append(Problem(where, f"{name}.{pname} {why}"))
+                elif why := value_problem(v, value):
+                    problems.append(Problem(where, f"{name}.{pname}: {why}"))
+            elif v is None or v.causality != "parameter":
                 choices = ", ".join(unit.names("parameter"))
-                problems.append(Problem(spec.located(f"parameters.{pname}"),
-                                        f"{name!r} has no parameter {pname!r} (parameters: {choices or 'none'})"))
-            elif why := value_problem(v.type, value):
-                problems.append(Problem(spec.located(f"parameters.{pname}"), f"{name}.{pname}: {why}"))
+                hint = " (give it under 'start')" if v is not None and not start_problem(v) else ""
+                problems.append(Problem(where, f"{name!r} has no parameter {pname!r}{hint} "
+                                               f"(parameters: {choices or 'none'})"))
+            elif why := value_problem(v, value):
+                problems.append(Problem(where, f"{name}.{pname}: {why}"))
+        for sname, value in spec.start:
+            v = unit.variables.get(sname)
+            where = spec.located(f"start.{sname}")
+            if v is None:
+                problems.append(Problem(where, f"{name!r} has no variable {sname!r}"))
+            elif why := start_problem(v):
+                problems.append(Problem(where, f"{name}.{sname} {why}"))
+            elif why := value_problem(v, value):
+                problems.append(Problem(where, f"{name}.{sname}: {why}"))
         given = set()
         for iname, value in spec.inputs:
             v = unit.variables.get(iname)
@@ -171,23 +193,32 @@ def system_problems(
                 problems.append(Problem(where, f"{name!r} has no input {iname!r} (inputs: {choices or 'none'})"))
             elif Endpoint(name, iname) in fed:
                 problems.append(Problem(where, f"input {name}.{iname} is connected and also given a value"))
-            elif why := value_problem(v.type, value):
+            elif why := value_problem(v, value):
                 problems.append(Problem(where, f"{name}.{iname}: {why}"))
+            given.add(iname)
+        for iname, _ in spec.start:
             given.add(iname)
         for iname in unit.names("input"):
             if Endpoint(name, iname) not in fed and iname not in given:
                 problems.append(Problem(spec.where, f"input {name}.{iname} is not connected (connect it or give it a value under 'inputs')"))
     for end, where in scenario.record or ():
-        msg = var(end, ("output",))
-        if not msg and value_family(units[end.unit].variables[end.variable].type) is None:
-            msg = f"{end} is a String output; only numbers are recorded"
+        msg = _record_problem(end, units)
         if msg:
             problems.append(Problem(where, msg))
     for end, where in _report_signals(scenario):
-        msg = var(end, ("output",))
+        msg = _record_problem(end, units)
+        if not msg and units[end.unit].variables[end.variable].type == "String":
+            msg = f"{end} is a String; metrics and figures take numbers"
         if msg:
             problems.append(Problem(where, msg))
     return problems
+
+
+def _record_problem(end: Endpoint, units: Mapping[str, Unit]) -> str | None:
+    unit = units.get(end.unit)
+    if unit is None:
+        return f"no component called {end.unit!r} (components: {', '.join(units)})"
+    return unit.record_problem(end.variable)
 
 
 def _report_signals(scenario: Scenario) -> list[tuple[Endpoint, Where]]:
@@ -207,7 +238,7 @@ class Assembly:
     backends: dict[str, str]
     schedule: Schedule
     experiment: Experiment
-    start_values: list[dict[str, float]]
+    start_values: list[dict[str, float | str]]
     initial_links: tuple[Link, ...]
     engine: Engine | None = None
 
@@ -215,7 +246,7 @@ class Assembly:
         """The unit of each recorded signal, from its unit's variable."""
         by_name = {u.name: u for u in self.units}
         out = {}
-        for name in self.schedule.record_names:
+        for name in (*self.schedule.record_names, *self.schedule.text_record_names):
             unit, _, var = name.partition(".")
             out[name] = by_name[unit].variables[var].unit
         return out
@@ -276,12 +307,18 @@ def assemble(scenario: Scenario, variant: Variant) -> Assembly:
             )
         except ScheduleError as exc:  # also AlgebraicLoopError, a ScheduleError
             raise ScenarioError(Problem(scenario.connections_where, str(exc))) from None
+        why = engine.schedule_problem(schedule)
+        if why and scenario.engine == "auto":
+            engine = get_engine("python")  # loads units as the c engine does: FMUs stay FMUs
+        elif why:
+            raise ScenarioError(Problem(scenario.engine_where,
+                                        f"engine {scenario.engine!r} cannot run this scenario: {why}"))
         experiment = Experiment.between(scenario.start_time, scenario.stop_time, scenario.step_size)
     except BaseException:
         for u in units:
             u.close()
         raise
-    start_values = [dict(s.parameters) | dict(s.inputs) for s in specs]
+    start_values = [dict(s.parameters) | dict(s.start) | dict(s.inputs) for s in specs]
     return Assembly(
         variant, units, backends, schedule, experiment, start_values,
         tuple(ls.link for ls in scenario.initial), engine,

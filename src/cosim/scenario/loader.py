@@ -1,6 +1,7 @@
 """Loading a scenario file: YAML -> :class:`~cosim.scenario.schema.Scenario`.
 
-Format (every key except ``stop_time``, ``step_size``, ``components`` is optional)::
+Format (every key except ``components`` is optional; ``start_time``, ``stop_time`` and
+``step_size`` left out come from the first FMU whose ``<DefaultExperiment>`` gives them)::
 
     name: uncertain                 # default: the file name without .yaml
     description: ...
@@ -16,14 +17,18 @@ Format (every key except ``stop_time``, ``step_size``, ``components`` is optiona
         options: {mode: 1}          # component(**options)
         parameters: {q1_0: 1.2}     # set before initialisation (true/false: 1/0)
         inputs: {tau_d1: 0.0}       # constant value; such an input needs no connection
+        start: {x: 2.0}             # start value of any variable FMI 2.0 lets an importer
+                                    # set (initial exact or approx; inputs)
         backend: inprocess          # per-unit override
       other:
         fmu: ../fmus/other.fmu      # any FMI 2.0 CS FMU, relative to this file
+        parameters: {mode: drive, label: "left"}   # Enumeration items by name; Strings
     initial:                        # parameter <- output at start_time
       - reference.q1_ref -> plant.q1_0
     connections:
       - plant.q1 -> controller.q1
-    record: [plant.q1, controller.tau1]   # default: every output of every unit
+    record: [plant.q1, controller.tau1]   # default: every output of every unit; FMUs
+                                          # also locals, derivatives, parameters
     parameter_files: [tuned/all.yaml]   # {unit.parameter: value} files, for every variant
     variants:                       # the comparison set; default: the system once
       cmac_sd:
@@ -40,6 +45,10 @@ Format (every key except ``stop_time``, ``step_size``, ``components`` is optiona
         panels:
           - {signals: [plant.q1], reference: [reference.q1_ref], ylabel: q1 (rad)}
       path: {xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref, scale: 1e3}}
+
+Values under ``parameters``, ``inputs``, ``start``: numbers, true/false, or text (String
+variables, Enumeration items by name); each is checked against the unit's model
+description when the units are loaded (:func:`cosim.master.unit.typed_value`).
 
 Reducers: cosim.signals.reducers; expressions (signal arithmetic, functions, ``t``):
 cosim.signals.expressions.
@@ -72,7 +81,7 @@ from cosim.scenario.schema import (
     XYSpec,
 )
 
-__all__ = ["load_scenario", "scenario_problems", "parse_endpoint"]
+__all__ = ["load_scenario", "scenario_problems", "parse_endpoint", "start_value"]
 
 _TOP = (
     "name",
@@ -94,7 +103,8 @@ _TOP = (
     "parameter_files",
     "sweep",  # read by cosim.sweep.spec; a scenario run ignores it
 )
-_UNIT = ("component", "fmu", "options", "parameters", "inputs", "backend")
+_UNIT = ("component", "fmu", "options", "parameters", "inputs", "start", "backend")
+_VALUES = ("parameters", "inputs", "start")
 
 
 def parse_endpoint(text: str) -> Endpoint | None:
@@ -131,12 +141,37 @@ def _links(r: NodeReader, node: yaml.Node, key: str) -> tuple[LinkSpec, ...]:
     return tuple(out)
 
 
-def _values(r: NodeReader, node: yaml.Node, key: str, where: list) -> tuple[tuple[str, float], ...]:
+def start_value(r: NodeReader, node: yaml.Node, key: str) -> float | str | None:
+    """A value set on a variable: a finite number, true/false as 1.0/0.0 (as every value
+    travels), or a text (a String, an Enumeration item); None after filing a problem.
+    A plain scalar that reads as a number (``1e-3``) is the number; quoted, it is text."""
+    v = r.value(node) if isinstance(node, yaml.ScalarNode) else None
+    if isinstance(v, bool):
+        return float(v)
+    if isinstance(v, str) and node.style is None:
+        try:
+            v = float(v)
+        except ValueError:
+            return v
+    if isinstance(v, str):
+        return v
+    if not isinstance(v, (int, float)):
+        r.problem(node, key, f"expected a number, true/false or a text, got {r.kind(node, v)}")
+        return None
+    try:
+        x = float(v)
+    except OverflowError:
+        x = float("inf")
+    if x != x or x in (float("inf"), float("-inf")):
+        r.problem(node, key, f"expected a finite number, got {v!r}")
+        return None
+    return x
+
+
+def _values(r: NodeReader, node: yaml.Node, key: str, where: list) -> tuple[tuple[str, float | str], ...]:
     out = []
     for name, (knode, vnode) in (r.mapping(node, key) or {}).items():
-        flag = r.value(vnode) if isinstance(vnode, yaml.ScalarNode) else None
-        # true/false for Boolean variables travel as 1.0/0.0 like every value
-        v = float(flag) if isinstance(flag, bool) else r.number(vnode, f"{key}.{name}")
+        v = start_value(r, vnode, f"{key}.{name}")
         if v is not None:
             out.append((name, v))
             where.append((f"{key.rsplit('.', 1)[-1]}.{name}", r.where(knode, f"{key}.{name}")))
@@ -172,12 +207,11 @@ def _unit(r: NodeReader, name: str, knode: yaml.Node, node: yaml.Node, key: str,
             wheres.append(("options", r.where(m["options"][0], f"{key}.options")))
     if "backend" in m and component is not None:
         backend = r.string(m["backend"][1], f"{key}.backend", BACKENDS)
-    params = _values(r, m["parameters"][1], f"{key}.parameters", wheres) if "parameters" in m else ()
-    inputs = _values(r, m["inputs"][1], f"{key}.inputs", wheres) if "inputs" in m else ()
+    params, inputs, start = (_values(r, m[k][1], f"{key}.{k}", wheres) if k in m else () for k in _VALUES)
     if component is None and fmu is None:
         return None
     return UnitSpec(
-        name, component, fmu, options, params, inputs, backend, r.where(knode, key), tuple(wheres)
+        name, component, fmu, options, params, inputs, backend, r.where(knode, key), tuple(wheres), start
     )
 
 
@@ -333,6 +367,40 @@ def _figures(r: NodeReader, node: yaml.Node) -> tuple[FigureSpec, ...]:
     return tuple(out)
 
 
+_EXPERIMENT = (("start_time", "startTime"), ("stop_time", "stopTime"), ("step_size", "stepSize"))
+
+
+def _experiment(r: NodeReader, m: dict, units, start, stop, step):
+    """start_time, stop_time, step_size: as written, else from the first FMU (in
+    declaration order) whose DefaultExperiment gives them; start_time 0 otherwise."""
+    given = dict(zip((k for k, _ in _EXPERIMENT), (start, stop, step)))
+    missing = [k for k, _ in _EXPERIMENT if k not in m]
+    if missing and not r.problems:
+        from cosim.errors import CosimError
+        from cosim.master.fmu import default_experiment
+
+        for u in units:
+            if u.fmu is None or not missing:
+                continue
+            try:
+                de = default_experiment(u.fmu)
+            except CosimError as exc:
+                r.problems.append(Problem(u.where, str(exc)))
+                return start, stop, step
+            for k in [k for k in missing if k in de]:
+                if k == "step_size" and not de[k] > 0:
+                    continue
+                given[k] = de[k]
+                missing.remove(k)
+    if given["start_time"] is None and "start_time" not in m:
+        given["start_time"] = 0.0
+    for k, attr in _EXPERIMENT[1:]:
+        if given[k] is None and k not in m and not r.problems:
+            r.problem(m.get("components", (None, None))[1], k,
+                      f"missing: give {k} (no FMU's DefaultExperiment gives {attr})")
+    return given["start_time"], given["stop_time"], given["step_size"]
+
+
 def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
     root = compose_file(path)
     r = NodeReader(str(path))
@@ -342,7 +410,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
     if not isinstance(root, yaml.MappingNode):
         r.problem(root, "scenario", f"expected a mapping of keys, got {r.kind(root)}")
         return None, r.problems
-    m = r.mapping(root, "", _TOP, ("stop_time", "step_size", "components"))
+    m = r.mapping(root, "", _TOP, ("components",))
     if m is None:
         return None, r.problems
     base = path.parent
@@ -354,7 +422,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
     if name is not None and not name.replace("-", "_").isidentifier():
         r.problem(m["name"][1], "name", f"scenario names must be identifiers, got {name!r}")
     description = get("description", r.string, "")
-    start = get("start_time", r.number, 0.0)
+    start = get("start_time", r.number, None)
     stop = get("stop_time", r.number, None)
     step = get("step_size", r.number, None, True)
     algorithm = get("algorithm", r.string, "gauss_seidel", ALGORITHMS)
@@ -363,6 +431,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
     units = _units(r, m["components"][1], "components", base) if "components" in m else ()
     if "components" in m and not units and not r.problems:
         r.problem(m["components"][1], "components", "no components")
+    start, stop, step = _experiment(r, m, units, start, stop, step)
     connections = _links(r, m["connections"][1], "connections") if "connections" in m else ()
     initial = _links(r, m["initial"][1], "initial") if "initial" in m else ()
     record = None
@@ -387,13 +456,14 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
                 "objective", "sum", None, unit="", label="tune objective", group="tune",
                 where=tune.where, terms=tune.objective),))
     files = _parameter_files(r, m["parameter_files"][1], "parameter_files", base) if "parameter_files" in m else ()
+    stop_node = m["stop_time"][1] if "stop_time" in m else m["components"][1]
     if None not in (start, stop, step) and not stop > start:
-        r.problem(m["stop_time"][1], "stop_time", f"must be after start_time ({start!r}), got {stop!r}")
+        r.problem(stop_node, "stop_time", f"must be after start_time ({start!r}), got {stop!r}")
     elif None not in (start, stop, step):
         n = round((stop - start) / step)
         if abs(n * step - (stop - start)) > 1e-9 * step:
             r.problem(
-                m["stop_time"][1], "stop_time",
+                stop_node, "stop_time",
                 f"stop_time - start_time = {stop - start!r} s is not a whole number of steps of {step!r} s",
             )
     if r.problems or None in (name, description, start, stop, step, algorithm, backend, engine):

@@ -44,16 +44,14 @@ class Problem:
 
 
 class ScenarioError(CosimError, ValueError):
-    """A scenario file that cannot be used; the message is one line naming file, line, key."""
+    """A scenario file that cannot be used; the message is one line per problem, each
+    naming file, line and key (every problem found, none hidden)."""
 
     def __init__(self, problems: list[Problem] | Problem | str) -> None:
         if isinstance(problems, (Problem, str)):
             problems = [problems]  # type: ignore[list-item]
         self.problems = list(problems)
-        text = str(self.problems[0])
-        if len(self.problems) > 1:
-            text += f" (and {len(self.problems) - 1} more problem(s))"
-        super().__init__(text)
+        super().__init__("\n".join(str(p) for p in self.problems))
 
 
 def compose_file(path: Path) -> yaml.Node | None:

@@ -1,7 +1,10 @@
-"""Parameter values given outside the scenario file: ``--set unit.parameter=value``.
+"""Values given outside the scenario file: ``--set unit.variable=value``.
 
-:func:`parse_override` reads one ``unit.parameter=value`` (a number, or true/false for a
-Boolean parameter); :func:`with_overrides` returns the scenario with the overrides
+:func:`parse_override` reads one ``unit.variable=value``: a number, true/false for a
+Boolean, or a text (a String, an Enumeration item by name; quotes keep a text that reads
+as a number or true/false a text). The variable is a parameter or any variable that
+can be given a start value (initial exact or approx, an input);
+:func:`with_overrides` returns the scenario with the overrides
 attached (:attr:`Scenario.overrides`), after checking that the unit exists in the base
 system or in a variant. Whether the unit has that parameter, and whether the value fits
 its type, is checked when the units are loaded, like a value written in the file; every
@@ -24,22 +27,23 @@ COMMAND_LINE = "command line"
 
 
 def parse_override(text: str) -> Override:
-    """``unit.parameter=value`` as an :class:`Override`; raises :class:`ScenarioError`."""
+    """``unit.variable=value`` as an :class:`Override`; raises :class:`ScenarioError`."""
     where = Where(COMMAND_LINE, 0, f"--set {text}")
     name, eq, value = text.partition("=")
     target = parse_endpoint(name) if eq else None
     if target is None:
-        raise ScenarioError(Problem(where, "expected unit.parameter=value"))
+        raise ScenarioError(Problem(where, "expected unit.variable=value"))
     v = value.strip()
+    if len(v) >= 2 and v[0] == v[-1] and v[0] in "'\"":
+        return Override(target, v[1:-1], where)  # quoted: a text
     if v.lower() in ("true", "false"):
-        number = 1.0 if v.lower() == "true" else 0.0
-    else:
-        try:
-            number = float(v)
-        except ValueError:
-            raise ScenarioError(Problem(where, f"the value {v!r} is not a number")) from None
-        if not math.isfinite(number):
-            raise ScenarioError(Problem(where, f"the value {v!r} is not finite"))
+        return Override(target, 1.0 if v.lower() == "true" else 0.0, where)
+    try:
+        number = float(v)
+    except ValueError:
+        return Override(target, v, where)  # a text: checked against the variable's type at load
+    if not math.isfinite(number):
+        raise ScenarioError(Problem(where, f"the value {v!r} is not finite"))
     return Override(target, number, where)
 
 

@@ -41,22 +41,26 @@ _NOWHERE = Where("", 0, "")
 @dataclass(frozen=True)
 class UnitSpec:
     """One unit: ``component`` (catalog name or ``module:function``) built with
-    ``options``, or ``fmu`` (a path). ``parameters`` and ``inputs`` are values set before
-    initialisation; an input given a value need not be connected. ``backend`` (project
-    components only) overrides the scenario's backend."""
+    ``options``, or ``fmu`` (a path). ``parameters``, ``inputs`` and ``start`` (any
+    other variable FMI 2.0 lets an importer set: initial exact or approx) are values set
+    before initialisation (numbers, or str for Strings and Enumeration items by name); an
+    input given a value need not be connected. ``backend`` (project components only)
+    overrides the scenario's backend."""
 
     name: str
     component: str | None = None
     fmu: Path | None = None
     options: tuple[tuple[str, Any], ...] = ()
-    parameters: tuple[tuple[str, float], ...] = ()
-    inputs: tuple[tuple[str, float], ...] = ()
+    parameters: tuple[tuple[str, float | str], ...] = ()
+    inputs: tuple[tuple[str, float | str], ...] = ()
     backend: str | None = None
     where: Where = field(default=_NOWHERE, compare=False)
     key_where: tuple[tuple[str, Where], ...] = field(default=(), compare=False)
+    start: tuple[tuple[str, float | str], ...] = ()
 
     def located(self, key: str) -> Where:
-        """Where ``parameters.NAME``, ``inputs.NAME`` or ``options`` was written."""
+        """Where ``parameters.NAME``, ``inputs.NAME``, ``start.NAME`` or ``options`` was
+        written."""
         return dict(self.key_where).get(key, self.where)
 
     @property
@@ -66,11 +70,12 @@ class UnitSpec:
 
 @dataclass(frozen=True)
 class Override:
-    """A parameter value given outside the file (``--set unit.parameter=value``): it
-    replaces the file's value on that unit in every variant."""
+    """A value given outside the file (``--set unit.variable=value``): it replaces the
+    file's value on that unit in every variant. A parameter, or any variable that can be
+    given a start value (checked when the units are loaded)."""
 
     target: Endpoint
-    value: float
+    value: float | str
     where: Where = field(default=_NOWHERE, compare=False)
 
     def __str__(self) -> str:
@@ -289,8 +294,11 @@ def _overridden(spec: UnitSpec, overrides: tuple[Override, ...]) -> UnitSpec:
     if not mine:
         return spec
     values = dict(spec.parameters)
+    start = dict(spec.start)
     wheres = dict(spec.key_where)
-    for o in mine:
-        values[o.target.variable] = o.value
-        wheres[f"parameters.{o.target.variable}"] = o.where
-    return replace(spec, parameters=tuple(values.items()), key_where=tuple(wheres.items()))
+    for o in mine:  # a variable the file gives under start stays there; else a parameter
+        table, key = (start, "start") if o.target.variable in start else (values, "parameters")
+        table[o.target.variable] = o.value
+        wheres[f"{key}.{o.target.variable}"] = o.where
+    return replace(spec, parameters=tuple(values.items()), start=tuple(start.items()),
+                   key_where=tuple(wheres.items()))

@@ -7,8 +7,11 @@
 Kept apart from :mod:`cosim.report` and :mod:`cosim.scenario`, which both use them.
 """
 
-from cosim.signals.expressions import FUNCTIONS, Expression, ExpressionError, parse_expression
+from cosim.signals.expressions import (
+    FUNCTIONS, Expression, ExpressionError, parse_expression, signal_expression,
+)
 from cosim.signals.reducers import REDUCERS, reduce, reduce_symbolic, reduced_unit
 
-__all__ = ["FUNCTIONS", "Expression", "ExpressionError", "parse_expression", "REDUCERS", "reduce",
+__all__ = ["FUNCTIONS", "Expression", "ExpressionError", "parse_expression", "signal_expression",
+           "REDUCERS", "reduce",
            "reduce_symbolic", "reduced_unit"]

@@ -25,7 +25,7 @@ import numpy as np
 
 from cosim.errors import CosimError
 
-__all__ = ["Expression", "ExpressionError", "parse_expression", "FUNCTIONS"]
+__all__ = ["Expression", "ExpressionError", "parse_expression", "signal_expression", "FUNCTIONS"]
 
 FUNCTIONS = ("abs", "sqrt", "exp", "log", "sin", "cos", "tan", "tanh", "hypot", "min", "max", "sign")
 _BINARY = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "**"}
@@ -179,6 +179,15 @@ def parse_expression(text: str) -> Expression:
     except RecursionError:
         raise ExpressionError(f"{text!r}: nested too deeply") from None
     return Expression(text.strip(), tree)
+
+
+def signal_expression(name: str) -> Expression:
+    """The expression of the one recorded signal ``unit.variable``, whatever characters
+    the variable's name holds (an FMU's ``der(x)`` or ``a.b[1]``, which the grammar does
+    not read as a signal)."""
+    unit, _, variable = name.partition(".")
+    return Expression(name, ast.Attribute(value=ast.Name(id=unit, ctx=ast.Load()), attr=variable,
+                                          ctx=ast.Load()))
 
 
 def _unit(node, units: Mapping[str, str]) -> str:
