@@ -79,7 +79,7 @@ def gain_fmu(tmp_path_factory):
 
 def test_typed_variables_and_boolean_start(foreign):
     assert [parse_start("Boolean", s) for s in ("false", "true", "0", "1", None)] == [0.0, 1.0, 0.0, 1.0, None]
-    assert parse_start("Integer", "7") == 7.0 and parse_start("String", "x") is None
+    assert parse_start("Integer", "7") == 7.0 and parse_start("String", "x") == "x"
     with pytest.raises(ValueError, match="not an FMI Boolean: 'yes'"):
         parse_start("Boolean", "yes")
     v = FmuUnit(foreign["tally"], "t").variables
@@ -166,9 +166,10 @@ def test_values_that_do_not_fit_the_type(foreign, gain_fmu, tmp_path):
     path.write_text(text.replace("{k: 3, negate: false}", "{k: 2.5, negate: 2}"))
     with pytest.raises(ScenarioError) as exc:
         run_scenario(load_scenario(path))
-    assert str(exc.value) == (f"{path}:6: components.tally.parameters.k: tally.k: is Integer; it takes "
-                              "an integer, got 2.5 (and 1 more problem(s))")
-    assert "negate: is Boolean; it takes true or false" in str(exc.value.problems[1])
+    assert str(exc.value).splitlines() == [  # every problem, one line each
+        f"{path}:6: components.tally.parameters.k: tally.k: is Integer; it takes an integer, got 2.5",
+        f"{path}:6: components.tally.parameters.negate: tally.negate: is Boolean; it takes true or "
+        "false (or 0, 1), got 2.0"]
     unit = FmuUnit(foreign["tally"], "t")
     unit.instantiate(0.0, 1.0)
     with pytest.raises(UnitError, match="'k' is Integer; it takes an integer, got 0.5"):
@@ -197,11 +198,11 @@ def test_fmus_that_cannot_run_here_give_one_line(foreign):
 
 
 def test_a_library_that_does_not_load_leaves_the_cwd_and_no_folder(foreign, monkeypatch):
-    import fmpy
+    from cosim.master import fmu
 
     extracted = []
-    extract = fmpy.extract
-    monkeypatch.setattr(fmpy, "extract", lambda *a, **k: extracted.append(extract(*a, **k)) or extracted[-1])
+    extract = fmu.extract_fmu
+    monkeypatch.setattr(fmu, "extract_fmu", lambda *a, **k: extracted.append(extract(*a, **k)) or extracted[-1])
     monkeypatch.setattr(FmuUnit, "__del__", lambda self: None)  # the cleanup is not left to gc
     cwd = os.getcwd()
     with pytest.raises(FmuLoadError, match="cannot load binaries/"):

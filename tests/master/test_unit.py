@@ -21,7 +21,7 @@ def test_values_that_fit(type_, value):
     ("Enumeration", math.nan, "is Enumeration; it takes an integer, got nan"),
     ("Boolean", 2.0, "is Boolean; it takes true or false (or 0, 1), got 2.0"),
     ("Boolean", 0.5, "is Boolean; it takes true or false (or 0, 1), got 0.5"),
-    ("String", 1.0, "is String; it cannot be set to a number"),
+    ("String", 1.0, "is String; it takes a text, got 1.0"),
 ])
 def test_values_that_do_not_fit(type_, value, message):
     assert value_problem(type_, value) == message

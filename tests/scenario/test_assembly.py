@@ -29,7 +29,8 @@ def _error(tmp_path, text):
     with pytest.raises(ScenarioError) as exc:
         _assemble(tmp_path, text)
     msg = str(exc.value)
-    assert "\n" not in msg
+    # one line per problem (every problem is listed), each naming the file
+    assert all(line.startswith(str(tmp_path)) for line in msg.splitlines()), msg
     return msg
 
 

@@ -77,8 +77,10 @@ def test_metric_and_figure_errors_name_file_line_and_key(tmp_path, old, new, key
     path = _write(tmp_path, GOOD + METRICS.replace(old, new, 1))
     with pytest.raises(ScenarioError) as exc:
         load_scenario(path)
-    text = str(exc.value)
-    assert "\n" not in text and f": {key}: " in text and message in text, text
+    text = str(exc.value)  # one line per problem, each naming file, line and key
+    assert all(line.startswith(f"{path}:") for line in text.splitlines()), text
+    first = text.splitlines()[0]
+    assert f": {key}: " in first and message in first, text
 
 
 def test_good_file(tmp_path):
@@ -100,7 +102,8 @@ def test_good_file(tmp_path):
         ("step_size: 1e-3", "step_size: -1", 3, "step_size", "must be positive"),
         ("stop_time: 0.01", "stop_time: 0.0105", 2, "stop_time", "not a whole number of steps"),
         ("    component: pd\n", "    component: pd\n    colour: red\n", 9, "components.ctrl.colour", "unknown key"),
-        ("parameters: {Kp: 10}", "parameters: {Kp: high}", 9, "components.ctrl.parameters.Kp", "expected a number"),
+        ("parameters: {Kp: 10}", "parameters: {Kp: [1]}", 9, "components.ctrl.parameters.Kp",
+         "expected a number, true/false or a text, got a list"),
         ("  - ref.q1_ref -> ctrl.q1_ref", "  - ref.q1_ref => ctrl.q1_ref", 11, "connections[0]", "expected 'unit.output -> unit.input'"),
         ("    component: reference", "    fmu: a.fmu\n    component: reference", 5, "components.ref", "exactly one of"),
         ("  a: {label: A}", "  a: {label: A, extra: 1}", 13, "variants.a.extra", "unknown key"),
@@ -133,8 +136,9 @@ def test_duplicate_key_and_all_problems_listed(tmp_path):
     problems = scenario_problems(path)
     assert [(p.where.line, p.where.key) for p in problems] == [(4, "step_size"), (5, "algorithm")]
     assert "duplicate key" in problems[0].message and "'newton' is not one of" in problems[1].message
-    with pytest.raises(ScenarioError, match=r"\(and 1 more problem\(s\)\)$"):
+    with pytest.raises(ScenarioError) as exc:  # every problem, one line each
         load_scenario(path)
+    assert str(exc.value).splitlines() == [str(p) for p in problems]
 
 
 @pytest.mark.parametrize("text, kind", [("- a\n- b\n", "a list"), ("just words\n", "str 'just words'")])

@@ -327,7 +327,9 @@ class Unit(ABC):
         None (read after :meth:`initialize` like an output). Outputs here; an FMU says more."""
         v = self.variables.get(name)
         if v is None or v.causality != "output":
-            return f"{self.name!r} has no output {name!r} ({self.backend} units record outputs)"
+            outputs = ", ".join(self.names("output")) or "none"
+            why = f"; {_a(self.backend)} unit records outputs only" if v is not None else ""
+            return f"{self.name!r} has no output {name!r} (outputs: {outputs}){why}"
         return None
 
     def ended(self) -> float | None:

@@ -370,12 +370,13 @@ def _figures(r: NodeReader, node: yaml.Node) -> tuple[FigureSpec, ...]:
 _EXPERIMENT = (("start_time", "startTime"), ("stop_time", "stopTime"), ("step_size", "stepSize"))
 
 
-def _experiment(r: NodeReader, m: dict, units, start, stop, step):
+def _experiment(r: NodeReader, root: yaml.Node, m: dict, units, start, stop, step):
     """start_time, stop_time, step_size: as written, else from the first FMU (in
-    declaration order) whose DefaultExperiment gives them; start_time 0 otherwise."""
+    declaration order) whose DefaultExperiment gives them; start_time 0 otherwise. An
+    FMU that cannot be read is skipped here (loading the units reports it)."""
     given = dict(zip((k for k, _ in _EXPERIMENT), (start, stop, step)))
     missing = [k for k, _ in _EXPERIMENT if k not in m]
-    if missing and not r.problems:
+    if missing and not r.problems and any(u.fmu is not None for u in units):
         from cosim.errors import CosimError
         from cosim.master.fmu import default_experiment
 
@@ -384,9 +385,8 @@ def _experiment(r: NodeReader, m: dict, units, start, stop, step):
                 continue
             try:
                 de = default_experiment(u.fmu)
-            except CosimError as exc:
-                r.problems.append(Problem(u.where, str(exc)))
-                return start, stop, step
+            except CosimError:
+                continue
             for k in [k for k in missing if k in de]:
                 if k == "step_size" and not de[k] > 0:
                     continue
@@ -395,9 +395,8 @@ def _experiment(r: NodeReader, m: dict, units, start, stop, step):
     if given["start_time"] is None and "start_time" not in m:
         given["start_time"] = 0.0
     for k, attr in _EXPERIMENT[1:]:
-        if given[k] is None and k not in m and not r.problems:
-            r.problem(m.get("components", (None, None))[1], k,
-                      f"missing: give {k} (no FMU's DefaultExperiment gives {attr})")
+        if given[k] is None and k not in m:
+            r.problem(root, k, f"missing required key (and no FMU's DefaultExperiment gives {attr})")
     return given["start_time"], given["stop_time"], given["step_size"]
 
 
@@ -431,7 +430,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
     units = _units(r, m["components"][1], "components", base) if "components" in m else ()
     if "components" in m and not units and not r.problems:
         r.problem(m["components"][1], "components", "no components")
-    start, stop, step = _experiment(r, m, units, start, stop, step)
+    start, stop, step = _experiment(r, root, m, units, start, stop, step)
     connections = _links(r, m["connections"][1], "connections") if "connections" in m else ()
     initial = _links(r, m["initial"][1], "initial") if "initial" in m else ()
     record = None
