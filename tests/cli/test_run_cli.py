@@ -74,7 +74,8 @@ def _fails(argv, capsys):
     err = capsys.readouterr().err
     assert rc == 1
     lines = [l for l in err.splitlines() if l.strip()]
-    assert len(lines) == 1, err
+    # one line per problem (every problem found is listed), each an error line
+    assert lines and all(l.startswith("cosim: error: ") for l in lines), err
     assert "Traceback" not in err
     return lines[0]
 

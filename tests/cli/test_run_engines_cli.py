@@ -73,8 +73,9 @@ def test_a_failure_mid_run_is_kept_under_the_fused_engine(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("given, message", [
-    ("controller.Kp", "command line: --set controller.Kp: expected unit.parameter=value"),
-    ("controller.Kp=fast", "command line: --set controller.Kp=fast: the value 'fast' is not a number"),
+    ("controller.Kp", "command line: --set controller.Kp: expected unit.variable=value"),
+    ("controller.Kp=fast", "command line: --set controller.Kp=fast: controller.Kp: is Real; it takes a "
+                           "number, got the text 'fast'"),
     ("controller.Kp=nan", "command line: --set controller.Kp=nan: the value 'nan' is not finite"),
     ("robot.Kp=1", "command line: --set robot.Kp=1: no component called 'robot' (components: controller, "
                    "disturbance, plant, reference)"),

@@ -80,8 +80,9 @@ def test_mistakes_are_one_line_naming_file_line_and_key(tmp_path, body, where, m
     offset = path.read_text().count("\n") - body.count("\n") - 1  # the line of "sweep:"
     with pytest.raises(ScenarioError) as info:
         load_sweep(path)
-    text = str(info.value)
-    assert "\n" not in text and text.startswith(str(path))
+    lines = str(info.value).splitlines()  # one line per problem, each naming the file
+    assert all(line.startswith(str(path)) for line in lines)
+    text = lines[0]
     line = int(where.split(":")[1]) + offset
     assert f":{line}: {where.split(': ', 1)[1]}" in text and message in text, text
 
