@@ -11,7 +11,7 @@
 #define N_INTEGER 1
 #define N_BOOLEAN 0
 #define N_STRING 0
-#define SET_REAL 0x3u
+#define SET_REAL 0xBu
 #define SET_INTEGER 0x0u
 #define SET_BOOLEAN 0x0u
 #define SET_STRING 0x0u
