@@ -181,7 +181,7 @@ def start_problem(var: "UnitVariable") -> str | None:
 
 
 def _a(word: str) -> str:
-    return ("an " if word[:1] in "AEIOU" else "a ") + word
+    return ("an " if word[:1].upper() in "AEIOU" else "a ") + word
 
 
 class UnitError(CosimError, RuntimeError):
