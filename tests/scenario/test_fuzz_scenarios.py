@@ -233,8 +233,8 @@ def test_fuzz_tune_and_sweep_sections_parse_or_give_one_line(tmp_path_factory, w
     with _bounded():
         try:
             load_sweep(p) if which == "sweep" else load_scenario(p)
-        except ScenarioError as exc:
-            assert "\n" not in str(exc) and str(exc).startswith(str(p)), str(exc)
+        except ScenarioError as exc:  # one located line per problem
+            assert all(line.startswith(str(p)) for line in str(exc).splitlines()), str(exc)
 
 
 FOUND = {  # files that found defects (each was a traceback before its fix)
@@ -242,6 +242,7 @@ FOUND = {  # files that found defects (each was a traceback before its fix)
     "binary": (b"\x00\xc3\x28\xff\xfe", "not UTF-8 text"),
     "bigint": ("stop_time: " + "9" * 400 + "\nstep_size: 1\ncomponents: {}\n", "integer too large for a float"),
     "value_tag": ("=", "expected a mapping of keys"),  # YAML's '=' value tag had no constructor
+    "empty_mapping": ("{}\n", "components: missing required key"),  # after DefaultExperiment support
     "python_tag": ("stop_time: !!python/object:os.system ls\nstep_size: 1\ncomponents: {}\n",
                    "stop_time: expected a number"),
     "bomb": ("stop_time: 1\nstep_size: 0.1\ncomponents:\n  p: {component: pd, options: {x: ["
@@ -260,6 +261,7 @@ def test_found_cases_stay_fixed(tmp_path, name):
     else:
         path.write_text(content)
     code, err = _cli(["run", str(path), "--out", str(tmp_path / "o"), "--quiet"])
-    assert code == 1 and err.strip().splitlines() == [err.strip()] and message in err, err
+    lines = err.strip().splitlines()
+    assert code == 1 and all(l.startswith(f"cosim: error: {path}") for l in lines) and message in err, err
     code, err = _cli(["run", str(tmp_path), "--quiet"])  # a folder
     assert code == 1 and "is a folder, not a scenario file" in err

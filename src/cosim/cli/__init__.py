@@ -41,14 +41,11 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-# control characters (a newline or carriage return in a --set value or a file's key)
-# shown escaped, so an error stays one line
-_CONTROL = {i: f"\\x{i:02x}" for i in (*range(32), *range(0x7F, 0xA0))} | {0x2028: "\\u2028", 0x2029: "\\u2029"}
-
-
 def one_line(message: str) -> str:
     """``message`` with control characters escaped (one line on the terminal)."""
-    return message.translate(_CONTROL)
+    from cosim.scenario.located import printable
+
+    return printable(message)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -59,8 +56,9 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except CosimError as exc:
-        print(f"cosim: error: {one_line(str(exc))}", file=sys.stderr)
+    except CosimError as exc:  # one line per problem (a scenario may have several)
+        for line in str(exc).splitlines() or [type(exc).__name__]:
+            print(f"cosim: error: {one_line(line)}", file=sys.stderr)
         return 1
     except OSError as exc:  # a folder or file the user named cannot be read or written
         where = f": {exc.filename}" if exc.filename else ""

@@ -17,7 +17,7 @@ import yaml
 
 from cosim.errors import CosimError
 
-__all__ = ["Where", "Problem", "ScenarioError", "NodeReader", "compose_file"]
+__all__ = ["Where", "Problem", "ScenarioError", "NodeReader", "compose_file", "printable"]
 
 
 @dataclass(frozen=True)
@@ -34,26 +34,34 @@ class Where:
         return f"{self.file}:{self.line}: {self.key}"
 
 
+# control and line-separator characters (from a key or a value in the file) shown
+# escaped, so one problem stays one line
+_CONTROL = {i: f"\\x{i:02x}" for i in (*range(32), *range(0x7F, 0xA0))} | {0x2028: "\\u2028", 0x2029: "\\u2029"}
+
+
+def printable(text: str) -> str:
+    """``text`` with control and line-separator characters escaped."""
+    return text.translate(_CONTROL)
+
+
 @dataclass(frozen=True)
 class Problem:
     where: Where
     message: str
 
     def __str__(self) -> str:
-        return f"{self.where}: {self.message}"
+        return printable(f"{self.where}: {self.message}")
 
 
 class ScenarioError(CosimError, ValueError):
-    """A scenario file that cannot be used; the message is one line naming file, line, key."""
+    """A scenario file that cannot be used; the message is one line per problem, each
+    naming file, line and key (every problem found, none hidden)."""
 
     def __init__(self, problems: list[Problem] | Problem | str) -> None:
         if isinstance(problems, (Problem, str)):
             problems = [problems]  # type: ignore[list-item]
         self.problems = list(problems)
-        text = str(self.problems[0])
-        if len(self.problems) > 1:
-            text += f" (and {len(self.problems) - 1} more problem(s))"
-        super().__init__(text)
+        super().__init__("\n".join(printable(str(p)) for p in self.problems))
 
 
 #: limits on what a scenario file may expand to: nodes once YAML aliases are followed
