@@ -8,7 +8,11 @@ objective with its reverse-mode gradient, medians of ``--repeats`` calls after a
 central finite differences of the forward objective (step 1e-6 in log space); then
 ``cosim tune``'s optimiser with the section's budget (wall time, evaluations, objective)
 and Nelder-Mead with the same budget: the evaluations and wall time it needed to reach
-the gradient result's objective, if it did.
+the gradient result's objective, if it did. Every variant starts from its untuned
+defaults (the parameter files of tuned.yaml are left out). The gradient error is
+max_i |fd_i - ad_i| / max_i |ad_i| (norm-wise: a learning rate whose derivative is ~0
+would make a component-wise ratio meaningless); cmac_smc's sign(s) makes finite
+differences straddle switching points, so its error is large by construction.
 """
 
 from __future__ import annotations
@@ -43,9 +47,12 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--no-tune", action="store_true", help="costs and gradient check only")
     args = ap.parse_args()
+    import dataclasses
+
     sc = load_scenario(ROOT / "scenarios" / "tuned.yaml")
+    sc = dataclasses.replace(sc, variants=tuple(dataclasses.replace(v, overrides=()) for v in sc.variants))
     variants = args.variant or [v for v, p in sc.tune.parameters if p]
-    print(f"{'variant':9} {'fwd s':>7} {'grad s':>7} {'ratio':>6} {'max |fd-ad|/|ad|':>17} "
+    print(f"{'variant':9} {'fwd s':>7} {'grad s':>7} {'ratio':>6} {'|fd-ad|/|ad|_inf':>17} "
           f"{'tune s':>7} {'evals':>6} {'J0':>9} {'J':>9}  {'Nelder-Mead to J':>22}")
     for v in variants:
         problem = tune_problem(sc, v)
@@ -63,8 +70,9 @@ def main() -> None:
             zp[i] += 1e-6
             zm[i] -= 1e-6
             fd = (float(problem.forward()(zp)[0]) - float(problem.forward()(zm)[0])) / 2e-6
-            errs.append(abs(fd - dJ[i]) / max(abs(dJ[i]), 1e-300))
-        line = f"{v:9} {fwd:7.3f} {grad:7.3f} {grad / fwd:6.2f} {max(errs):17.2e}"
+            errs.append(abs(fd - dJ[i]))
+        err = max(errs) / max(np.max(np.abs(dJ)), 1e-300)
+        line = f"{v:9} {fwd:7.3f} {grad:7.3f} {grad / fwd:6.2f} {err:17.2e}"
         if not args.no_tune:
             r = tune(problem)
             nm = derivative_free(problem, r.objective_final, sc.tune.evaluations * sc.tune.starts)
