@@ -1,4 +1,5 @@
-/* The per-component configuration read by the generic FMI 2.0 wrapper fmi2_wrapper.c.
+/* The per-component configuration read by the generic wrapper (cosim_core.c and the FMI
+ * 2.0 / 3.0 entry points over it).
  *
  * `cosim build` generates one C file per component that defines `cosim_config` (the
  * variable table, sizes, status messages) and the CasADi functions it points to (named
@@ -10,6 +11,7 @@
  *   output(t, x, u, p) -> y           status(t, x, u, p) -> code (0 ok, k: message k-1)
  *   derivative(t, x, u, p) -> xdot    (continuous components only, else all NULL)
  *   directional(t, x, u, p, dx, du, dp) -> (dy, dxdot)   forward-mode AD
+ *   adjoint(t, x, u, p, by, bxdot) -> b(x, u, p)          reverse-mode AD (J^T seed)
  * All inputs and outputs are dense columns.
  */
 #ifndef COSIM_COMPONENT_H
@@ -51,7 +53,8 @@ typedef struct {
     const char *name;
     cosim_kind kind;
     cosim_type type;
-    int index;       /* position in p, u, y, x or xdot */
+    int index;       /* position in p, u, y, x or xdot (of the first element) */
+    int count;       /* elements (an FMI 3.0 array: count > 1, row-major from index) */
     int state_index; /* see COSIM_OUTPUT; -1 otherwise */
     double start;    /* parameters and inputs: the default value */
 } cosim_variable;    /* the value reference of a variable is its position in the table */
@@ -66,7 +69,7 @@ typedef struct {
     const cosim_variable *variables;
     int n_status_messages;
     const char *const *status_messages;
-    cosim_function initial_state, step, output, status, derivative, directional;
+    cosim_function initial_state, step, output, status, derivative, directional, adjoint;
 } cosim_config;
 
 extern COSIM_HIDDEN const cosim_config cosim_component_config;

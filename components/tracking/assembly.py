@@ -86,4 +86,5 @@ def tracking_component(
         status=ca.Function(f"{name}_status", [t, x, u, p], [code], names_in, ["code"]),
         status_messages=messages,
         max_step=max_step,
+        sample_period=max_step,  # adaptation and control law run once per max_step
     )

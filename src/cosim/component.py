@@ -92,6 +92,9 @@ class Component:
 
     ``states`` name the state entries (exposed as FMU locals, or as continuous states
     for a component with ``derivative``). ``max_step`` (s) bounds the substep length.
+    ``sample_period`` (s), for a sampled controller, is its design sample period: its FMUs
+    declare it as ``DefaultExperiment stepSize`` (what importers such as Simulink take
+    as the block's sample time); None for other components.
     """
 
     name: str
@@ -107,6 +110,7 @@ class Component:
     status_messages: tuple[str, ...]
     max_step: float
     derivative: ca.Function | None = None
+    sample_period: float | None = None
 
     def __post_init__(self) -> None:
         problems = self.problems()

@@ -42,11 +42,12 @@ def write_archive(path: Path, entries: dict[str, bytes], first: str = "") -> Pat
 
 
 def read_guid(path: Path) -> str | None:
-    """The guid of the FMU at ``path``, or None if it is missing or unreadable."""
+    """The guid (FMI 3.0: instantiationToken) of the FMU at ``path``, or None if it is
+    missing or unreadable."""
     try:
         with zipfile.ZipFile(path) as zf:
             head = zf.read("modelDescription.xml")[:4096].decode("utf-8", "replace")
     except (OSError, KeyError, zipfile.BadZipFile):
         return None
-    match = re.search(r'\bguid="([^"]*)"', head)
+    match = re.search(r'\b(?:guid|instantiationToken)="([^"]*)"', head)
     return match.group(1) if match else None

@@ -1,7 +1,10 @@
-"""Where an FMU keeps the shared library of each platform (FMI 2.0, section 2.4.2).
+"""Where an FMU keeps the shared library of each platform (FMI 2.0, section 2.4.2; FMI
+3.0, section 2.5.1).
 
 ``binaries/<platform>/<modelIdentifier><suffix>``: the platform names of FMI 2.0 (as
-fmpy spells them: ``linux64``, ``darwin64``, ``win64``...) and the suffix of that
+fmpy spells them: ``linux64``, ``darwin64``, ``win64``...; FMI 3.0 spells them
+architecture-os: ``x86_64-linux``, ``x86_64-windows``, see :data:`FMI3_PLATFORM`) and
+the suffix of that
 operating system's shared libraries. One rule for building FMUs
 (:mod:`cosim.fmu.build`) and loading them (:mod:`cosim.master.fmu`).
 
@@ -15,7 +18,7 @@ from __future__ import annotations
 import fmpy
 
 __all__ = ["LIBRARY_SUFFIX", "PLATFORM_SUFFIX", "HOST_PLATFORM", "CROSS_COMPILERS",
-           "binary_path"]
+           "FMI3_PLATFORM", "binary_path"]
 
 # FMI 2.0 platform folder -> shared library suffix
 PLATFORM_SUFFIX: dict[str, str] = {
@@ -30,8 +33,17 @@ CROSS_COMPILERS: dict[str, tuple[str, str]] = {
 }
 
 
-def binary_path(model_identifier: str, platform: str | None = None) -> str:
-    """The archive path of ``model_identifier``'s library for ``platform`` (default:
-    this one)."""
+# FMI 2.0 platform folder -> the FMI 3.0 name of the same platform
+FMI3_PLATFORM: dict[str, str] = {
+    "linux64": "x86_64-linux", "linux32": "x86-linux", "darwin64": "x86_64-darwin",
+    "win64": "x86_64-windows", "win32": "x86-windows",
+}
+
+
+def binary_path(model_identifier: str, platform: str | None = None,
+                fmi_version: str = "2.0") -> str:
+    """The archive path of ``model_identifier``'s library for ``platform`` (an FMI 2.0
+    name; default: this one) in an FMU of ``fmi_version``."""
     platform = platform or HOST_PLATFORM
-    return f"binaries/{platform}/{model_identifier}{PLATFORM_SUFFIX[platform]}"
+    folder = FMI3_PLATFORM[platform] if fmi_version == "3.0" else platform
+    return f"binaries/{folder}/{model_identifier}{PLATFORM_SUFFIX[platform]}"

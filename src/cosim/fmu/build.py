@@ -1,4 +1,10 @@
-"""Build a standalone FMI 2.0 FMU (C only at run time) from a :class:`Component`.
+"""Build a standalone FMI 2.0 or FMI 3.0 FMU (C only at run time) from a :class:`Component`.
+
+Both versions come from the same variable table (3.0: :func:`fmi3_table`, arrays) and
+the same generated CasADi C; the wrapper is the one core (``cosim_core.c``...) with the
+version's entry points (``fmi2_functions.c`` or ``fmi3_functions.c``). An FMI 3.0 FMU is
+``out_dir/fmi3/NAME.fmu`` (the 2.0 one ``out_dir/NAME.fmu``), with binaries under the
+FMI 3.0 platform names and ``sources/buildDescription.xml``.
 
 ``build_fmu(component, out_dir)`` generates the sources (variable table ->
 modelDescription.xml and ``NAME_config.c``; CasADi -> ``NAME_casadi.c``), derives the
@@ -34,11 +40,13 @@ from cosim.fmu.archive import read_guid, write_fmu
 from cosim.fmu.binaries import CROSS_COMPILERS, HOST_PLATFORM, PLATFORM_SUFFIX, binary_path
 from cosim.fmu.codegen import casadi_source, config_source
 from cosim.fmu.model_description import GUID_PLACEHOLDER, model_description
-from cosim.fmu.variables import VariableTable, variable_table
+from cosim.fmu.model_description3 import build_description3, model_description3
+from cosim.fmu.variables import VariableTable, fmi3_table, variable_table
 
 __all__ = ["FmuBuildError", "FmuSources", "generate_sources", "build_fmu",
            "compile_binary", "find_c_compiler", "find_compiler", "resolve_platforms", "have_c_compiler", "compiler_identity", "C_COMPILERS", "project_root", "default_fmu_dir", "user_cache_fmu_dir",
-           "wrapper_dir", "COMMON_FLAGS", "WRAPPER_FILES", "WRAPPER_PACKAGE"]
+           "wrapper_dir", "COMMON_FLAGS", "WRAPPER_FILES", "WRAPPER_PACKAGE", "FMI_VERSIONS",
+           "fmu_path"]
 
 # -ffp-contract=off: no fused multiply-add, so the C code rounds like CasADi's VM.
 COMMON_FLAGS = ("-O2", "-fPIC", "-fvisibility=hidden", "-ffp-contract=off", "-std=c99")
@@ -46,10 +54,15 @@ STRICT_FLAGS = ("-Wall", "-Wextra", "-Werror")  # the wrapper and the generated 
 # Linker flags by platform: PE files carry a link time stamp unless told not to (a
 # byte-identical FMU for the same sources).
 LINK_FLAGS = {"win64": ("-Wl,--no-insert-timestamp",)}
-FMI_HEADERS = ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h")
+FMI_VERSIONS = ("2.0", "3.0")
+FMI_HEADERS = {"2.0": ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
+               "3.0": ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
 # The generic wrapper, kept in fmus/ of the checkout and shipped as the package data of
-# cosim.fmu.wrapper_sources (setup.py): compiled unchanged into every FMU.
-WRAPPER_SOURCES = ("fmi2_wrapper.c", "fmi2_fmu_state.c", "fmi2_model_exchange.c")
+# cosim.fmu.wrapper_sources (setup.py): compiled unchanged into every FMU, the core and
+# the entry points of the FMU's FMI version.
+WRAPPER_CORE = ("cosim_core.c", "cosim_fmu_state.c", "cosim_model_exchange.c")
+WRAPPER_ENTRY_POINTS = {"2.0": "fmi2_functions.c", "3.0": "fmi3_functions.c"}
+WRAPPER_SOURCES = WRAPPER_CORE + tuple(WRAPPER_ENTRY_POINTS.values())
 WRAPPER_HEADERS = ("cosim_component.h", "cosim_instance.h")
 WRAPPER_FILES = WRAPPER_SOURCES + WRAPPER_HEADERS
 WRAPPER_PACKAGE = "cosim.fmu.wrapper_sources"
@@ -121,6 +134,10 @@ class FmuSources:
     def name(self) -> str:
         return self.table.component.name
 
+    @property
+    def fmi_version(self) -> str:
+        return self.table.fmi_version
+
     def compiled(self) -> tuple[str, ...]:
         """The C files compiled (and listed in ``<SourceFiles>``)."""
         return tuple(n for n, _ in self.files if n.endswith(".c"))
@@ -139,18 +156,33 @@ def _compile_commands(cc: str, name: str, sources: tuple[str, ...],
     return cmds
 
 
-def generate_sources(component: Component) -> FmuSources:
+def _check_version(fmi_version: str) -> str:
+    if fmi_version not in FMI_VERSIONS:
+        raise FmuBuildError(f"unknown FMI version {fmi_version!r} (cosim builds "
+                            f"{', '.join(FMI_VERSIONS)})")
+    return fmi_version
+
+
+def generate_sources(component: Component, fmi_version: str = "2.0") -> FmuSources:
     """Generate every source file and the modelDescription; the guid hashes them all."""
     name = component.name
+    fmi3 = _check_version(fmi_version) == "3.0"
     table = variable_table(component)
+    if fmi3:
+        table = fmi3_table(table)
     fmpy_c = Path(fmpy.__file__).parent / "c-code"
     wdir = wrapper_dir()
-    files: dict[str, str] = {f: (wdir / f).read_text() for f in WRAPPER_FILES}
-    files.update({h: (fmpy_c / h).read_text() for h in FMI_HEADERS})
+    wrapper = (*WRAPPER_CORE, WRAPPER_ENTRY_POINTS[fmi_version])
+    files: dict[str, str] = {f: (wdir / f).read_text() for f in (*wrapper, *WRAPPER_HEADERS)}
+    files.update({h: (fmpy_c / h).read_text() for h in FMI_HEADERS[fmi_version]})
     files[f"{name}_casadi.c"] = casadi_source(table)
     files[f"{name}_config.c"] = config_source(table, GUID_PLACEHOLDER)
-    compiled = (*WRAPPER_SOURCES, f"{name}_config.c", f"{name}_casadi.c")
-    md = model_description(table, compiled, GUID_PLACEHOLDER)
+    compiled = (*wrapper, f"{name}_config.c", f"{name}_casadi.c")
+    if fmi3:
+        md = model_description3(table, GUID_PLACEHOLDER)
+        files["buildDescription.xml"] = build_description3(name, compiled)
+    else:
+        md = model_description(table, compiled, GUID_PLACEHOLDER)
     digest = hashlib.sha256()
     digest.update(b"cosim-fmu/1\0")
     digest.update(compiler_identity().encode() + b"\0")  # another CC or version rebuilds
@@ -164,6 +196,11 @@ def generate_sources(component: Component) -> FmuSources:
     files[f"{name}_config.c"] = config_source(table, guid)
     md = md.replace(GUID_PLACEHOLDER, guid, 1)
     return FmuSources(table, guid, md, tuple(sorted(files.items())))
+
+
+def fmu_path(out_dir: Path, name: str, fmi_version: str = "2.0") -> Path:
+    """Where the FMU of component ``name`` and ``fmi_version`` goes in ``out_dir``."""
+    return (out_dir / "fmi3" if fmi_version == "3.0" else out_dir) / f"{name}.fmu"
 
 
 C_COMPILERS = ("cc", "gcc", "clang")
@@ -264,34 +301,35 @@ def compile_binary(sources: FmuSources, workdir: Path, platform: str = HOST_PLAT
     return (workdir / f"{sources.name}{PLATFORM_SUFFIX[platform]}").read_bytes()
 
 
-def _has_binaries(path: Path, name: str, platforms: tuple[str, ...]) -> bool:
+def _has_binaries(path: Path, name: str, platforms: tuple[str, ...], fmi_version: str) -> bool:
     try:
         with zipfile.ZipFile(path) as zf:
             names = set(zf.namelist())
     except (OSError, zipfile.BadZipFile):
         return False
-    return all(binary_path(name, p) in names for p in platforms)
+    return all(binary_path(name, p, fmi_version) in names for p in platforms)
 
 
 def build_fmu(component: Component, out_dir: Path | str | None = None, *,
-              force: bool = False, platforms=None) -> Path:
-    """Build ``out_dir/NAME.fmu`` (default :func:`default_fmu_dir`) with a binary for
-    each of ``platforms`` (default: this one) and return its path.
+              force: bool = False, platforms=None, fmi_version: str = "2.0") -> Path:
+    """Build the ``fmi_version`` FMU of ``component`` in ``out_dir`` (default
+    :func:`default_fmu_dir`; the file is :func:`fmu_path`) with a binary for each of
+    ``platforms`` (default: this one) and return its path.
 
     Skips compiling when the FMU there already has the guid of the current sources and
     a binary for each requested platform.
     """
     platforms = resolve_platforms(platforms)
     out_dir = Path(out_dir) if out_dir is not None else default_fmu_dir()
-    sources = generate_sources(component)
-    path = out_dir / f"{sources.name}.fmu"
+    sources = generate_sources(component, fmi_version)
+    path = fmu_path(out_dir, sources.name, fmi_version)
     if (not force and read_guid(path) == sources.guid
-            and _has_binaries(path, sources.name, platforms)):
+            and _has_binaries(path, sources.name, platforms, fmi_version)):
         return path
     entries = {"modelDescription.xml": sources.model_description.encode()}
     for platform in platforms:
         with tempfile.TemporaryDirectory(prefix=f"cosim-fmu-{sources.name}-") as tmp:
-            entries[binary_path(sources.name, platform)] = compile_binary(
+            entries[binary_path(sources.name, platform, fmi_version)] = compile_binary(
                 sources, Path(tmp), platform)
     for fname, text in sources.files:
         entries[f"sources/{fname}"] = text.encode()

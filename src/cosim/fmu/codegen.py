@@ -5,10 +5,12 @@ Two generated files per component ``NAME``:
 * ``NAME_casadi.c``: CasADi's CodeGenerator output for ``NAME_initial_state``,
   ``NAME_step``, ``NAME_output``, ``NAME_status``, ``NAME_derivative`` (continuous
   components) and ``NAME_directional`` (forward-mode AD of output and derivative w.r.t.
-  x, u, p), every input and output a dense column; its symbols are given hidden
+  x, u, p) and ``NAME_adjoint`` (reverse mode: the transpose), every input and output a
+  dense column; its symbols are given hidden
   visibility (ELF; a Windows DLL exports only the FMI functions anyway) and floating-point contraction is turned off in the file itself, so any
   build of the sources (ours or ``fmpy compile``) rounds like CasADi's virtual machine;
-* ``NAME_config.c``: the ``cosim_component_config`` struct read by ``fmi2_wrapper.c``.
+* ``NAME_config.c``: the ``cosim_component_config`` struct read by the wrapper's core
+  (``cosim_core.c``), from the FMI 2.0 or the FMI 3.0 variable table (3.0: arrays).
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ _KIND = {"time": "COSIM_TIME", "parameter": "COSIM_PARAMETER", "input": "COSIM_I
          "output": "COSIM_OUTPUT", "state": "COSIM_STATE", "derivative": "COSIM_DERIVATIVE"}
 
 # Order of the function slots in cosim_config (cosim_component.h).
-_SLOTS = ("initial_state", "step", "output", "status", "derivative", "directional")
+_SLOTS = ("initial_state", "step", "output", "status", "derivative", "directional", "adjoint")
 
 _PREAMBLE = """\
 /* cosim: hidden visibility for everything in this file; no FMA contraction. */
@@ -76,6 +78,22 @@ def _directional(name: str, table: VariableTable) -> ca.Function:
                        ["t", "x", "u", "p", "dx", "du", "dp"], out_names)
 
 
+def _adjoint(name: str, table: VariableTable) -> ca.Function:
+    """(t, x, u, p, by, bxdot) -> b: reverse-mode AD, b = J^T (by; bxdot) over (x, u, p)
+    (bxdot is empty for a discrete component)."""
+    c = table.component
+    fns = [c.output] + ([c.derivative] if c.derivative is not None else [])
+    sym = _symbols(fns)
+    t, x, u, p = sym.sym("t"), sym.sym("x", c.nx), sym.sym("u", c.nu), sym.sym("p", c.np)
+    by = sym.sym("by", c.ny)
+    bxdot = sym.sym("bxdot", c.nx if c.derivative is not None else 0)
+    known = ca.vertcat(x, u, p)
+    out = ca.vertcat(*[ca.vec(f(t, x, u, p)) for f in fns])
+    b = ca.densify(ca.jtimes(out, known, ca.vertcat(by, bxdot), True))
+    return ca.Function(name, [t, x, u, p, by, bxdot], [b],
+                       ["t", "x", "u", "p", "by", "bxdot"], ["b"])
+
+
 def casadi_source(table: VariableTable) -> str:
     """Text of ``NAME_casadi.c``."""
     c = table.component
@@ -85,6 +103,7 @@ def casadi_source(table: VariableTable) -> str:
         if names[slot]:
             fns.append(_dense(names[slot], getattr(c, slot)))
     fns.append(_directional(names["directional"], table))
+    fns.append(_adjoint(names["adjoint"], table))
     base = f"{c.name}_casadi"
     opts = {"with_header": False, "casadi_int": "long long int", "casadi_real": "double",
             "with_export": False}
@@ -144,7 +163,7 @@ def config_source(table: VariableTable, guid: str) -> str:
         typ = "COSIM_REAL" if v.type == "Real" else "COSIM_INTEGER"
         start = _c_double(v.start if v.start is not None else 0.0)
         out.append(f"    {{{_c_string(v.name)}, {_KIND[v.kind]}, {typ}, {v.index}, "
-                   f"{v.state_index}, {start}}}, /* vr {v.value_reference} */")
+                   f"{v.count}, {v.state_index}, {start}}}, /* vr {v.value_reference} */")
     out.append("};")
     messages = list(c.status_messages) or [""]
     out += ["", "static const char *const status_messages[] = {"]

@@ -16,12 +16,20 @@ Order, value references and dependencies all come from the component definition:
   ``x0 = initial_state(p)``: their dependencies are the sparsity of
   ``output(t, initial_state(p), u, p)`` (and of ``initial_state``, ``derivative``
   composed the same way) w.r.t. (t, u, p).
+
+FMI 3.0 (:func:`fmi3_table`) uses the same table with one change: a run of local states
+named ``BASE_i_j`` (or ``BASE_i``) that covers a full index grid from 1 in row-major
+order, contiguous in x, is one array variable ``BASE`` with those dimensions (the CMAC's
+weights ``W``, centres ``m`` and widths ``sigma``); value references are renumbered by
+position again. FMI 2.0 keeps the scalars.
 """
 
 from __future__ import annotations
 
+import math
 import random
-from dataclasses import dataclass
+import re
+from dataclasses import dataclass, replace
 from typing import Literal
 
 import casadi as ca
@@ -30,7 +38,7 @@ from cosim.component import Component
 from cosim.errors import CosimError
 
 __all__ = ["FmuVariable", "VariableTable", "variable_table", "VariableTableError",
-           "initialization_function"]
+           "initialization_function", "fmi3_table"]
 
 Kind = Literal["time", "parameter", "input", "output", "state", "derivative"]
 
@@ -57,10 +65,25 @@ class FmuVariable:
     description: str
     state_index: int = -1
     derivative_of: int | None = None  # value reference of the state (derivatives only)
+    dimensions: tuple[int, ...] = ()  # FMI 3.0 arrays; () for a scalar
 
     @property
     def is_state(self) -> bool:
         return self.kind == "state" or self.state_index >= 0
+
+    @property
+    def count(self) -> int:
+        """Number of elements (1 for a scalar)."""
+        return math.prod(self.dimensions)
+
+    def element_names(self) -> tuple[str, ...]:
+        """``W[1,1]``, ``W[1,2]``... in row-major order (the name itself for a scalar)."""
+        if not self.dimensions:
+            return (self.name,)
+        grid = [()]
+        for n in self.dimensions:
+            grid = [g + (i,) for g in grid for i in range(1, n + 1)]
+        return tuple(f"{self.name}[{','.join(map(str, g))}]" for g in grid)
 
 
 @dataclass(frozen=True)
@@ -73,6 +96,7 @@ class VariableTable:
     derivative_dependencies: tuple[tuple[int, ...], ...]  # per state, vrs of knowns
     # (vr of the unknown, vrs of the knowns it depends on in initialization mode)
     initial_dependencies: tuple[tuple[int, tuple[int, ...]], ...] = ()
+    fmi_version: str = "2.0"  # "3.0": from fmi3_table (arrays, renumbered)
 
     @property
     def model_exchange(self) -> bool:
@@ -240,3 +264,76 @@ def variable_table(c: Component) -> VariableTable:
                 if continuous else ())
     return VariableTable(c, tuple(rows), out_deps, der_deps,
                          _initial_dependencies(c, rows, states))
+
+
+_ELEMENT = re.compile(r"^(?P<base>[A-Za-z]\w*?)((?:_\d+)+)$")
+
+
+def _indices(name: str) -> tuple[str, tuple[int, ...]] | None:
+    m = _ELEMENT.match(name)
+    if not m:
+        return None
+    return m.group("base"), tuple(int(i) for i in m.group(2)[1:].split("_"))
+
+
+def _array_runs(rows: tuple[FmuVariable, ...]) -> list[list[FmuVariable]]:
+    """The variables split into runs: an array run (local states forming a full
+    row-major grid from 1, contiguous in x) or a single variable."""
+    runs: list[list[FmuVariable]] = []
+    k = 0
+    while k < len(rows):
+        v, parsed = rows[k], _indices(rows[k].name)
+        end = k + 1
+        if v.kind == "state" and parsed:
+            base, first = parsed
+            while (end < len(rows) and rows[end].kind == "state"
+                   and rows[end].index == rows[end - 1].index + 1
+                   and rows[end].unit == v.unit
+                   and (_indices(rows[end].name) or ("", ()))[0] == base
+                   and len(_indices(rows[end].name)[1]) == len(first)):
+                end += 1
+            group = rows[k:end]
+            idx = [_indices(g.name)[1] for g in group]
+            dims = tuple(max(i[d] for i in idx) for d in range(len(first)))
+            grid = [()]
+            for n in dims:
+                grid = [g + (i,) for g in grid for i in range(1, n + 1)]
+            if len(group) < 2 or idx != grid:
+                group, end = [v], k + 1
+            runs.append(list(group))
+        else:
+            runs.append([v])
+        k = end
+    return runs
+
+
+def fmi3_table(table: VariableTable) -> VariableTable:
+    """The FMI 3.0 variable table of the same component (see the module docstring):
+    array runs merged, value references renumbered, dependencies mapped."""
+    new_vr: dict[int, int] = {}
+    rows: list[FmuVariable] = []
+    for run in _array_runs(table.variables):
+        v = run[0]
+        vr = len(rows)
+        for r in run:
+            new_vr[r.value_reference] = vr
+        if len(run) == 1:
+            rows.append(replace(v, value_reference=vr))
+            continue
+        base, first = _indices(v.name)
+        dims = tuple(max(_indices(r.name)[1][d] for r in run) for d in range(len(first)))
+        shape = " x ".join(map(str, dims))
+        rows.append(replace(v, name=base, value_reference=vr, dimensions=dims,
+                            description=f"{shape} array; element {run[0].name}: {v.description}"))
+    rows = [replace(r, derivative_of=None if r.derivative_of is None else new_vr[r.derivative_of])
+            for r in rows]
+
+    def deps(d: tuple[int, ...]) -> tuple[int, ...]:
+        return tuple(sorted({new_vr[x] for x in d}))
+
+    return VariableTable(
+        table.component, tuple(rows),
+        tuple(deps(d) for d in table.output_dependencies),
+        tuple(deps(d) for d in table.derivative_dependencies),
+        tuple(sorted({(new_vr[vr], deps(d)) for vr, d in table.initial_dependencies})),
+        fmi_version="3.0")

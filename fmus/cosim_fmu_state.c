@@ -1,4 +1,5 @@
-/* FMU state of the generic FMI 2.0 wrapper: get/set/free and (de)serialisation.
+/* FMU state of the generic wrapper (core, shared by FMI 2.0 and 3.0): get/set/free and
+ * (de)serialisation.
  *
  * A snapshot is the machine state, interface type, t, x_stale and the doubles x, u, p.
  * Serialised, it is those bytes as they are (native byte order), headed by a magic
@@ -62,12 +63,12 @@ static const char *snapshot_problem(const Instance *c, const Snapshot *s) {
     int ms;
     if (bad) return bad;
     if (s->checksum != checksum(s)) return "the state is corrupted (checksum differs)";
-    if (s->fmu_type != (int)c->type)
-        return c->type == fmi2CoSimulation ? "the state is of a Model Exchange instance"
+    if (s->fmu_type != c->type)
+        return c->type == COSIM_CS ? "the state is of a Model Exchange instance"
                                            : "the state is of a Co-Simulation instance";
     ms = s->machine_state;
     if (ms <= 0 || (ms & (ms - 1)) != 0 ||
-        !(ms & (c->type == fmi2CoSimulation ? cs_states : me_states)))
+        !(ms & (c->type == COSIM_CS ? cs_states : me_states)))
         return "the state has an invalid machine state";
     if ((s->x_stale != 0 && s->x_stale != 1) || !isfinite(s->t))
         return "the state has invalid time or flags";
@@ -83,7 +84,7 @@ static void take_snapshot(const Instance *c, Snapshot *s) {
     s->guid_hash = guid_hash();
     s->count = snapshot_count();
     s->machine_state = c->state;
-    s->fmu_type = (int)c->type;
+    s->fmu_type = c->type;
     s->x_stale = c->x_stale;
     s->t = c->t;
     memcpy(v, c->x, sizeof(double) * (size_t)CFG->nx);
@@ -92,23 +93,21 @@ static void take_snapshot(const Instance *c, Snapshot *s) {
     s->checksum = checksum(s);
 }
 
-fmi2Status fmi2GetFMUstate(fmi2Component component, fmi2FMUstate *state) {
+int cosim_get_state(Instance *c, const char *fn, void **state) {
     const char *bad;
-    ENTER("fmi2GetFMUstate", S_ANY);
-    if (!state) return cosim_fail(c, "fmi2GetFMUstate: NULL argument");
+    if (!state) return cosim_fail(c, "%s: NULL argument", fn);
     if (*state && (bad = header_problem((const Snapshot *)*state)))
-        return cosim_fail(c, "fmi2GetFMUstate: the state to overwrite: %s", bad);
+        return cosim_fail(c, "%s: the state to overwrite: %s", fn, bad);
     if (!*state) *state = cosim_allocate(c, 1, snapshot_bytes());
-    if (!*state) return cosim_fail(c, "fmi2GetFMUstate: out of memory");
+    if (!*state) return cosim_fail(c, "%s: out of memory", fn);
     take_snapshot(c, (Snapshot *)*state);
-    return fmi2OK;
+    return COSIM_OK;
 }
 
-fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate state) {
+int cosim_set_state(Instance *c, const char *fn, const void *state) {
     const Snapshot *s = (const Snapshot *)state;
     const char *bad;
-    ENTER("fmi2SetFMUstate", S_ANY);
-    if ((bad = snapshot_problem(c, s))) return cosim_fail(c, "fmi2SetFMUstate: %s", bad);
+    if ((bad = snapshot_problem(c, s))) return cosim_fail(c, "%s: %s", fn, bad);
     c->state = s->machine_state;
     c->t = s->t;
     c->x_stale = s->x_stale;
@@ -117,70 +116,62 @@ fmi2Status fmi2SetFMUstate(fmi2Component component, fmi2FMUstate state) {
     memcpy(c->p, s->values + CFG->nx + CFG->nu, sizeof(double) * (size_t)CFG->np);
     memcpy(c->x_start, c->x, sizeof(double) * (size_t)CFG->nx);
     c->y_valid = c->xdot_valid = 0;
-    return fmi2OK;
+    return COSIM_OK;
 }
 
-fmi2Status fmi2FreeFMUstate(fmi2Component component, fmi2FMUstate *state) {
+int cosim_free_state(Instance *c, const char *fn, void **state) {
     const char *bad;
-    ENTER("fmi2FreeFMUstate", S_ANY);
-    if (!state) return cosim_fail(c, "fmi2FreeFMUstate: NULL argument");
-    if (!*state) return fmi2OK;
+    if (!state) return cosim_fail(c, "%s: NULL argument", fn);
+    if (!*state) return COSIM_OK;
     if ((bad = header_problem((const Snapshot *)*state))) /* not ours: do not free it */
-        return cosim_fail(c, "fmi2FreeFMUstate: %s", bad);
+        return cosim_fail(c, "%s: %s", fn, bad);
     ((Snapshot *)*state)->magic = 0; /* a stale pointer set later is refused */
     cosim_release(c, *state);
     *state = NULL;
-    return fmi2OK;
+    return COSIM_OK;
 }
 
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component component, fmi2FMUstate state,
-                                      size_t *size) {
+int cosim_state_size(Instance *c, const char *fn, const void *state, size_t *size) {
     const char *bad;
-    ENTER("fmi2SerializedFMUstateSize", S_ANY);
-    if (!size) return cosim_fail(c, "fmi2SerializedFMUstateSize: NULL size");
-    if ((bad = header_problem((const Snapshot *)state)))
-        return cosim_fail(c, "fmi2SerializedFMUstateSize: %s", bad);
+    if (!size) return cosim_fail(c, "%s: NULL size", fn);
+    if ((bad = header_problem((const Snapshot *)state))) return cosim_fail(c, "%s: %s", fn, bad);
     *size = snapshot_bytes();
-    return fmi2OK;
+    return COSIM_OK;
 }
 
-fmi2Status fmi2SerializeFMUstate(fmi2Component component, fmi2FMUstate state,
-                                 fmi2Byte bytes[], size_t size) {
+int cosim_serialize_state(Instance *c, const char *fn, const void *state,
+                          unsigned char bytes[], size_t size) {
     const char *bad;
-    ENTER("fmi2SerializeFMUstate", S_ANY);
-    if ((bad = header_problem((const Snapshot *)state)))
-        return cosim_fail(c, "fmi2SerializeFMUstate: %s", bad);
+    if ((bad = header_problem((const Snapshot *)state))) return cosim_fail(c, "%s: %s", fn, bad);
     if (!bytes || size < snapshot_bytes())
-        return cosim_fail(c, "fmi2SerializeFMUstate: needs a buffer of %zu bytes, got %zu%s",
+        return cosim_fail(c, "%s: needs a buffer of %zu bytes, got %zu%s", fn,
                           snapshot_bytes(), size, bytes ? "" : " (NULL)");
     memcpy(bytes, state, snapshot_bytes());
-    return fmi2OK;
+    return COSIM_OK;
 }
 
 /* The bytes are copied into new memory (aligned) and validated there. */
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component component, const fmi2Byte bytes[],
-                                   size_t size, fmi2FMUstate *state) {
+int cosim_deserialize_state(Instance *c, const char *fn, const unsigned char bytes[],
+                            size_t size, void **state) {
     const char *bad;
     Snapshot *s;
-    ENTER("fmi2DeSerializeFMUstate", S_ANY);
-    if (!bytes || !state) return cosim_fail(c, "fmi2DeSerializeFMUstate: NULL argument");
+    if (!bytes || !state) return cosim_fail(c, "%s: NULL argument", fn);
     if (size != snapshot_bytes())
-        return cosim_fail(c, "fmi2DeSerializeFMUstate: expected %zu bytes, got %zu",
-                          snapshot_bytes(), size);
+        return cosim_fail(c, "%s: expected %zu bytes, got %zu", fn, snapshot_bytes(), size);
     if (*state && (bad = header_problem((const Snapshot *)*state)))
-        return cosim_fail(c, "fmi2DeSerializeFMUstate: the state to overwrite: %s", bad);
+        return cosim_fail(c, "%s: the state to overwrite: %s", fn, bad);
     s = (Snapshot *)cosim_allocate(c, 1, snapshot_bytes());
-    if (!s) return cosim_fail(c, "fmi2DeSerializeFMUstate: out of memory");
+    if (!s) return cosim_fail(c, "%s: out of memory", fn);
     memcpy(s, bytes, snapshot_bytes());
     if ((bad = snapshot_problem(c, s))) {
         cosim_release(c, s);
-        return cosim_fail(c, "fmi2DeSerializeFMUstate: the bytes are refused: %s", bad);
+        return cosim_fail(c, "%s: the bytes are refused: %s", fn, bad);
     }
-    if (*state) { /* overwrite the state given, as fmi2GetFMUstate does */
+    if (*state) { /* overwrite the state given, as GetFMUstate does */
         memcpy(*state, s, snapshot_bytes());
         cosim_release(c, s);
     } else {
         *state = s;
     }
-    return fmi2OK;
+    return COSIM_OK;
 }
