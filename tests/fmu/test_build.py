@@ -63,7 +63,7 @@ def test_archive_layout(toy_fmus):
         infos = zf.infolist()
     assert names[0] == "modelDescription.xml"
     assert "binaries/linux64/oscillator.so" in names
-    for f in ("fmi2_wrapper.c", "cosim_component.h", "oscillator_config.c",
+    for f in ("cosim_core.c", "fmi2_functions.c", "cosim_component.h", "oscillator_config.c",
               "oscillator_casadi.c", "fmi2Functions.h", "fmi2FunctionTypes.h",
               "fmi2TypesPlatform.h"):
         assert f"sources/{f}" in names

@@ -33,8 +33,8 @@ def test_model_exchange_only_for_continuous_components(tmp_path):
     acc = {o.variable.name: sorted(v.name for v in o.dependencies) for o in md.outputs}
     assert acc["acc"] == ["F", "pos", "vel"] and acc["energy"] == ["pos", "vel"]
     files = md.buildConfigurations[0].sourceFileSets[0].sourceFiles
-    assert files == ["fmi2_wrapper.c", "fmi2_fmu_state.c", "fmi2_model_exchange.c",
-                     "oscillator_config.c", "oscillator_casadi.c"]
+    assert files == ["cosim_core.c", "cosim_fmu_state.c", "cosim_model_exchange.c",
+                     "fmi2_functions.c", "oscillator_config.c", "oscillator_casadi.c"]
 
 
 def test_discrete_component_is_co_simulation_only(tmp_path):
