@@ -1,4 +1,5 @@
-"""`cosim build [NAME...] [--out DIR] [--force] [--platform P,...]`: write ``fmus/NAME.fmu``.
+"""`cosim build [NAME...] [--out DIR] [--force] [--platform P,...] [--fmi 2|3|2,3]`: write
+``fmus/NAME.fmu`` (FMI 2.0) and/or ``fmus/fmi3/NAME.fmu`` (FMI 3.0).
 
 ``--platform linux64,win64`` puts a binary for each platform in every FMU (win64
 cross-compiled with MinGW-w64; see :mod:`cosim.fmu.build`); the default is this one.
@@ -21,9 +22,10 @@ __all__ = ["register", "run"]
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser(
-        "build", help="generate, compile and zip the components' FMI 2.0 FMUs",
-        description="Build fmus/NAME.fmu (FMI 2.0 Co-Simulation; Model Exchange too for "
-                    "continuous components) for the named components, or for all.")
+        "build", help="generate, compile and zip the components' FMI 2.0 / 3.0 FMUs",
+        description="Build fmus/NAME.fmu (FMI 2.0) and/or fmus/fmi3/NAME.fmu (FMI 3.0): "
+                    "Co-Simulation, and Model Exchange too for continuous components, for "
+                    "the named components, or for all.")
     parser.add_argument("names", nargs="*", metavar="NAME",
                         help="components to build (default: the whole catalog)")
     parser.add_argument("--out", type=Path, default=None, metavar="DIR",
@@ -37,7 +39,23 @@ def register(subparsers) -> None:
                         help="FMI platforms to put binaries in each FMU for, comma-separated "
                              "(default: this one; win64 is cross-compiled with "
                              "x86_64-w64-mingw32-gcc or $CC_WIN64)")
+    parser.add_argument("--fmi", default="2", metavar="2|3|2,3",
+                        help="FMI versions to build, comma-separated (default: 2)")
     parser.set_defaults(func=run)
+
+
+def fmi_versions(text: str) -> tuple[str, ...]:
+    """``"2"``, ``"3"``, ``"2,3"`` (also ``"2.0"``, ``"3.0"``) as FMI version strings."""
+    from cosim.fmu.build import FmuBuildError
+
+    out = []
+    for part in text.split(","):
+        v = {"2": "2.0", "2.0": "2.0", "3": "3.0", "3.0": "3.0"}.get(part.strip())
+        if v is None:
+            raise FmuBuildError(f"--fmi {text!r}: unknown FMI version {part.strip()!r} "
+                                "(give 2, 3 or 2,3)")
+        out.append(v)
+    return tuple(dict.fromkeys(out))
 
 
 def _exists(name: str) -> bool:
@@ -53,8 +71,9 @@ def run(args) -> int:
     from cosim.fmu.archive import read_guid
     from cosim.fmu.build import FmuBuildError
 
-    from cosim.fmu.build import resolve_platforms
+    from cosim.fmu.build import fmu_path, resolve_platforms
 
+    versions = fmi_versions(args.fmi)
     out_dir = args.out if args.out is not None else default_fmu_dir()
     platforms = resolve_platforms(
         [p.strip() for p in args.platform.split(",")] if args.platform else None)
@@ -69,17 +88,19 @@ def run(args) -> int:
                                     "does not exist yet")
             print(f"skip {name}: package cosim.components.{name} does not exist yet")
             continue
-        start = time.perf_counter()
-        try:
-            component = load(name)
-            path = out_dir / f"{name}.fmu"
-            before = read_guid(path)
-            built = build_fmu(component, out_dir, force=args.force, platforms=platforms)
-        except CosimError as exc:
-            raise FmuBuildError(f"component {name!r}: {exc}") from exc
-        except Exception as exc:  # a broken component definition: name it, one line
-            raise FmuBuildError(f"component {name!r}: {type(exc).__name__}: {exc}") from exc
-        guid = read_guid(built)
-        state = "up to date" if (before == guid and not args.force) else "built"
-        print(f"{state} {built} [{', '.join(platforms)}] ({time.perf_counter() - start:.2f} s)")
+        for version in versions:
+            start = time.perf_counter()
+            try:
+                component = load(name)
+                before = read_guid(fmu_path(out_dir, name, version))
+                built = build_fmu(component, out_dir, force=args.force, platforms=platforms,
+                                  fmi_version=version)
+            except CosimError as exc:
+                raise FmuBuildError(f"component {name!r}: {exc}") from exc
+            except Exception as exc:  # a broken component definition: name it, one line
+                raise FmuBuildError(f"component {name!r}: {type(exc).__name__}: {exc}") from exc
+            guid = read_guid(built)
+            state = "up to date" if (before == guid and not args.force) else "built"
+            print(f"{state} {built} (FMI {version}) [{', '.join(platforms)}] "
+                  f"({time.perf_counter() - start:.2f} s)")
     return 0

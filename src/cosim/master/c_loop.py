@@ -98,6 +98,8 @@ class CEngine(Engine):
         for name, is_component, backend in units:
             if backend == "inprocess":
                 return f"unit {name!r} asks for backend 'inprocess'; the c engine steps FMUs"
+            if backend == "fmu3":
+                return f"unit {name!r} is an FMI 3.0 FMU; the c engine steps FMI 2.0 FMUs"
         return None
 
     def simulate(self, units, schedule, experiment, start_values=None, initial_links=(),

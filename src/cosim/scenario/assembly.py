@@ -94,7 +94,11 @@ def _fmu_cache_dir(spec: UnitSpec) -> Path:
 
 def _open(spec: UnitSpec, backend: str) -> Unit:
     if spec.fmu is not None:
+        from cosim.master.fmu3 import Fmu3Unit, fmi_version_of
+
         try:
+            if fmi_version_of(spec.fmu) == "3.0":
+                return Fmu3Unit(spec.fmu, spec.name)
             return FmuUnit(spec.fmu, spec.name)
         except CosimError as exc:
             raise ScenarioError(Problem(spec.where, str(exc))) from None
@@ -246,7 +250,10 @@ def choose_scenario_engine(scenario: Scenario, variant: Variant) -> Engine:
     """The engine ``scenario.engine`` names for ``variant`` (``auto``: the fastest that
     applies, see :func:`cosim.master.engine.choose_engine`); raises :class:`ScenarioError`
     at the ``engine`` key when the one asked for cannot run it."""
-    kinds = [(s.name, s.fmu is None, s.backend or scenario.backend) for s in scenario.units_of(variant)]
+    from cosim.master.fmu3 import fmi_version_of  # FMI 3.0 FMUs: backend "fmu3" here
+
+    kinds = [(s.name, s.fmu is None, "fmu3" if s.fmu is not None and fmi_version_of(s.fmu) == "3.0"
+              else s.backend or scenario.backend) for s in scenario.units_of(variant)]
     try:
         return choose_engine(scenario.engine, kinds)
     except EngineError as exc:
