@@ -34,8 +34,10 @@ def fmu_description(table: VariableTable) -> str | None:
     """The FMU's description: the component's, and for a sampled controller what a
     communication step longer than its sample period does."""
     c = table.component
-    text = c.description or ""
+    text = (c.description or "").strip()
     if c.sample_period is not None:
+        if text and not text.endswith((".", "!", "?")):
+            text += "."
         text += (f" Sampled controller, designed for a {c.sample_period:g} s communication "
                  f"step (DefaultExperiment stepSize): a longer step holds the inputs over "
                  f"ceil(h/{c.sample_period:g} s) adaptation substeps, so the controller "
