@@ -197,7 +197,8 @@ def test_adjoint_is_the_transpose_of_directional_and_both_are_casadis_jacobian(b
         for v in unknown:
             rows += [(v.index if v.kind == "output" else c.ny + v.index) + e for e in range(v.count)]
         cas = full[np.ix_(rows, slot)]
-        assert np.abs(J).max() > 0, name  # a Jacobian with something in it
+        if name in ("fivebar", "cmac_sd", "cmac_smc", "rbf", "pd"):  # (the disturbance is
+            assert np.abs(J).max() > 0, name  # off before t_on: its Jacobian is zero here)
         scale = max(1.0, np.abs(J).max())
         worst[name] = (np.abs(J - JT.T).max() / scale, np.abs(J - cas).max() / scale,
                        abs(b @ fwd - rev @ a) / (scale * nk))
