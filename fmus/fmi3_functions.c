@@ -220,15 +220,16 @@ fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference vr[], si
     return ST(cosim_no_such_type(c, "fmi3SetClock", vr, nvr));
 }
 
-/* -- dependencies: in modelDescription.xml only ---------------------------------------- */
+/* -- dependencies: in modelDescription.xml only (providesPerElementDependencies is false,
+ * so FMI 3.0 does not allow these calls) ------------------------------------------------ */
 
 fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance,
                                                fmi3ValueReference valueReference,
                                                size_t *nDependencies) {
     ENTER("fmi3GetNumberOfVariableDependencies", S_ANY);
     (void)valueReference; (void)nDependencies;
-    return ST(cosim_fail(c, "fmi3GetNumberOfVariableDependencies: dependencies are given in "
-                            "modelDescription.xml (ModelStructure) only"));
+    return ST(cosim_fail(c, "fmi3GetNumberOfVariableDependencies: providesPerElementDependencies "
+                            "is false (see ModelStructure in modelDescription.xml)"));
 }
 
 fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference dependent,
@@ -240,8 +241,8 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
     ENTER("fmi3GetVariableDependencies", S_ANY);
     (void)dependent; (void)elementIndicesOfDependent; (void)independents;
     (void)elementIndicesOfIndependents; (void)dependencyKinds; (void)nDependencies;
-    return ST(cosim_fail(c, "fmi3GetVariableDependencies: dependencies are given in "
-                            "modelDescription.xml (ModelStructure) only"));
+    return ST(cosim_fail(c, "fmi3GetVariableDependencies: providesPerElementDependencies is "
+                            "false (see ModelStructure in modelDescription.xml)"));
 }
 
 /* -- FMU state ------------------------------------------------------------------------ */
