@@ -24,7 +24,7 @@ def test_arithmetic_functions_and_time():
     ("a.b.c", "a signal is unit.variable, with one dot"),
     ("x + 1", "'x' is not a signal (write unit.variable) or 't'"),
     ("a.b if a.b else 0", "IfExp is not allowed"),
-    ("a.b[0]", "Subscript is not allowed"),
+    ("a.b[0]", "an array element is unit.variable[i,j], with integer indices from 1"),
     ("1 +", "not a valid expression"),
     ("'text'", "'text' is not a number"),
     ("sqrt(a.b, a.b)", "sqrt() takes 1 argument, got 2"),
@@ -52,3 +52,16 @@ def test_units():
     assert parse_expression("c.tau / q.a").unit(u) == "N.m/rad"
     assert parse_expression("q.a - c.tau").unit(u) == ""
     assert parse_expression("sin(q.a)").unit(u) == ""
+
+
+def test_array_elements_are_signals():
+    """FMI 3.0 arrays are recorded element by element as ``unit.var[i,j]``."""
+    e = parse_expression("stack.y[1,2] - 2 * stack.y[3]")
+    assert e.signals == ("stack.y[1,2]", "stack.y[3]")
+    assert parse_expression(" stack.y[2,1] ").is_signal
+    got = e.evaluate({"stack.y[1,2]": np.array([5.0]), "stack.y[3]": np.array([1.0])})
+    assert got.tolist() == [3.0]
+    assert e.unit({"stack.y[1,2]": "m", "stack.y[3]": "m"}) == "m"
+    for bad in ("stack.y[i]", "stack.y[1.5]", "y[1]", "stack.y[1:2]", "stack.y[0,1]"):
+        with pytest.raises(ExpressionError, match="an array element is unit.variable"):
+            parse_expression(bad)

@@ -5,7 +5,9 @@ An :class:`Expression` is parsed once from text (Python's expression grammar, re
 on recorded signals, either as numpy arrays (:meth:`Expression.evaluate`) or as CasADi
 expressions for gradients (:meth:`Expression.symbolic`). The grammar:
 
-* a signal ``unit.variable`` (both identifiers), a number, ``t`` (time in s);
+* a signal ``unit.variable`` (both identifiers), or an element of an array variable
+  ``unit.variable[i,j]`` (integer indices from 1, as FMI 3.0 arrays are recorded), a number,
+  ``t`` (time in s);
 * ``+ - * /``, ``**`` (also written ``^``), unary ``-``, parentheses;
 * functions ``abs sqrt exp log sin cos tan tanh hypot min max sign``.
 
@@ -35,6 +37,30 @@ class ExpressionError(CosimError, ValueError):
     """An expression that cannot be read or evaluated (says which part and why)."""
 
 
+def _signal(node: ast.AST) -> str | None:
+    """The signal name ``node`` stands for (``unit.variable`` or ``unit.variable[i,j]``),
+    or None when it is not a signal."""
+    if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name):
+        return f"{node.value.id}.{node.attr}"
+    if isinstance(node, ast.Subscript):
+        base = _signal(node.value) if isinstance(node.value, ast.Attribute) else None
+        elts = node.slice.elts if isinstance(node.slice, ast.Tuple) else [node.slice]
+        if base and all(isinstance(e, ast.Constant) and type(e.value) is int and e.value >= 1
+                        for e in elts):
+            return f"{base}[{','.join(str(e.value) for e in elts)}]"
+    return None
+
+
+def _signals_in(node: ast.AST, out: list[str]) -> None:
+    name = _signal(node)
+    if name is not None:
+        if name not in out:
+            out.append(name)
+        return
+    for child in ast.iter_child_nodes(node):
+        _signals_in(child, out)
+
+
 def _numpy_ops() -> dict[str, Callable]:
     return {"abs": np.abs, "sqrt": np.sqrt, "exp": np.exp, "log": np.log, "sin": np.sin,
             "cos": np.cos, "tan": np.tan, "tanh": np.tanh, "hypot": np.hypot,
@@ -61,17 +87,13 @@ class Expression:
     def signals(self) -> tuple[str, ...]:
         """The ``unit.variable`` names it reads, in order of first appearance."""
         out: list[str] = []
-        for node in ast.walk(self.tree):
-            if isinstance(node, ast.Attribute):
-                name = f"{node.value.id}.{node.attr}"  # checked by parse_expression
-                if name not in out:
-                    out.append(name)
+        _signals_in(self.tree, out)  # checked by parse_expression
         return tuple(out)
 
     @property
     def is_signal(self) -> bool:
         """Whether it is one signal and nothing else."""
-        return isinstance(self.tree, ast.Attribute)
+        return _signal(self.tree) is not None
 
     def evaluate(self, signals: Mapping[str, np.ndarray], time: np.ndarray | None = None) -> np.ndarray:
         """The value at every sample: ``signals`` maps each name to its samples."""
@@ -93,8 +115,8 @@ class Expression:
             if time is None:
                 raise ExpressionError(f"{self.text!r}: no time axis to evaluate 't' on")
             return time
-        if isinstance(node, ast.Attribute):
-            name = f"{node.value.id}.{node.attr}"
+        name = _signal(node)
+        if name is not None:
             try:
                 return signals[name]
             except KeyError:
@@ -137,6 +159,9 @@ def _check(node: ast.AST, text: str) -> None:
     elif isinstance(node, ast.Attribute):
         if not isinstance(node.value, ast.Name):
             bad("a signal is unit.variable, with one dot")
+    elif isinstance(node, ast.Subscript):
+        if _signal(node) is None:
+            bad("an array element is unit.variable[i,j], with integer indices from 1")
     elif isinstance(node, ast.UnaryOp):
         if not isinstance(node.op, (ast.USub, ast.UAdd)):
             bad("only unary + and - are allowed")
@@ -182,8 +207,9 @@ def parse_expression(text: str) -> Expression:
 
 
 def _unit(node, units: Mapping[str, str]) -> str:
-    if isinstance(node, ast.Attribute):
-        return units.get(f"{node.value.id}.{node.attr}", "")
+    name = _signal(node)
+    if name is not None:
+        return units.get(name, "")
     if isinstance(node, ast.Name):
         return "s"
     if isinstance(node, ast.UnaryOp):
