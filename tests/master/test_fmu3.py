@@ -177,3 +177,14 @@ def test_uncertain_scenario_fmi3_is_bit_identical_to_fmi2(tmp_path):
         assert r3.recording.values.shape == (10001, len(r2.recording.names))
         assert np.array_equal(r3.recording.values, r2.recording.values), r3.variant.name
         assert r3.engine == "python"
+
+
+def test_cosim_run_reports_array_elements(stack, tmp_path, capsys):
+    from cosim.cli import main
+
+    gain = build_fmu(toys.gain(k=0.5), tmp_path)
+    path = tmp_path / "r.yaml"
+    path.write_text(SCENARIO.format(stack=stack["stack"], gain=gain, enabled="true"))
+    assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 0
+    header = (tmp_path / "out" / "r.csv").read_text().splitlines()[0]
+    assert header.startswith("time,stack.y[2,1],stack.y[3,2],stack.n,stack.positive,gain.y")
