@@ -188,3 +188,10 @@ def test_cosim_run_reports_array_elements(stack, tmp_path, capsys):
     assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 0
     header = (tmp_path / "out" / "r.csv").read_text().splitlines()[0]
     assert header.startswith("time,stack.y[2,1],stack.y[3,2],stack.n,stack.positive,gain.y")
+    # a failed step of an FMI 3.0 unit is reported with FMI 3.0's status names
+    path.write_text(SCENARIO.format(stack=stack["stack"], gain=gain, enabled="true")
+                    .replace("gains[2]: 5.0", "gains[2]: 5.0e4").replace("k: 0.5", "k: 500"))
+    capsys.readouterr()
+    assert main(["run", str(path), "--out", str(tmp_path / "out2")]) != 0
+    err = capsys.readouterr().err
+    assert "stack: step from t = 0.2 s failed with fmi3Error: fmi3DoStep: acc exceeds 100" in err

@@ -362,6 +362,9 @@ class Fmu3Unit(Unit):
     def last_message(self) -> str:
         return self._port_message or self._log.last()
 
+    def status_text(self, code: int) -> str:
+        return _status(code)
+
     def messages(self) -> tuple[str, ...]:
         return tuple(self._log.messages)
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from cosim.errors import CosimError
 from cosim.master.schedule import Link, Schedule
-from cosim.master.unit import Port, StepError, Unit, UnitError, status_name
+from cosim.master.unit import Port, StepError, Unit, UnitError
 
 __all__ = ["Experiment", "Recording", "simulate", "start", "finish", "propagate_initial_outputs",
            "initialisation_order",
@@ -217,7 +217,7 @@ def finish(schedule: Schedule, experiment: Experiment, data: np.ndarray, k_done:
 
 
 def _failed(unit: Unit, t: float, code: int, phase: str = "step") -> StepError:
-    return StepError(unit.name, t, status_name(code), unit.last_message(), phase)
+    return StepError(unit.name, t, unit.status_text(code), unit.last_message(), phase)
 
 
 # One communication step [t, t + h] of every unit: ``plan`` is (port, input slots,

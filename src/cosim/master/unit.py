@@ -204,6 +204,10 @@ class Unit(ABC):
     def last_message(self) -> str:
         """The unit's last log or status message (empty when none)."""
 
+    def status_text(self, code: int) -> str:
+        """The name of status ``code`` in the unit's FMI version (FMI 3.0 units: fmi3...)."""
+        return status_name(code)
+
     @abstractmethod
     def close(self) -> None:
         """Terminate and free the unit; safe to call twice and after a failure."""
