@@ -15,7 +15,7 @@ import sys
 from cosim import __version__
 from cosim.errors import CosimError
 
-__all__ = ["main", "build_parser", "SUBCOMMANDS"]
+__all__ = ["main", "build_parser", "SUBCOMMANDS", "one_line"]
 
 SUBCOMMANDS = (
     "cosim.cli.plant",
@@ -41,6 +41,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def one_line(message: str) -> str:
+    """``message`` with control characters escaped (one line on the terminal)."""
+    from cosim.scenario.located import printable
+
+    return printable(message)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -49,12 +56,13 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         return int(args.func(args) or 0)
-    except CosimError as exc:
-        print(f"cosim: error: {exc}", file=sys.stderr)
+    except CosimError as exc:  # one line per problem (a scenario may have several)
+        for line in str(exc).splitlines() or [type(exc).__name__]:
+            print(f"cosim: error: {one_line(line)}", file=sys.stderr)
         return 1
     except OSError as exc:  # a folder or file the user named cannot be read or written
         where = f": {exc.filename}" if exc.filename else ""
-        print(f"cosim: error: {exc.strerror or exc}{where}", file=sys.stderr)
+        print(one_line(f"cosim: error: {exc.strerror or exc}{where}"), file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("cosim: interrupted", file=sys.stderr)
