@@ -106,6 +106,8 @@ class CEngine(Engine):
                 return f"unit {name!r} runs isolated in a child process; the c engine calls FMUs in this one"
             if backend == "inprocess":
                 return f"unit {name!r} asks for backend 'inprocess'; the c engine steps FMUs"
+            if backend == "fmu3":
+                return f"unit {name!r} is an FMI 3.0 FMU; the c engine steps FMI 2.0 FMUs"
         return None
 
     def simulate(self, units, schedule, experiment, start_values=None, initial_links=(),

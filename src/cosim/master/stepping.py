@@ -26,7 +26,7 @@ import numpy as np
 
 from cosim.errors import CosimError
 from cosim.master.schedule import Link, Schedule
-from cosim.master.unit import Port, StepError, TextPort, Unit, UnitError, status_name
+from cosim.master.unit import Port, StepError, TextPort, Unit, UnitError
 
 __all__ = ["Experiment", "Recording", "simulate", "start", "finish", "propagate_initial_outputs",
            "record_end", "Ended", "call_failure",
@@ -334,7 +334,7 @@ def call_failure(unit: Unit, t: float, code: int, phase: str = "step") -> Except
         t_end = unit.ended()
         if t_end is not None:
             return Ended(unit.name, t_end)
-    return StepError(unit.name, t, status_name(code), unit.last_message(), phase)
+    return StepError(unit.name, t, unit.status_text(code), unit.last_message(), phase)
 
 
 # One communication step [t, t + h] of every unit: ``plan`` is (port, input slots,

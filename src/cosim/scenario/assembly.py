@@ -41,6 +41,7 @@ from cosim.master import (
     build_schedule,
 )
 from cosim.master.engine import Engine, EngineError, choose_engine, get_engine
+from cosim.master.fmu3 import Fmu3Unit, fmi_version_of
 from cosim.master.isolated import IsolatedUnit
 from cosim.master.stepping import Recording
 from cosim.master.unit import connection_problem, start_problem, value_problem
@@ -102,6 +103,8 @@ def _fmu_unit(spec: UnitSpec, path) -> Unit:
     try:
         if spec.isolate is not None:
             return IsolatedUnit(path, spec.name, spec.isolate)
+        if fmi_version_of(path) == "3.0":
+            return Fmu3Unit(path, spec.name)
         return FmuUnit(path, spec.name)
     except CosimError as exc:
         raise ScenarioError(Problem(spec.where, str(exc))) from None
@@ -284,7 +287,8 @@ def choose_scenario_engine(scenario: Scenario, variant: Variant) -> Engine:
     """The engine ``scenario.engine`` names for ``variant`` (``auto``: the fastest that
     applies, see :func:`cosim.master.engine.choose_engine`); raises :class:`ScenarioError`
     at the ``engine`` key when the one asked for cannot run it."""
-    kinds = [(s.name, s.fmu is None, s.backend or scenario.backend, s.isolate is not None)
+    kinds = [(s.name, s.fmu is None, "fmu3" if s.fmu is not None and fmi_version_of(s.fmu) == "3.0"
+              else s.backend or scenario.backend, s.isolate is not None)  # FMI 3.0: "fmu3"
              for s in scenario.units_of(variant)]
     try:
         return choose_engine(scenario.engine, kinds)
