@@ -7,8 +7,12 @@ Each model package defines ``component(**options) -> cosim.component.Component``
 from __future__ import annotations
 
 import functools
+import hashlib
 import importlib
 import json
+import os
+import pickle
+from pathlib import Path
 
 from cosim.errors import CosimError
 
@@ -39,9 +43,9 @@ class UnknownComponentError(CosimError, KeyError):
 def load(name: str, **options):
     """The :class:`~cosim.component.Component` called ``name``, built with ``options``.
 
-    Built once per process for each name and set of options: a Component is immutable,
-    and deriving one (the plant: about 0.45 s) would otherwise be paid for every variant
-    of every scenario."""
+    Built once per process for each name and set of options, and cached between
+    processes (see :func:`_cached`): a Component is immutable, and deriving one (the
+    plant: about 0.4 s) would otherwise be paid for every variant of every run."""
     if name not in CATALOG:
         raise UnknownComponentError(
             f"unknown component {name!r}; project components are: {', '.join(CATALOG)}"
@@ -58,6 +62,42 @@ def _build(name: str, options: dict):
     return module.component(**options)
 
 
+@functools.lru_cache(maxsize=None)
+def _source_key() -> str:
+    """A hash of every Python source of cosim and its components, CasADi's and Python's
+    versions: any change to a definition gives another key."""
+    import sys
+
+    import casadi
+
+    here = Path(__file__).resolve().parent
+    roots = [here, Path(importlib.import_module("cosim").__file__).resolve().parent]
+    digest = hashlib.sha256(f"{casadi.__version__}\0{sys.version}\0".encode())
+    for root in roots:
+        for f in sorted(root.rglob("*.py")):
+            digest.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
 @functools.lru_cache(maxsize=64)
 def _cached(name: str, options_json: str):
-    return _build(name, json.loads(options_json))
+    """Built once per process, and kept between processes as a pickle in the user cache
+    (``~/.cache/cosim/components``), keyed by the sources and the options: deriving the
+    plant costs 0.4 s, loading its pickle 5 ms."""
+    from cosim.master.compiled import compiled_cache_dir
+
+    key = hashlib.sha256(f"{_source_key()}\0{name}\0{options_json}".encode()).hexdigest()[:24]
+    path = compiled_cache_dir().parent / "components" / f"{name}-{key}.pickle"
+    try:
+        return pickle.loads(path.read_bytes())
+    except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError, ValueError, TypeError):
+        pass  # not cached yet (or unreadable): build it
+    component = _build(name, json.loads(options_json))
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".tmp-{os.getpid()}")
+        tmp.write_bytes(pickle.dumps(component))
+        os.replace(tmp, path)  # atomic: a concurrent process reads the old or the new file
+    except (OSError, pickle.PicklingError, TypeError):
+        pass  # a cache that cannot be written is no error
+    return component

@@ -106,3 +106,10 @@ def test_a_sweep_file_with_a_missing_scenario_or_key(tmp_path):
         load_sweep(tmp_path / "t.yaml")
     with pytest.raises(ScenarioError, match=r"uncertain.yaml:\d+: sweep: missing required key"):
         load_sweep(ROOT / "scenarios" / "uncertain.yaml")
+
+
+def test_the_command_line_default_workers_is_the_engine_default():
+    from cosim.cli import sweep as cli_sweep
+    from cosim.sweep.execute import DEFAULT_WORKERS
+
+    assert cli_sweep.DEFAULT_WORKERS == DEFAULT_WORKERS

@@ -16,8 +16,8 @@ import sys
 import time
 from pathlib import Path
 
-from cosim.sweep import format_summary, load_sweep, run_sweep, write_report
-from cosim.sweep.execute import DEFAULT_WORKERS
+DEFAULT_WORKERS = 2  # as cosim.sweep.execute.DEFAULT_WORKERS (checked by a test); kept here
+# so that building the command line does not import Dask and scipy (0.3 s for every command)
 
 __all__ = ["register", "SweepProgress"]
 
@@ -61,6 +61,8 @@ def _positive(text: str) -> int:
 
 
 def _sweep(args) -> int:
+    from cosim.sweep import format_summary, load_sweep, run_sweep, write_report
+
     scenario, spec = load_sweep(args.file, args.samples)
     out = Path(args.out) if args.out else Path("results") / f"{scenario.name}-sweep"
     result = run_sweep(scenario, spec, out, scheduler=args.scheduler, workers=args.workers,

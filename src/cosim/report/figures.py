@@ -74,6 +74,9 @@ def write_figures(runs: Sequence, figures: Sequence[FigureSpec] | None, out_dir:
     if figures is None:
         figures = default_figures(runs[0].recording.names, getattr(runs[0], "signal_units", {}))
     jobs = list(figures)
+    from matplotlib.backends import backend_agg  # noqa: F401  (imported once, before the fork)
+    from matplotlib import figure  # noqa: F401
+
     mine, theirs = jobs[::2], jobs[1::2]
     child = _fork(lambda: [_draw(runs, f, title, out_dir) for f in theirs]) if len(jobs) > 1 else None
     if child is None:
