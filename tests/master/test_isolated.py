@@ -26,7 +26,8 @@ def fault_fmu(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("fault")
     so = tmp / "fault.so"
     headers = Path(fmpy.__file__).parent / "c-code"
-    subprocess.run([find_c_compiler(), "-std=c99", "-O2", "-fPIC", "-shared", f"-I{headers}",
+    skeleton = HERE.parent / "foreign_fmu"
+    subprocess.run([find_c_compiler(), "-std=c99", "-O2", "-fPIC", "-shared", f"-I{headers}", f"-I{skeleton}",
                     str(HERE / "fault.c"), "-o", str(so)], check=True)
     path = tmp / "fault.fmu"
     with zipfile.ZipFile(path, "w") as z:
