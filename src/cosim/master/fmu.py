@@ -54,7 +54,7 @@ from cosim.master.unit import (
 )
 
 __all__ = ["FmuUnit", "FmuLoadError", "parse_start", "extract_fmu", "archive_problem",
-           "default_experiment", "MAX_EXTRACTED_BYTES"]
+           "default_experiment", "release_slave", "MAX_EXTRACTED_BYTES"]
 
 #: the most an FMU archive may unpack to (bytes); a larger one is refused unextracted
 MAX_EXTRACTED_BYTES = 1 << 30
@@ -338,6 +338,20 @@ def _binary_problem(path: Path, model_identifier: str) -> str | None:
     return f"no {lib} (the modelIdentifier's library); binaries/{platform} has: {', '.join(sorted(here))}"
 
 
+def release_slave(slave, instantiated: bool, unzipped) -> None:
+    """Terminate and free an fmpy slave (FMI 2.0 or 3.0; None: nothing) and remove its
+    extracted folder. A failed FMU may refuse to terminate: it is freed anyway."""
+    if slave is not None:
+        calls = (slave.terminate, slave.freeInstance) if instantiated else (slave.freeLibrary,)
+        for call in calls:  # freeInstance also unloads the library
+            try:
+                call()
+            except Exception:
+                pass
+    if unzipped is not None:
+        shutil.rmtree(unzipped, ignore_errors=True)
+
+
 def _one_line(exc: BaseException) -> str:
     text = " ".join(str(exc).split())
     return text or type(exc).__name__
@@ -542,25 +556,9 @@ class FmuUnit(Unit):
 
     def close(self) -> None:
         slave, self._slave = self._slave, None
-        if slave is not None:
-            if self._instantiated:
-                self._instantiated = False
-                try:
-                    slave.terminate()
-                except Exception:
-                    pass  # a failed FMU may refuse to terminate; free it anyway
-                try:
-                    slave.freeInstance()  # also unloads the library
-                except Exception:
-                    pass
-            else:
-                try:
-                    slave.freeLibrary()
-                except Exception:
-                    pass
-        if self._unzipped is not None:
-            shutil.rmtree(self._unzipped, ignore_errors=True)
-            self._unzipped = None
+        release_slave(slave, self._instantiated, self._unzipped)
+        self._instantiated = False
+        self._unzipped = None
 
     def __del__(self) -> None:
         try:

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import ctypes
 import os
-import shutil
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -34,7 +33,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from cosim.fmu.binaries import FMI3_PLATFORM, binary_path
-from cosim.master.fmu import FmuLoadError, parse_start
+from cosim.master.fmu import FmuLoadError, parse_start, release_slave
 from cosim.master.fmu_log import MessageLog
 from cosim.master.unit import Port, Unit, UnitError, UnitVariable, value_family, value_problem
 
@@ -370,25 +369,9 @@ class Fmu3Unit(Unit):
 
     def close(self) -> None:
         slave, self._slave = self._slave, None
-        if slave is not None:
-            if self._instantiated:
-                self._instantiated = False
-                try:
-                    slave.terminate()
-                except Exception:
-                    pass  # a failed FMU may refuse to terminate; free it anyway
-                try:
-                    slave.freeInstance()
-                except Exception:
-                    pass
-            else:
-                try:
-                    slave.freeLibrary()
-                except Exception:
-                    pass
-        if self._unzipped is not None:
-            shutil.rmtree(self._unzipped, ignore_errors=True)
-            self._unzipped = None
+        release_slave(slave, self._instantiated, self._unzipped)
+        self._instantiated = False
+        self._unzipped = None
 
     def __del__(self) -> None:
         try:
