@@ -135,7 +135,11 @@ def test_two_parameters_and_the_derivative_free_baseline(short):
     assert result.objective_final < 0.5 * result.objective_initial
     assert len(result.starts) == 2 and result.evaluations <= 2 * 25 + 2
     nm = derivative_free(problem, result.objective_final, 25, "Nelder-Mead")
-    assert nm["evaluations"] <= 25 and nm["best"] >= result.objective_final * (1 - 1e-9) or nm["reached_after"]
+    assert nm["method"] == "Nelder-Mead" and 1 <= nm["evaluations"] <= 25  # the same budget, kept
+    if nm["reached_after"] is None:  # never reached the target: its best is above it
+        assert nm["best"] > result.objective_final
+    else:  # reached it: within the budget, and its best is at least as good
+        assert nm["reached_after"] <= nm["evaluations"] and nm["best"] <= result.objective_final
 
 
 def test_a_constraint_is_held(short, tmp_path):

@@ -22,16 +22,18 @@ PERCENTILES = (5, 25, 50, 75, 95)
 
 def metric_units(scenario: Scenario, names: Sequence[str]) -> dict[str, str]:
     """The unit of each metric column: the scenario's metric definitions with the units
-    of the signals they read (from a two-step run of the first variant)."""
+    of the signals they read (from the first variant's units, loaded in-process; nothing
+    is run)."""
     import dataclasses
 
     from cosim.report.metrics import metric_units as units_of
-    from cosim.scenario import run_variant
+    from cosim.scenario import assemble
 
-    v = scenario.comparison()[0]
-    short = dataclasses.replace(scenario, stop_time=scenario.start_time + 2 * scenario.step_size,
-                                engine="python", backend="inprocess")
-    units = units_of(scenario.metrics, run_variant(short, v).signal_units)
+    a = assemble(dataclasses.replace(scenario, engine="python", backend="inprocess"), scenario.comparison()[0])
+    try:
+        units = units_of(scenario.metrics, a.signal_units())
+    finally:
+        a.close()
     return {n: units.get(n, "") for n in names}
 
 
