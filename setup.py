@@ -1,5 +1,5 @@
 """Package list for the source roots mapped in pyproject.toml (src, components, analysis),
-plus the data-only package cosim.fmu.wrapper_sources = fmus/ (the generic FMI wrapper's C
+plus the data-only package cosim.build.wrapper_sources = fmus/ (the generic FMI wrapper's C
 sources, compiled into every FMU; fmus/ stays their single source of truth)."""
 
 from setuptools import find_namespace_packages, setup
@@ -14,7 +14,7 @@ setup(
     packages=find_namespace_packages("src", include=["cosim*"])
     + _under("components", "cosim.components")
     + _under("analysis", "cosim.analysis")
-    + ["cosim.fmu.wrapper_sources"],
-    package_data={"cosim.components": ["*/*.md"], "cosim.fmu.wrapper_sources": ["*.c", "*.h"],
-                  "cosim.master": ["c_loop.c"]},
+    + ["cosim.build.wrapper_sources"],
+    package_data={"cosim.components": ["*/*.md"], "cosim.build.wrapper_sources": ["*.c", "*.h"],
+                  "cosim.master.engines": ["c_loop.c"]},
 )

@@ -51,7 +51,7 @@ def run_engine(stop_time: float, engine: str, backend: str = "auto", vm: bool = 
     s, v = _scenario(stop_time, engine, backend)
     a = assemble(s, v)
     if vm:  # the fused engine without a compiler: the same functions in CasADi's VM
-        import cosim.fmu.build as build
+        import cosim.toolchain as build
 
         real = build.find_c_compiler
         build.find_c_compiler = lambda: None

@@ -21,7 +21,7 @@ import fmpy
 from fmpy import extract, read_model_description
 
 from cosim.components import load
-from cosim.fmu import build_fmu
+from cosim.build import build_fmu
 
 HERE = Path(__file__).resolve().parent
 

@@ -1,5 +1,5 @@
 """Shared test configuration: the ``needs_cc`` marker skips where no C compiler exists
-(the same rule as building: :func:`cosim.fmu.build.have_c_compiler`); FMUs built by the
+(the same rule as building: :func:`cosim.build.builder.have_c_compiler`); FMUs built by the
 tests go to a temporary folder (``COSIM_FMU_DIR``), never into the checkout's fmus/."""
 
 import os
@@ -15,7 +15,7 @@ settings.register_profile("long", max_examples=1000, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
-from cosim.fmu.build import have_c_compiler
+from cosim.toolchain import have_c_compiler
 
 
 def pytest_collection_modifyitems(config, items):
@@ -50,7 +50,7 @@ def build_foreign_fmu(name: str, out_dir):
 
     import fmpy
 
-    from cosim.fmu.build import find_c_compiler
+    from cosim.toolchain import find_c_compiler
 
     here = Path(__file__).resolve().parent / "master" / "foreign_fmu"
     out_dir = Path(out_dir)

@@ -11,7 +11,7 @@ from fmu_toys import accumulator, oscillator
 @pytest.fixture(scope="session")
 def toy_fmus(tmp_path_factory):
     """Paths of the two toy FMUs, built once per session."""
-    from cosim.fmu import build_fmu
+    from cosim.build import build_fmu
 
     out = tmp_path_factory.mktemp("toy_fmus")
     return {"oscillator": build_fmu(oscillator(), out),
@@ -59,6 +59,6 @@ def open_fmu(tmp_path):
 def fivebar_fmu(tmp_path_factory):
     """The plant FMU built once per session."""
     from cosim.components import load
-    from cosim.fmu import build_fmu
+    from cosim.build import build_fmu
 
     return build_fmu(load("fivebar"), tmp_path_factory.mktemp("plant"))

@@ -10,8 +10,8 @@ import pytest
 from fmpy import extract
 from fmpy.validation import validate_fmu
 
-from cosim.fmu import FmuBuildError, build_fmu
-from cosim.fmu.archive import read_guid
+from cosim.build import FmuBuildError, build_fmu
+from cosim.build.zipped import read_guid
 
 from fmu_toys import accumulator, oscillator
 
@@ -41,19 +41,20 @@ def test_unchanged_component_is_not_rebuilt(tmp_path):
 
 def test_another_compiler_changes_the_guid(monkeypatch):
     """A stale FMU is not reused after CC or the compiler's version changed."""
-    from cosim.fmu import build
+    from cosim.build import builder as build
+    import cosim.toolchain as toolchain
 
     def guid():
         return build.generate_sources(accumulator()).guid
 
     here = guid()
-    monkeypatch.setattr(build, "find_c_compiler", lambda: "/opt/a/bin/cc")
-    monkeypatch.setattr(build, "_version_line", lambda path: "cc (A) 12.2.0")
+    monkeypatch.setattr(toolchain, "find_c_compiler", lambda: "/opt/a/bin/cc")
+    monkeypatch.setattr(toolchain, "_version_line", lambda path: "cc (A) 12.2.0")
     a = guid()
     assert guid() == a  # the same identity, the same token
-    monkeypatch.setattr(build, "_version_line", lambda path: "cc (A) 13.1.0")
+    monkeypatch.setattr(toolchain, "_version_line", lambda path: "cc (A) 13.1.0")
     a_newer = guid()
-    monkeypatch.setattr(build, "find_c_compiler", lambda: "/opt/b/bin/cc")
+    monkeypatch.setattr(toolchain, "find_c_compiler", lambda: "/opt/b/bin/cc")
     b_newer = guid()
     assert len({here, a, a_newer, b_newer}) == 4
 

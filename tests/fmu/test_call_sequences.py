@@ -21,8 +21,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cosim import components
-from cosim.fmu import build_fmu
-from cosim.fmu.build import find_c_compiler
+from cosim.build import build_fmu
+from cosim.toolchain import find_c_compiler
 
 pytestmark = pytest.mark.needs_cc
 

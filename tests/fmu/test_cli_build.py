@@ -47,7 +47,7 @@ def test_a_component_that_exists_but_fails_is_an_error(tmp_path, capsys, monkeyp
 def test_build_platform_option(tmp_path, capsys):
     """--platform names FMI platforms; one that cannot be built here is one line."""
     from cosim.cli import main
-    from cosim.fmu.build import find_compiler
+    from cosim.toolchain import find_compiler
 
     assert main(["build", "pd", "--out", str(tmp_path), "--platform", "linux64,darwin64"]) == 1
     assert "platform 'darwin64' cannot be built here" in capsys.readouterr().err

@@ -9,7 +9,7 @@ import pytest
 from fmpy.validation import validate_fmu
 
 from cosim.component import substep_times
-from cosim.fmu import build_fmu
+from cosim.build import build_fmu
 
 from fmu_toys import EDGE_CASES, edge_case
 

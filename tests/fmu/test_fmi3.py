@@ -23,8 +23,8 @@ from fmpy.fmi3 import FMU3Model, FMU3Slave, fmi3Float64, fmi3ValueReference
 from fmpy.validation import validate_fmu
 
 from cosim.components import CATALOG, load
-from cosim.fmu import build_fmu
-from cosim.fmu.variables import fmi3_table, variable_table
+from cosim.build import build_fmu
+from cosim.build.variables import fmi3_table, variable_table
 
 pytestmark = pytest.mark.needs_cc
 

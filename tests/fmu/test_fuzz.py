@@ -13,7 +13,7 @@ import fmpy
 import pytest
 from fmpy import extract, read_model_description
 
-from cosim.fmu import build_fmu
+from cosim.build import build_fmu
 
 from fmu_toys import EDGE_CASES, edge_case
 

@@ -16,8 +16,8 @@ import pytest
 from fmpy import extract, read_model_description
 
 from cosim.components import load
-from cosim.fmu import build_fmu
-from cosim.fmu.variables import fmi3_table, variable_table
+from cosim.build import build_fmu
+from cosim.build.variables import fmi3_table, variable_table
 from test_fuzz import SANITIZE, SANITIZER_ENV, VALGRIND, _cc, _sanitizers_work
 
 pytestmark = pytest.mark.needs_cc

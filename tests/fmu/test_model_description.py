@@ -4,7 +4,7 @@ import pytest
 from fmpy.model_description import read_model_description
 from fmpy.validation import validate_fmu
 
-from cosim.fmu import generate_sources
+from cosim.build import generate_sources
 
 from fmu_toys import accumulator, oscillator
 

@@ -6,8 +6,8 @@ import shutil
 import tomllib
 from pathlib import Path
 
-import cosim.fmu.build as build
-from cosim.fmu import FmuBuildError, default_fmu_dir, user_cache_fmu_dir
+import cosim.build.builder as build
+from cosim.build import FmuBuildError, default_fmu_dir, user_cache_fmu_dir
 
 ROOT = Path(__file__).resolve().parents[2]
 

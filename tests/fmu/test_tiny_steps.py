@@ -16,7 +16,7 @@ import pytest
 
 from cosim.component import substep_times
 from cosim.components import load
-from cosim.fmu import build_fmu
+from cosim.build import build_fmu
 
 pytestmark = pytest.mark.needs_cc
 

@@ -3,7 +3,7 @@
 import casadi as ca
 import pytest
 
-from cosim.fmu import VariableTableError, variable_table
+from cosim.build import VariableTableError, variable_table
 
 from fmu_toys import accumulator, oscillator
 

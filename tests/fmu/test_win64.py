@@ -26,8 +26,8 @@ from pathlib import Path
 import fmpy
 import pytest
 
-from cosim.fmu.binaries import CROSS_COMPILERS
-from cosim.fmu.build import find_c_compiler, find_compiler
+from cosim.build.binaries import CROSS_COMPILERS
+from cosim.toolchain import find_c_compiler, find_compiler
 
 pytestmark = pytest.mark.needs_cc
 
@@ -71,7 +71,7 @@ def both(tmp_path_factory):
     """plant and cmac_sd FMUs with linux64 and win64 binaries, extracted."""
     mingw()
     from cosim.components import load
-    from cosim.fmu import build_fmu
+    from cosim.build import build_fmu
 
     out = tmp_path_factory.mktemp("win64")
     fmus = {}
@@ -98,7 +98,7 @@ def test_dll_exports_only_the_fmi_functions_and_imports_only_the_c_runtime(both)
 
 def test_model_description_is_the_same_with_or_without_win64(both, tmp_path):
     from cosim.components import load
-    from cosim.fmu import build_fmu
+    from cosim.build import build_fmu
 
     linux_only = build_fmu(load("cmac_sd"), tmp_path)
     with zipfile.ZipFile(linux_only) as a, zipfile.ZipFile(both["cmac_sd"][0]) as b:

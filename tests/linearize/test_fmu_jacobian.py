@@ -6,7 +6,7 @@ import pytest
 from cosim.linear import FmuJacobianError, Linearizer, fmu_matrices, operating_point
 
 from cosim.components import fivebar
-from cosim.fmu import build
+from cosim.build import builder as build
 
 
 @pytest.fixture(scope="module")

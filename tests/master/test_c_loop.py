@@ -8,7 +8,7 @@ import pytest
 import toys
 from test_fmu_foreign import foreign  # noqa: F401  (fixture: tally.fmu)
 
-from cosim.fmu import build_fmu
+from cosim.build import build_fmu
 from cosim.master import (
     Endpoint as E,
     Experiment,
@@ -18,7 +18,7 @@ from cosim.master import (
     build_schedule,
     simulate,
 )
-from cosim.master.c_loop import CEngine
+from cosim.master.engines.c_loop import CEngine
 
 pytestmark = pytest.mark.needs_cc
 

@@ -2,7 +2,7 @@
 
 import pytest
 
-from cosim.master.engine import AUTO_ORDER, ENGINE_NAMES, EngineError, choose_engine, get_engine
+from cosim.master.engines.registry import AUTO_ORDER, ENGINE_NAMES, EngineError, choose_engine, get_engine
 
 COMPONENTS = [("plant", True, "auto", False), ("controller", True, "auto", False)]
 WITH_FMU = COMPONENTS + [("other", False, "auto", False)]
@@ -17,7 +17,7 @@ def test_names_and_order():
 
 
 def test_auto_picks_fused_for_components_then_c_then_python(monkeypatch):
-    import cosim.fmu.build as build
+    import cosim.toolchain as build
 
     assert choose_engine("auto", COMPONENTS).name == "fused"
     monkeypatch.setattr(build, "find_c_compiler", lambda: "/usr/bin/cc")
@@ -33,7 +33,7 @@ def test_auto_picks_fused_for_components_then_c_then_python(monkeypatch):
 
 
 def test_an_engine_that_does_not_apply_says_why(monkeypatch):
-    import cosim.fmu.build as build
+    import cosim.toolchain as build
 
     with pytest.raises(EngineError) as exc:
         choose_engine("fused", WITH_FMU)

@@ -41,7 +41,7 @@ H, N = 1e-3, 300
 
 @pytest.fixture(scope="module")
 def fmu_paths():
-    from cosim.fmu import build_fmu
+    from cosim.build import build_fmu
 
     return {n: build_fmu(components.load(KINDS[n])) for n in NAMES}
 
@@ -132,7 +132,7 @@ def test_fmu_dependencies_match_the_component(fmu_paths):
 
 
 def test_failed_fmu_step_names_unit_time_status_and_message(tmp_path):
-    from cosim.fmu import build_fmu
+    from cosim.build import build_fmu
 
     path = build_fmu(toys.fuse(limit=0.5), tmp_path)
     for unit in (FmuUnit(path, "fuse"), InProcessUnit(toys.fuse(limit=0.5), "fuse")):

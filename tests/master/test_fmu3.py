@@ -16,10 +16,10 @@ import pytest
 import toys
 
 from cosim.components import load
-from cosim.fmu import build_fmu, default_fmu_dir
-from cosim.fmu.build import find_c_compiler
+from cosim.build import build_fmu, default_fmu_dir
+from cosim.toolchain import find_c_compiler
 from cosim.master import FmuLoadError, UnitError
-from cosim.master.fmu3 import Fmu3Unit, fmi_version_of
+from cosim.master.units.fmi.fmi3 import Fmu3Unit, fmi_version_of
 from cosim.scenario import ScenarioError, load_scenario, run_scenario
 from cosim.scenario.assembly import choose_scenario_engine
 

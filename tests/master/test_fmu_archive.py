@@ -14,7 +14,7 @@ import fmpy
 import pytest
 
 from cosim.master import FmuLoadError, FmuUnit
-from cosim.master import fmu as fmu_module
+from cosim.master.units.fmi import fmi2 as fmu_module
 
 pytestmark = pytest.mark.needs_cc
 

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import toys
 
-from cosim.fmu.build import find_c_compiler
+from cosim.toolchain import find_c_compiler
 from cosim.master import (
     Endpoint as E,
     Experiment,
@@ -24,7 +24,7 @@ from cosim.master import (
     build_schedule,
     simulate,
 )
-from cosim.master.fmu import parse_start
+from cosim.master.units.fmi.fmi2 import parse_start
 from cosim.scenario import ScenarioError, load_scenario, run_scenario
 
 pytestmark = pytest.mark.needs_cc
@@ -72,7 +72,7 @@ def foreign(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def gain_fmu(tmp_path_factory):
-    from cosim.fmu import build_fmu
+    from cosim.build import build_fmu
 
     return build_fmu(toys.gain(k=0.5), tmp_path_factory.mktemp("gain"))
 
@@ -198,7 +198,7 @@ def test_fmus_that_cannot_run_here_give_one_line(foreign):
 
 
 def test_a_library_that_does_not_load_leaves_the_cwd_and_no_folder(foreign, monkeypatch):
-    from cosim.master import fmu
+    from cosim.master.units.fmi import fmi2 as fmu
 
     extracted = []
     extract = fmu.extract_fmu
@@ -216,7 +216,7 @@ def test_log_message_goes_to_the_unit_that_failed(foreign, tmp_path, failing):
     """The failing unit is instantiated first, another FMU after it: the failure still
     carries the failing FMU's own message (fmpy's logger proxy keeps one callback per
     process; messages are routed by componentEnvironment)."""
-    from cosim.fmu import build_fmu
+    from cosim.build import build_fmu
 
     fuse = build_fmu(toys.fuse(limit=0.25), tmp_path)
     if failing == "tally":

@@ -18,7 +18,7 @@ from cosim.master import (
     build_schedule,
     simulate,
 )
-from cosim.master.fused import CHUNK, FusedEngine, FusedSystem
+from cosim.master.engines.fused import CHUNK, FusedEngine, FusedSystem
 
 LINKS = [Link(E("plant", v), E("ctrl", v)) for v in ("q1", "q2", "dq1", "dq2")] + [
     Link(E("ctrl", v), E("plant", v)) for v in ("tau1", "tau2")

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from cosim.cli import main
-from cosim.fmu.build import find_c_compiler
+from cosim.toolchain import find_c_compiler
 from cosim.scenario import load_scenario, run_scenario
 
 pytestmark = pytest.mark.needs_cc

@@ -92,9 +92,10 @@ def test_connected_input_given_a_value_and_bad_record(tmp_path):
 
 
 def test_auto_backend_follows_the_one_compiler_rule(tmp_path, monkeypatch):
-    """`auto` uses cosim.fmu.build.find_c_compiler: CC when set (and existing), else
+    """`auto` uses cosim.toolchain.find_c_compiler: CC when set (and existing), else
     cc, gcc or clang on PATH; the tests' needs_cc marker uses the same function."""
-    from cosim.fmu import build
+    import cosim.toolchain as toolchain
+    from cosim.build import builder as build
     from cosim.scenario import resolve_backend
 
     s = load_scenario(write_scenario(tmp_path, BASE.replace("backend: inprocess", "backend: auto")))
@@ -106,10 +107,10 @@ def test_auto_backend_follows_the_one_compiler_rule(tmp_path, monkeypatch):
     clang.chmod(0o755)
     monkeypatch.delenv("CC", raising=False)
     monkeypatch.setenv("PATH", str(bindir))  # only "clang": the old rule (CC, cc, gcc) missed it
-    assert build.find_c_compiler() == str(clang)
+    assert toolchain.find_c_compiler() == str(clang)
     assert resolve_backend(spec, s) == "fmu"
     monkeypatch.setenv("CC", str(tmp_path / "no-such-cc"))  # a CC that does not exist
-    assert build.find_c_compiler() is None and not build.have_c_compiler()
+    assert toolchain.find_c_compiler() is None and not toolchain.have_c_compiler()
     assert resolve_backend(spec, s) == "inprocess"
     with pytest.raises(build.FmuBuildError, match="C compiler CC=.*no-such-cc.* not found"):
         build._compiler()

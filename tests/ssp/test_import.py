@@ -18,7 +18,7 @@ import pytest
 
 from cosim.cli import main
 from cosim.components import load
-from cosim.fmu import build_fmu
+from cosim.build import build_fmu
 from cosim.scenario import load_scenario, run_variant
 
 pytestmark = pytest.mark.needs_cc

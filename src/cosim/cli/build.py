@@ -2,7 +2,7 @@
 ``fmus/NAME.fmu`` (FMI 2.0) and/or ``fmus/fmi3/NAME.fmu`` (FMI 3.0).
 
 ``--platform linux64,win64`` puts a binary for each platform in every FMU (win64
-cross-compiled with MinGW-w64; see :mod:`cosim.fmu.build`); the default is this one.
+cross-compiled with MinGW-w64; see :mod:`cosim.build.builder`); the default is this one.
 
 Without names, every component of ``cosim.components.CATALOG`` whose package exists is
 built (the others are reported as skipped); a component that exists and fails to build
@@ -46,7 +46,7 @@ def register(subparsers) -> None:
 
 def fmi_versions(text: str) -> tuple[str, ...]:
     """``"2"``, ``"3"``, ``"2,3"`` (also ``"2.0"``, ``"3.0"``) as FMI version strings."""
-    from cosim.fmu.build import FmuBuildError
+    from cosim.build.builder import FmuBuildError
 
     out = []
     for part in text.split(","):
@@ -67,11 +67,11 @@ def _exists(name: str) -> bool:
 
 def run(args) -> int:
     from cosim.components import CATALOG, load
-    from cosim.fmu import build_fmu, default_fmu_dir
-    from cosim.fmu.archive import read_guid
-    from cosim.fmu.build import FmuBuildError
+    from cosim.build import build_fmu, default_fmu_dir
+    from cosim.build.zipped import read_guid
+    from cosim.build.builder import FmuBuildError
 
-    from cosim.fmu.build import fmu_path, resolve_platforms
+    from cosim.build.builder import fmu_path, resolve_platforms
 
     versions = fmi_versions(args.fmi)
     out_dir = args.out if args.out is not None else default_fmu_dir()

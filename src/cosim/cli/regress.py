@@ -59,7 +59,7 @@ class BaselineError(CosimError, ValueError):
 
 def default_baseline_dir() -> Path:
     """The project's ``scenarios/baselines/`` (checked when no scenario is named)."""
-    from cosim.fmu import project_root
+    from cosim.build import project_root
 
     return project_root() / "scenarios" / "baselines"
 

@@ -19,7 +19,7 @@ from pathlib import Path
 from cosim.cli import one_line
 from cosim.errors import CosimError
 from cosim.master import ALGORITHMS
-from cosim.master.engine import ENGINE_NAMES
+from cosim.master.engines.registry import ENGINE_NAMES
 from cosim.scenario.located import Where
 from cosim.scenario.overrides import COMMAND_LINE, with_overrides
 from cosim.scenario import BACKENDS, Scenario, load_scenario, run_scenario

@@ -1,18 +1,26 @@
-"""The co-simulation master: one unit interface, two backends, a schedule, a loop.
+"""The co-simulation master: three layers, each talking to the one below through a contract.
 
-* :mod:`cosim.master.unit`: :class:`Unit` / :class:`Port`, the interface both backends
-  implement, and the errors a run reports.
-* :mod:`cosim.master.inprocess`: a project Component evaluated in this process.
-* :mod:`cosim.master.fmu`: any FMI 2.0 co-simulation FMU given by path (fmpy), ours or
-  anyone's: Real, Integer and Boolean variables, each through its own fmi2Get/Set.
-* :mod:`cosim.master.fmu_log`: FMU log messages filed under the unit that logged them.
+The contract (this package's modules):
+
+* :mod:`cosim.master.unit`: :class:`Unit` / :class:`Port`, what every kind of unit
+  implements, the value rules (types, connections, start values) and the errors a run
+  reports;
 * :mod:`cosim.master.schedule`: connection graph, Gauss-Seidel order, algebraic loops,
-  as plain arrays.
-* :mod:`cosim.master.stepping`: initialisation and the fixed-step loop.
+  as plain arrays;
+* :mod:`cosim.master.experiment`: start time, step, whole number of steps, the
+  communication points;
+* :mod:`cosim.master.recording`: what a run returns.
+
+The units (:mod:`cosim.master.units`): a CasADi component in this process, an FMI 2.0 or
+3.0 FMU (archive checked and parsed once, then instances), an FMU in a child process.
+
+The engines (:mod:`cosim.master.engines`): the python loop, the C loop over FMUs, the
+fused CasADi rollout, and their compile cache, chosen through one registry.
 """
 
-from cosim.master.fmu import FmuLoadError, FmuUnit
-from cosim.master.inprocess import InProcessUnit
+from cosim.master.engines.python import simulate
+from cosim.master.experiment import Experiment, ExperimentError
+from cosim.master.recording import Recording
 from cosim.master.schedule import (
     ALGORITHMS,
     AlgebraicLoopError,
@@ -23,7 +31,6 @@ from cosim.master.schedule import (
     UnitInterface,
     build_schedule,
 )
-from cosim.master.stepping import Experiment, ExperimentError, Recording, simulate
 from cosim.master.unit import (
     FMI_STATUS,
     Port,
@@ -36,6 +43,8 @@ from cosim.master.unit import (
     value_family,
     value_problem,
 )
+from cosim.master.units.fmi.fmi2 import FmuLoadError, FmuUnit
+from cosim.master.units.inprocess import InProcessUnit
 
 __all__ = [
     "ALGORITHMS",

@@ -1,7 +1,7 @@
 """The schedule: who exchanges what with whom, in which order, as plain arrays.
 
 Building the schedule (this module) is kept apart from running it
-(:mod:`cosim.master.stepping`) so that a compiled stepping loop can consume the same
+(:mod:`cosim.master.engines.python`) so that a compiled stepping loop can consume the same
 :class:`Schedule`: every exchanged output has a *slot* in one float64 value array;
 unit ``u`` reads its inputs from ``values[input_slots(u)]`` and writes its outputs to
 ``values[output_slots(u)]``, with the matching value references alongside. The per-unit

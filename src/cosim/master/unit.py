@@ -1,8 +1,8 @@
 """The unit interface: what the master needs from one co-simulation unit.
 
-A unit is an FMI 2.0 co-simulation slave (:class:`~cosim.master.fmu.FmuUnit`) or a
+A unit is an FMI 2.0 co-simulation slave (:class:`~cosim.master.units.fmi.fmi2.FmuUnit`) or a
 project :class:`~cosim.component.Component` evaluated in-process
-(:class:`~cosim.master.inprocess.InProcessUnit`). The master talks to both through
+(:class:`~cosim.master.units.inprocess.InProcessUnit`). The master talks to both through
 :class:`Unit` and, in the stepping loop, through the :class:`Port` a unit returns from
 :meth:`Unit.bind`: fixed arrays of value references with numpy buffers, prepared once,
 so one exchange costs a few C calls and no per-step Python bookkeeping.
@@ -16,11 +16,14 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 
 import numpy as np
 
 from cosim.errors import CosimError
+
+if TYPE_CHECKING:
+    from cosim.component import Component
 
 __all__ = [
     "UnitVariable",
@@ -37,6 +40,8 @@ __all__ = [
     "start_problem",
     "INT32_RANGE",
     "TextPort",
+    "NativeFmi",
+    "FmiElement",
 ]
 
 # fmi2Status codes; a doStep returning more than fmi2Warning did not complete the step.
@@ -234,6 +239,34 @@ class UnitVariable:
     items: tuple[tuple[str, int], ...] = ()
 
 
+@dataclass(frozen=True)
+class FmiElement:
+    """Where one unit variable lives in its FMU: the FMI type name (``Real``,
+    ``Float64``...), the value reference, the element's offset in its array and the
+    array's size (scalars: 0 and 1)."""
+
+    fmi_type: str
+    value_reference: int
+    offset: int = 0
+    size: int = 1
+
+
+@dataclass(frozen=True)
+class NativeFmi:
+    """A unit's FMU instance as C sees it, for engines that call FMI functions themselves
+    (the c engine): the FMI ``version`` ("2.0", "3.0"), the ``instance`` pointer
+    (fmi2Component / fmi3Instance) and ``address(name)``, the address of an FMI function
+    by name; ``element(variable)`` where a variable lives (:class:`FmiElement`);
+    ``refused(call, names, code)`` files why a call on ``names`` failed as the unit's
+    last message, as its own ports do."""
+
+    version: str
+    instance: int
+    address: Callable[[str], int]
+    element: Callable[[str], FmiElement]
+    refused: Callable[[str, Sequence[str], int], None]
+
+
 class Port(ABC):
     """The exchange of one unit in the stepping loop, bound to fixed variable lists.
 
@@ -330,6 +363,17 @@ class Unit(ABC):
             outputs = ", ".join(self.names("output")) or "none"
             why = f"; {_a(self.backend)} unit records outputs only" if v is not None else ""
             return f"{self.name!r} has no output {name!r} (outputs: {outputs}){why}"
+        return None
+
+    # -- capabilities: what an engine may ask of a unit beyond the contract --------------
+    def native_fmi(self) -> NativeFmi | None:
+        """This unit's FMU instance for engines that call its FMI functions from C, once
+        instantiated; None when it is not an FMU loaded in this process."""
+        return None
+
+    def casadi_component(self) -> "Component | None":
+        """The CasADi component this unit evaluates, for engines that compose components
+        symbolically (the fused engine); None for any other unit."""
         return None
 
     def ended(self) -> float | None:

@@ -3,7 +3,7 @@
 Backend of a project component (key ``backend``, per scenario or per unit):
 
 * ``inprocess``: the CasADi functions in this process (no compiler needed);
-* ``fmu``: the component built into an FMU by :func:`cosim.fmu.build_fmu` (cached:
+* ``fmu``: the component built into an FMU by :func:`cosim.build.build_fmu` (cached:
   rebuilt only when its sources change) and run through fmpy; needs a C compiler;
 * ``auto`` (default): ``fmu`` where a C compiler exists, else ``inprocess``.
 
@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Mapping
 
 from cosim.errors import CosimError
-from cosim.fmu.build import have_c_compiler
+from cosim.toolchain import have_c_compiler
 from cosim.master import (
     Endpoint,
     Experiment,
@@ -40,10 +40,10 @@ from cosim.master import (
     UnitInterface,
     build_schedule,
 )
-from cosim.master.engine import Engine, EngineError, choose_engine, get_engine
-from cosim.master.fmu3 import Fmu3Unit, fmi_version_of
-from cosim.master.isolated import IsolatedUnit
-from cosim.master.stepping import Recording
+from cosim.master.engines.registry import Engine, EngineError, choose_engine, get_engine
+from cosim.master.units.fmi.fmi3 import Fmu3Unit, fmi_version_of
+from cosim.master.units.isolated import IsolatedUnit
+from cosim.master.recording import Recording
 from cosim.master.unit import connection_problem, start_problem, value_problem
 from cosim.scenario.located import Problem, ScenarioError, Where
 from cosim.scenario.overrides import COMMAND_LINE
@@ -90,7 +90,7 @@ def _component(spec: UnitSpec):
 
 
 def _fmu_cache_dir(spec: UnitSpec) -> Path:
-    from cosim.fmu import default_fmu_dir
+    from cosim.build import default_fmu_dir
 
     if not spec.options:
         return default_fmu_dir()  # the same FMU as `cosim build`
@@ -116,7 +116,7 @@ def _open(spec: UnitSpec, backend: str) -> Unit:
     component = _component(spec)
     if backend == "inprocess":
         return InProcessUnit(component, spec.name)
-    from cosim.fmu import FmuBuildError, build_fmu
+    from cosim.build import FmuBuildError, build_fmu
 
     try:
         path = build_fmu(component, _fmu_cache_dir(spec))
@@ -285,7 +285,7 @@ def _record(scenario: Scenario, units: list[Unit]) -> list[Endpoint]:
 
 def choose_scenario_engine(scenario: Scenario, variant: Variant) -> Engine:
     """The engine ``scenario.engine`` names for ``variant`` (``auto``: the fastest that
-    applies, see :func:`cosim.master.engine.choose_engine`); raises :class:`ScenarioError`
+    applies, see :func:`cosim.master.engines.registry.choose_engine`); raises :class:`ScenarioError`
     at the ``engine`` key when the one asked for cannot run it."""
     kinds = [(s.name, s.fmu is None, "fmu3" if s.fmu is not None and fmi_version_of(s.fmu) == "3.0"
               else s.backend or scenario.backend, s.isolate is not None)  # FMI 3.0: "fmu3"

@@ -2,12 +2,12 @@
 
 The kernel that sweeps and tuning use. :func:`fused_variant` assembles a variant whose
 units are all CasADi components into a :class:`FusedVariant`: the fused step map of its
-schedule (:class:`cosim.master.fused.FusedSystem`) with the variant's parameter and input
+schedule (:class:`cosim.master.engines.fused.FusedSystem`) with the variant's parameter and input
 values as the nominal point. Then
 
 * :meth:`FusedVariant.run_batch` runs a list of parameter sets (``{"unit.parameter":
   value}``) in one call per chunk (CasADi ``map`` over runs) and returns one
-  :class:`~cosim.master.stepping.Recording` per set, each exactly the recording that
+  :class:`~cosim.master.recording.Recording` per set, each exactly the recording that
   ``cosim run FILE --variant V --set ...`` gives for those values;
 * :meth:`FusedVariant.metrics` scores recordings with the scenario's metrics, one row
   (``{"A.mse": ..., "path.rms_path_error": ...}``) per run;
@@ -30,8 +30,8 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from cosim.master.fused import FusedSystem, fused_system
-from cosim.master.stepping import Recording
+from cosim.master.engines.fused import FusedSystem, fused_system
+from cosim.master.recording import Recording
 from cosim.report.metrics import metric_row
 from cosim.scenario.assembly import assemble
 from cosim.scenario.located import Problem, ScenarioError

@@ -10,7 +10,7 @@ Format (every key except ``components`` is optional; ``start_time``, ``stop_time
     step_size: 0.001                # s, the communication step h
     algorithm: gauss_seidel         # gauss_seidel | jacobi
     backend: auto                   # auto | fmu | inprocess (project components)
-    engine: auto                    # auto | fused | c | python (cosim.master.engine)
+    engine: auto                    # auto | fused | c | python (cosim.master.engines.registry)
     components:
       plant:
         component: fivebar          # catalog name, or "package.module:function"
@@ -64,7 +64,7 @@ from pathlib import Path
 
 import yaml
 
-from cosim.master.engine import ENGINE_NAMES
+from cosim.master.engines.registry import ENGINE_NAMES
 from cosim.master.schedule import ALGORITHMS, Endpoint, Link
 from cosim.scenario.located import NodeReader, Problem, ScenarioError, compose_file
 from cosim.signals.expressions import ExpressionError, parse_expression
@@ -222,7 +222,7 @@ def _unit(r: NodeReader, name: str, knode: yaml.Node, node: yaml.Node, key: str,
 
 def _isolate(r: NodeReader, node: yaml.Node, key: str) -> float | None:
     """``isolate: true`` (the default timeout), ``false``, or ``{timeout: S}``."""
-    from cosim.master.isolated import DEFAULT_TIMEOUT
+    from cosim.master.units.isolated import DEFAULT_TIMEOUT
 
     if isinstance(node, yaml.ScalarNode) and isinstance(r.value(node), bool):
         return DEFAULT_TIMEOUT if r.value(node) else None
@@ -395,7 +395,7 @@ def _experiment(r: NodeReader, root: yaml.Node, m: dict, units, start, stop, ste
     missing = [k for k, _ in _EXPERIMENT if k not in m]
     if missing and not r.problems and any(u.fmu is not None for u in units):
         from cosim.errors import CosimError
-        from cosim.master.fmu import default_experiment
+        from cosim.master.units.fmi.fmi2 import default_experiment
 
         for u in units:
             if u.fmu is None or not missing:

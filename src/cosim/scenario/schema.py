@@ -259,7 +259,7 @@ class Scenario:
     metrics: MetricsSpec = MetricsSpec()
     where: Where = field(default=_NOWHERE, compare=False)
     connections_where: Where = field(default=_NOWHERE, compare=False)
-    engine: str = "auto"  # see cosim.master.engine
+    engine: str = "auto"  # see cosim.master.engines.registry
     engine_where: Where = field(default=_NOWHERE, compare=False)
     overrides: tuple[Override, ...] = ()
     figures: tuple[FigureSpec, ...] | None = None  # None: a figure per unit of what is recorded

@@ -31,7 +31,7 @@ from lxml import etree
 
 from cosim import __version__
 from cosim.errors import CosimError
-from cosim.fmu.archive import write_archive
+from cosim.build.zipped import write_archive
 from cosim.ssp.ssd import COSIM_ANNOTATION, FMU_TYPE, NS, OSP_ANNOTATION, SSD_NAME, q, schema_problems
 
 __all__ = ["SspExportError", "export_ssp", "system_structure", "resolved_initial_links"]
@@ -61,7 +61,7 @@ def _fmu_of(spec) -> Path:
     if spec.fmu is not None:
         return Path(spec.fmu)
     from cosim import components
-    from cosim.fmu import build_fmu, default_fmu_dir
+    from cosim.build import build_fmu, default_fmu_dir
 
     options = dict(spec.options)
     try:

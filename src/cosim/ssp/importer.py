@@ -40,7 +40,7 @@ class SspImportError(CosimError, ValueError):
 
 def ssp_cache_dir() -> Path:
     """Where imported SSPs are unpacked: next to the FMU cache (``.../cosim/ssp``)."""
-    from cosim.fmu.build import user_cache_fmu_dir
+    from cosim.build.builder import user_cache_fmu_dir
 
     return user_cache_fmu_dir().parent / "ssp"
 

@@ -26,7 +26,7 @@ from typing import Sequence
 
 import numpy as np
 
-from cosim.master.stepping import Recording
+from cosim.master.recording import Recording
 from cosim.report.metrics import metric_row
 from cosim.scenario.schema import Scenario
 from cosim.sweep.design import Run

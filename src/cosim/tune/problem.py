@@ -6,7 +6,7 @@ parameters in optimisation space (log of the value where ``log: true``), ``J`` t
 objective (sum of weight x metric on each case, the cases summed or their worst taken),
 ``g`` the constrained metrics on every case, and ``failed`` whether any case's run hit a
 non-zero status (the arm leaving its workspace). Every case is the whole fused rollout
-(:class:`cosim.master.fused.FusedSystem`), differentiated in reverse mode; the metrics
+(:class:`cosim.master.engines.fused.FusedSystem`), differentiated in reverse mode; the metrics
 are the scenario's own (:func:`cosim.report.metrics.metric_symbolic`), evaluated on the
 exact loop.
 
@@ -26,7 +26,7 @@ import casadi as ca
 import numpy as np
 
 from cosim.errors import CosimError
-from cosim.master.compiled import compiled_functions
+from cosim.master.engines.compiled import compiled_functions
 from cosim.report.metrics import metric_symbolic
 from cosim.scenario.batch import FusedVariant, fused_variant
 from cosim.scenario.located import Problem, ScenarioError

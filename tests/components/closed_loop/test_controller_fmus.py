@@ -11,7 +11,7 @@ from fmpy.validation import validate_fmu
 from fmu_stepping import in_process, through_fmu
 
 from cosim.components import cmac_sd, cmac_smc, pd, rbf
-from cosim.fmu import build_fmu
+from cosim.build import build_fmu
 
 N_RECORD = 1500  # 1.5 s at 1 ms
 CONTROLLERS = {"cmac_sd": cmac_sd, "cmac_smc": cmac_smc, "rbf": rbf, "pd": pd}

@@ -8,7 +8,7 @@ from fmpy.validation import validate_fmu
 from fmu_stepping import in_process, through_fmu
 
 from cosim.components import encoder, srv02, voltage
-from cosim.fmu import build_fmu
+from cosim.build import build_fmu
 
 H = 1e-3
 RNG = np.random.default_rng(2024)

@@ -2,14 +2,14 @@
 
 Every engine consumes the same contract: the units (loaded and checked), the
 :class:`~cosim.master.schedule.Schedule` (typed slots, value references, order,
-algorithm), the :class:`~cosim.master.stepping.Experiment`, the start values and the
-initial links, and returns a :class:`~cosim.master.stepping.Recording` that keeps every
+algorithm), the :class:`~cosim.master.experiment.Experiment`, the start values and the
+initial links, and returns a :class:`~cosim.master.recording.Recording` that keeps every
 point recorded before a failure. Engines differ only in where the loop runs:
 
-* ``python``: the loop in Python over any units (:mod:`cosim.master.stepping`);
+* ``python``: the loop in Python over any units (:mod:`cosim.master.engines.python`);
 * ``fused``: every unit a CasADi component, composed into one step map of the whole
-  system, rolled out and compiled (:mod:`cosim.master.fused`);
-* ``c``: a generic C loop over FMI 2.0 Co-Simulation FMUs (:mod:`cosim.master.c_loop`).
+  system, rolled out and compiled (:mod:`cosim.master.engines.fused`);
+* ``c``: a generic C loop over FMI 2.0 Co-Simulation FMUs (:mod:`cosim.master.engines.c_loop`).
 
 ``auto`` picks the first of :data:`AUTO_ORDER` that applies. A new way of stepping is
 one :class:`Engine` subclass plus one line in :data:`_REGISTRY`; the scenario schema, the
@@ -24,17 +24,18 @@ from typing import Callable, ClassVar, Mapping, Sequence
 
 from cosim.errors import CosimError
 from cosim.master.schedule import Link, Schedule
-from cosim.master.stepping import Experiment, Recording, simulate
+from cosim.master.experiment import Experiment
+from cosim.master.recording import Recording
 from cosim.master.unit import Unit
 
-__all__ = ["Engine", "EngineError", "PythonEngine", "ENGINE_NAMES", "AUTO_ORDER", "get_engine",
+__all__ = ["Engine", "EngineError", "ENGINE_NAMES", "AUTO_ORDER", "get_engine",
            "choose_engine", "UnitKind"]
 
 # name -> "module:class"; imported on first use.
 _REGISTRY: Mapping[str, str] = {
-    "fused": "cosim.master.fused:FusedEngine",
-    "c": "cosim.master.c_loop:CEngine",
-    "python": "cosim.master.engine:PythonEngine",
+    "fused": "cosim.master.engines.fused:FusedEngine",
+    "c": "cosim.master.engines.c_loop:CEngine",
+    "python": "cosim.master.engines.python:PythonEngine",
 }
 AUTO_ORDER: tuple[str, ...] = ("fused", "c", "python")
 ENGINE_NAMES: tuple[str, ...] = ("auto", *_REGISTRY)
@@ -85,21 +86,7 @@ class Engine(ABC):
         progress: Callable[[int, int], None] | None = None,
     ) -> Recording:
         """Run the experiment; the units are closed on return (see
-        :func:`cosim.master.stepping.simulate` for the arguments)."""
-
-
-class PythonEngine(Engine):
-    """The Python loop of :func:`cosim.master.stepping.simulate`: any units."""
-
-    name = "python"
-
-    @classmethod
-    def problem(cls, units: Sequence[UnitKind]) -> str | None:
-        return None
-
-    def simulate(self, units, schedule, experiment, start_values=None, initial_links=(),
-                 progress=None) -> Recording:
-        return simulate(units, schedule, experiment, start_values, initial_links, progress)
+        :func:`cosim.master.engines.python.simulate` for the arguments)."""
 
 
 def _engine_class(name: str) -> type[Engine]:

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import casadi as ca
 
-from cosim.fmu.variables import VariableTable
+from cosim.build.variables import VariableTable
 
 __all__ = ["casadi_source", "config_source", "function_names"]
 

@@ -15,17 +15,15 @@ requested platform is left untouched (nothing changed), so rebuilding is cheap a
 same input always gives a byte-identical FMU.
 
 ``platforms`` adds binaries for other platforms built here: ``win64`` with MinGW-w64
-(:data:`~cosim.fmu.binaries.CROSS_COMPILERS`), the same C and the same flags, so one FMU
+(:data:`~cosim.build.binaries.CROSS_COMPILERS`), the same C and the same flags, so one FMU
 carries both. The token (and so modelDescription.xml) does not depend on which binaries
 the FMU carries; after changing the cross compiler, rebuild with ``force``.
 """
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import os
-import shutil
 import subprocess
 import tempfile
 import zipfile
@@ -36,15 +34,16 @@ import fmpy
 
 from cosim.component import Component
 from cosim.errors import CosimError
-from cosim.fmu.archive import read_guid, write_fmu
-from cosim.fmu.binaries import CROSS_COMPILERS, HOST_PLATFORM, PLATFORM_SUFFIX, binary_path
-from cosim.fmu.codegen import casadi_source, config_source
-from cosim.fmu.model_description import GUID_PLACEHOLDER, model_description
-from cosim.fmu.model_description3 import build_description3, model_description3
-from cosim.fmu.variables import VariableTable, fmi3_table, variable_table
+from cosim.build.zipped import read_guid, write_fmu
+from cosim.build.binaries import CROSS_COMPILERS, HOST_PLATFORM, PLATFORM_SUFFIX, binary_path
+from cosim.toolchain import ToolchainError, compiler_identity, require_compiler
+from cosim.build.codegen import casadi_source, config_source
+from cosim.build.model_description import GUID_PLACEHOLDER, model_description
+from cosim.build.model_description3 import build_description3, model_description3
+from cosim.build.variables import VariableTable, fmi3_table, variable_table
 
 __all__ = ["FmuBuildError", "FmuSources", "generate_sources", "build_fmu",
-           "compile_binary", "find_c_compiler", "find_compiler", "resolve_platforms", "have_c_compiler", "compiler_identity", "C_COMPILERS", "project_root", "default_fmu_dir", "user_cache_fmu_dir",
+           "compile_binary", "resolve_platforms", "project_root", "default_fmu_dir", "user_cache_fmu_dir",
            "wrapper_dir", "COMMON_FLAGS", "WRAPPER_FILES", "WRAPPER_PACKAGE", "FMI_VERSIONS",
            "fmu_path"]
 
@@ -58,14 +57,14 @@ FMI_VERSIONS = ("2.0", "3.0")
 FMI_HEADERS = {"2.0": ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
                "3.0": ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}
 # The generic wrapper, kept in fmus/ of the checkout and shipped as the package data of
-# cosim.fmu.wrapper_sources (setup.py): compiled unchanged into every FMU, the core and
+# cosim.build.wrapper_sources (setup.py): compiled unchanged into every FMU, the core and
 # the entry points of the FMU's FMI version.
 WRAPPER_CORE = ("cosim_core.c", "cosim_fmu_state.c", "cosim_model_exchange.c")
 WRAPPER_ENTRY_POINTS = {"2.0": "fmi2_functions.c", "3.0": "fmi3_functions.c"}
 WRAPPER_SOURCES = WRAPPER_CORE + tuple(WRAPPER_ENTRY_POINTS.values())
 WRAPPER_HEADERS = ("cosim_component.h", "cosim_instance.h")
 WRAPPER_FILES = WRAPPER_SOURCES + WRAPPER_HEADERS
-WRAPPER_PACKAGE = "cosim.fmu.wrapper_sources"
+WRAPPER_PACKAGE = "cosim.build.wrapper_sources"
 
 
 class FmuBuildError(CosimError, RuntimeError):
@@ -109,7 +108,7 @@ def default_fmu_dir(start: Path | None = None) -> Path:
 
 def wrapper_dir() -> Path:
     """The folder with the generic wrapper (``WRAPPER_FILES``): ``wrapper_sources/`` next
-    to this module in a regular install (the package data of cosim.fmu.wrapper_sources,
+    to this module in a regular install (the package data of cosim.build.wrapper_sources,
     which setup.py maps to ``fmus/``), else ``fmus/`` of the checkout this module lies in
     (an editable install, or a source tree used without installing)."""
     here = Path(__file__).resolve().parent
@@ -207,54 +206,6 @@ def fmu_path(out_dir: Path, name: str, fmi_version: str = "2.0") -> Path:
     return (out_dir / "fmi3" if fmi_version == "3.0" else out_dir) / f"{name}.fmu"
 
 
-C_COMPILERS = ("cc", "gcc", "clang")
-
-
-def find_c_compiler() -> str | None:
-    """The C compiler FMUs are built with: ``$CC`` when set (a program name or path; None
-    when it does not exist), else the first of ``C_COMPILERS`` on PATH, else None.
-
-    The one rule for every caller: building, the ``auto`` backend of scenarios and the
-    ``needs_cc`` marker of the tests."""
-    cc = os.environ.get("CC", "").strip()
-    if cc:
-        return shutil.which(cc)
-    for name in C_COMPILERS:
-        found = shutil.which(name)
-        if found:
-            return found
-    return None
-
-
-@functools.lru_cache(maxsize=None)
-def _version_line(path: str) -> str:
-    """The first line ``path --version`` prints ("" when it prints nothing or does not
-    run); asked once per compiler and process."""
-    try:
-        proc = subprocess.run([path, "--version"], capture_output=True, text=True, timeout=60)
-    except (OSError, subprocess.SubprocessError):
-        return ""
-    lines = (proc.stdout.strip() or proc.stderr.strip()).splitlines()
-    return lines[0].strip() if lines else ""
-
-
-def compiler_identity() -> str:
-    """What identifies the compiler :func:`find_c_compiler` finds: its path and the first
-    line of its ``--version`` ("" when there is none)."""
-    cc = find_c_compiler()
-    return "" if cc is None else f"{cc}\0{_version_line(cc)}"
-
-
-def find_compiler(platform: str) -> str | None:
-    """The C compiler that builds ``platform`` binaries here: :func:`find_c_compiler` for
-    this platform; for a cross target of :data:`CROSS_COMPILERS` its environment
-    variable (e.g. ``CC_WIN64``) when set, else its default program on PATH."""
-    if platform == HOST_PLATFORM:
-        return find_c_compiler()
-    env, default = CROSS_COMPILERS[platform]
-    return shutil.which(os.environ.get(env, "").strip() or default)
-
-
 def resolve_platforms(platforms) -> tuple[str, ...]:
     """``platforms`` (names, or None for this platform) checked: each buildable here."""
     names = tuple(dict.fromkeys(platforms or (HOST_PLATFORM,)))
@@ -270,26 +221,11 @@ def resolve_platforms(platforms) -> tuple[str, ...]:
     return names
 
 
-def have_c_compiler() -> bool:
-    """Whether :func:`find_c_compiler` finds one."""
-    return find_c_compiler() is not None
-
-
 def _compiler(platform: str = HOST_PLATFORM) -> str:
-    if platform != HOST_PLATFORM:
-        cc = find_compiler(platform)
-        if cc is None:
-            env, default = CROSS_COMPILERS[platform]
-            raise FmuBuildError(f"no {platform} C compiler found (set {env} or install "
-                                f"{default}; Debian: gcc-mingw-w64-x86-64)")
-        return cc
-    cc = find_c_compiler()
-    if cc is None:
-        cc_env = os.environ.get("CC", "").strip()
-        if cc_env:
-            raise FmuBuildError(f"C compiler CC={cc_env!r} not found")
-        raise FmuBuildError(f"no C compiler found (set CC or install one of {', '.join(C_COMPILERS)})")
-    return cc
+    try:
+        return require_compiler(platform)
+    except ToolchainError as exc:
+        raise FmuBuildError(str(exc)) from None
 
 
 def compile_binary(sources: FmuSources, workdir: Path, platform: str = HOST_PLATFORM) -> bytes:

@@ -2,7 +2,7 @@
 
 :func:`compiled_functions` generates C for a list of CasADi functions (CasADi's
 CodeGenerator), compiles it with the C compiler FMUs are built with
-(:func:`cosim.fmu.build.find_c_compiler`) and the same floating-point flags (no
+(:func:`cosim.toolchain.find_c_compiler`) and the same floating-point flags (no
 contraction, so the compiled code rounds like CasADi's virtual machine) and loads each
 function back with ``casadi.external``. The library is cached under
 :func:`compiled_cache_dir` by a hash of the serialised functions, the CasADi version, the
@@ -53,7 +53,7 @@ class Compiled:
 def compiled_cache_dir() -> Path:
     """``$XDG_CACHE_HOME/cosim/compiled`` (absolute XDG_CACHE_HOME only), else
     ``~/.cache/cosim/compiled``."""
-    from cosim.fmu.build import user_cache_fmu_dir
+    from cosim.build.builder import user_cache_fmu_dir
 
     return user_cache_fmu_dir().parent / "compiled"
 
@@ -97,7 +97,7 @@ def compile_library(name: str, source: str, cc: str, target: Path) -> Path:
 def cached_library(name: str, source: str) -> Path | None:
     """The shared library of the C text ``source``, compiled once and cached by a hash of
     the text, the compiler and the flags; None without a C compiler."""
-    from cosim.fmu.build import compiler_identity, find_c_compiler
+    from cosim.toolchain import compiler_identity, find_c_compiler
 
     cc = find_c_compiler()
     if cc is None:
@@ -120,7 +120,7 @@ def _generate(prefix: str, fns: Sequence[ca.Function]) -> str:
 def compiled_functions(prefix: str, fns: Sequence[ca.Function], *, compile: bool = True) -> Compiled:
     """``fns`` compiled into one cached library (see the module docstring); ``prefix``
     names the library. ``compile=False``, or no C compiler, returns them for the VM."""
-    from cosim.fmu.build import compiler_identity, find_c_compiler
+    from cosim.toolchain import compiler_identity, find_c_compiler
 
     cc = find_c_compiler() if compile else None
     if cc is None:

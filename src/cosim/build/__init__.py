@@ -4,17 +4,9 @@
 the names and value references an FMU of that component will have.
 """
 
-from cosim.fmu.binaries import LIBRARY_SUFFIX, binary_path
-from cosim.fmu.build import (
-    FmuBuildError,
-    FmuSources,
-    build_fmu,
-    default_fmu_dir,
-    generate_sources,
-    project_root,
-    user_cache_fmu_dir,
-)
-from cosim.fmu.variables import FmuVariable, VariableTable, VariableTableError, variable_table
+from cosim.build.binaries import LIBRARY_SUFFIX, binary_path
+from cosim.build.builder import FmuBuildError, FmuSources, build_fmu, default_fmu_dir, generate_sources, project_root, user_cache_fmu_dir
+from cosim.build.variables import FmuVariable, VariableTable, VariableTableError, variable_table
 
 __all__ = [
     "LIBRARY_SUFFIX",

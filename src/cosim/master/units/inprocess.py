@@ -18,7 +18,7 @@ import casadi as ca
 import numpy as np
 
 from cosim.component import Component, all_finite, substep_count
-from cosim.fmu.variables import VariableTable, variable_table
+from cosim.build.variables import VariableTable, variable_table
 from cosim.master.unit import Port, Unit, UnitError, UnitVariable
 
 __all__ = ["InProcessUnit", "advance", "is_sx", "status_message"]
@@ -187,6 +187,9 @@ class InProcessUnit(Unit):
 
     def status_message(self, code: int, t: float) -> str:
         return status_message(self.component, code, t)
+
+    def casadi_component(self) -> Component:
+        return self.component
 
     def instantiate(self, start_time: float, stop_time: float) -> None:
         self._time = float(start_time)

@@ -25,7 +25,7 @@ An FMU that ends the simulation itself (a doStep returning fmi2Discard with
 In the stepping loop the port calls the raw ctypes functions on value-reference arrays
 and numpy buffers prepared once, one call per type present (about 2-3 us a call,
 against 5-7 us through fmpy's wrapper methods). The FMU's log messages are kept per
-unit (:mod:`cosim.master.fmu_log`), so a failed step is reported with the FMU's own words.
+unit (:mod:`cosim.master.units.fmi.log`), so a failed step is reported with the FMU's own words.
 
 Output dependencies come from ``<ModelStructure><Outputs>``; an output without a
 ``dependencies`` attribute depends on every input (FMI 2.0, section 2.2.8).
@@ -46,11 +46,11 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from cosim.errors import CosimError
-from cosim.fmu.binaries import binary_path
-from cosim.master.fmu_log import MessageLog, callbacks_for
+from cosim.build.binaries import binary_path
+from cosim.master.units.fmi.log import MessageLog, callbacks_for
 from cosim.master.unit import (
-    Port, TextPort, Unit, UnitError, UnitVariable, start_problem, status_name, typed_value,
-    value_family,
+    FmiElement, NativeFmi, Port, TextPort, Unit, UnitError, UnitVariable, start_problem,
+    status_name, typed_value, value_family,
 )
 
 __all__ = ["FmuUnit", "FmuLoadError", "parse_start", "extract_fmu", "archive_problem",
@@ -541,6 +541,20 @@ class FmuUnit(Unit):
 
     def bind_text(self, inputs: Sequence[str], outputs: Sequence[str]) -> TextPort:
         return _FmuTextPort(self, inputs, outputs)
+
+    def native_fmi(self) -> NativeFmi | None:
+        slave = self._slave
+        if slave is None or not self._instantiated:
+            return None
+        dll = slave.dll
+
+        def address(fn: str) -> int:
+            return ctypes.cast(getattr(dll, fn), ctypes.c_void_p).value
+
+        def element(name: str) -> FmiElement:
+            v = self._variables[name]
+            return FmiElement(v.type, v.value_reference)
+        return NativeFmi("2.0", slave.component, address, element, self._refused)
 
     def bind(self, inputs: Sequence[str], outputs: Sequence[str], step_size: float) -> Port:
         return _FmuPort(self, inputs, outputs)

@@ -1,7 +1,7 @@
 """An FMU in a process of its own: a crash or a hang becomes a failure, not the end.
 
 :class:`IsolatedUnit` is a :class:`~cosim.master.unit.Unit` whose FMU is loaded and run
-by :class:`~cosim.master.fmu.FmuUnit` in a child process (``spawn``: a clean interpreter
+by :class:`~cosim.master.units.fmi.fmi2.FmuUnit` in a child process (``spawn``: a clean interpreter
 that loads nothing but that FMU). Every call is a message over a pipe; one communication
 step is one round trip (the inputs set, ``fmi2DoStep`` and the outputs read in the child).
 Each answer is awaited at most ``timeout`` seconds. When the child dies (a segmentation
@@ -31,7 +31,7 @@ _FATAL = 4
 
 def _serve(conn, path: str, name: str) -> None:
     """The child: load the FMU, then answer (method, args) messages until "close"."""
-    from cosim.master.fmu import FmuUnit
+    from cosim.master.units.fmi.fmi2 import FmuUnit
 
     try:
         unit = FmuUnit(path, name)

@@ -6,7 +6,7 @@ fmpy spells them: ``linux64``, ``darwin64``, ``win64``...; FMI 3.0 spells them
 architecture-os: ``x86_64-linux``, ``x86_64-windows``, see :data:`FMI3_PLATFORM`) and
 the suffix of that
 operating system's shared libraries. One rule for building FMUs
-(:mod:`cosim.fmu.build`) and loading them (:mod:`cosim.master.fmu`).
+(:mod:`cosim.build.builder`) and loading them (:mod:`cosim.master.units.fmi.fmi2`).
 
 :data:`HOST_PLATFORM` is the platform of this process; :data:`CROSS_COMPILERS` the C
 compilers that build for another one from here (win64: MinGW-w64, Debian package
@@ -15,7 +15,7 @@ compilers that build for another one from here (win64: MinGW-w64, Debian package
 
 from __future__ import annotations
 
-import fmpy
+from cosim.toolchain import CROSS_COMPILERS, HOST_PLATFORM
 
 __all__ = ["LIBRARY_SUFFIX", "PLATFORM_SUFFIX", "HOST_PLATFORM", "CROSS_COMPILERS",
            "FMI3_PLATFORM", "binary_path"]
@@ -24,13 +24,8 @@ __all__ = ["LIBRARY_SUFFIX", "PLATFORM_SUFFIX", "HOST_PLATFORM", "CROSS_COMPILER
 PLATFORM_SUFFIX: dict[str, str] = {
     "linux64": ".so", "linux32": ".so", "darwin64": ".dylib", "win64": ".dll", "win32": ".dll",
 }
-HOST_PLATFORM: str = fmpy.platform
 LIBRARY_SUFFIX: str = PLATFORM_SUFFIX.get(HOST_PLATFORM, ".so")
 
-# platform -> (environment variable naming the compiler, default program on PATH)
-CROSS_COMPILERS: dict[str, tuple[str, str]] = {
-    "win64": ("CC_WIN64", "x86_64-w64-mingw32-gcc"),
-}
 
 
 # FMI 2.0 platform folder -> the FMI 3.0 name of the same platform

@@ -1,4 +1,4 @@
-"""modelDescription.xml (FMI 2.0) from a :class:`~cosim.fmu.variables.VariableTable`.
+"""modelDescription.xml (FMI 2.0) from a :class:`~cosim.build.variables.VariableTable`.
 
 Written by hand rather than through an XML library so that the text (attribute order,
 number formatting) is fixed: the instantiation token is a hash of it.
@@ -9,8 +9,8 @@ from __future__ import annotations
 from xml.sax.saxutils import quoteattr
 
 from cosim import __version__
-from cosim.fmu.units import base_unit
-from cosim.fmu.variables import FmuVariable, VariableTable
+from cosim.build.units import base_unit
+from cosim.build.variables import FmuVariable, VariableTable
 
 __all__ = ["model_description", "GUID_PLACEHOLDER", "fmu_description", "unit_definitions",
            "default_experiment", "number", "attrs"]

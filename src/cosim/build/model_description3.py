@@ -1,7 +1,7 @@
 """modelDescription.xml and sources/buildDescription.xml (FMI 3.0) from the FMI 3.0
-variable table (:func:`~cosim.fmu.variables.fmi3_table`).
+variable table (:func:`~cosim.build.variables.fmi3_table`).
 
-Written by hand, as the FMI 2.0 text is (:mod:`cosim.fmu.model_description`, whose unit,
+Written by hand, as the FMI 2.0 text is (:mod:`cosim.build.model_description`, whose unit,
 description and experiment parts it shares), so that the text is fixed: the
 instantiation token is a hash of it. Types: Real -> Float64, Integer -> Int32; ``time``
 is the independent variable; arrays carry ``<Dimension start="n"/>``; dependencies are
@@ -13,10 +13,10 @@ from __future__ import annotations
 from xml.sax.saxutils import quoteattr
 
 from cosim import __version__
-from cosim.fmu.model_description import (
+from cosim.build.model_description import (
     GUID_PLACEHOLDER, attrs, default_experiment, fmu_description, number, unit_definitions,
 )
-from cosim.fmu.variables import FmuVariable, VariableTable
+from cosim.build.variables import FmuVariable, VariableTable
 
 __all__ = ["model_description3", "build_description3", "FMI3_TYPES"]
 

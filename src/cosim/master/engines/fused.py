@@ -6,20 +6,20 @@ schedule is composed symbolically (:class:`FusedSystem`):
 * the system state is ``X`` (every unit's state, stacked in declaration order) and ``V``
   (the slot values: the held connection values of the schedule);
 * ``init(P, UC) -> (P_eff, X0, V0, codes)`` applies the initial links in
-  :func:`~cosim.master.stepping.initialisation_order`, each unit's ``initial_state``
+  :func:`~cosim.master.engines.start.initialisation_order`, each unit's ``initial_state``
   and the schedule's propagation passes at ``t0``, exactly as the Python loop does;
   ``P`` stacks every unit's parameters, ``UC`` every unit's input values (the constant
   ones; connected entries are overwritten from ``V``);
 * ``step(t, X, V, P, UC) -> (X', V', codes)`` is one communication step with the
   schedule's Gauss-Seidel or Jacobi semantics, each unit advanced by
-  :func:`cosim.master.inprocess.advance` (the substep rule of both backends) and its
+  :func:`cosim.master.units.inprocess.advance` (the substep rule of both backends) and its
   status code after every substep returned;
 * the rollout is ``step`` accumulated over chunks of :data:`CHUNK` steps (CasADi
   ``mapaccum``), one call a chunk, so the progress bar still moves. The communication
   points are ``t_k = t0 + k h`` computed as :meth:`Experiment.time` does.
 
 The functions are generated as C, compiled once and cached by content (the serialised
-CasADi functions, the compiler and its flags: :mod:`cosim.master.compiled`); without a C
+CasADi functions, the compiler and its flags: :mod:`cosim.master.engines.compiled`); without a C
 compiler they run in CasADi's virtual machine. Both evaluate the same SX operations in
 the same order as the in-process units (no contraction), so the recordings are
 bit-identical to the Python loop's. A status code other than 0 stops the run at the
@@ -41,11 +41,13 @@ import casadi as ca
 import numpy as np
 
 from cosim.component import Component, all_finite, substep_count
-from cosim.master.compiled import Compiled, compiled_functions
-from cosim.master.engine import Engine, UnitKind
-from cosim.master.inprocess import InProcessUnit, advance, is_sx, status_message
+from cosim.master.engines.compiled import Compiled, compiled_functions
+from cosim.master.engines.registry import Engine, UnitKind
+from cosim.master.units.inprocess import InProcessUnit, advance, is_sx, status_message
 from cosim.master.schedule import Link, Schedule
-from cosim.master.stepping import Experiment, Recording, finish, initialisation_order, start
+from cosim.master.engines.start import initialisation_order, start
+from cosim.master.experiment import Experiment
+from cosim.master.recording import Recording, finish
 from cosim.master.unit import StepError, UnitError, status_name
 
 __all__ = ["FusedEngine", "FusedSystem", "CHUNK", "fused_system"]

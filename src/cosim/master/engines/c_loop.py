@@ -1,8 +1,8 @@
 """The c engine: the stepping loop in C over FMI 2.0 Co-Simulation FMUs (ours or anyone's).
 
-Python does what happens once: loading the FMUs (:class:`~cosim.master.fmu.FmuUnit`,
+Python does what happens once: loading the FMUs (:class:`~cosim.master.units.fmi.fmi2.FmuUnit`,
 fmpy), instantiation, start values, initial links, initialisation and the propagation of
-the outputs at ``t0`` (:func:`cosim.master.stepping.start`, shared with the Python loop).
+the outputs at ``t0`` (:func:`cosim.master.engines.start.start`, shared with the Python loop).
 Then ``c_loop.c`` (compiled once and cached by content, :func:`cached_library`) receives
 each FMU's raw fmi2 function pointers and component handle and the schedule's arrays
 split by value family, and runs the communication steps with the schedule's Gauss-Seidel
@@ -11,7 +11,7 @@ FMUs' log messages still reach each unit's log through the callbacks fmpy regist
 a failure is reported with the same unit, time, status and words as the Python loop's.
 A doStep returning fmi2Discard returns to Python, which asks the FMU whether it ended the
 simulation (:meth:`~cosim.master.unit.Unit.ended`) and then records the last point as
-the Python loop does (:func:`~cosim.master.stepping.record_end`). The loop moves numbers
+the Python loop does (:func:`~cosim.master.engines.start.record_end`). The loop moves numbers
 only: a schedule with String exchanges is refused (:meth:`CEngine.schedule_problem`), and
 ``auto`` then picks the Python loop.
 """
@@ -24,10 +24,11 @@ from typing import Sequence
 
 import numpy as np
 
-from cosim.master.compiled import cached_library
-from cosim.master.engine import Engine, UnitKind
-from cosim.master.fmu import FmuUnit
-from cosim.master.stepping import Ended, Recording, call_failure, finish, record_end, start
+from cosim.master.engines.compiled import cached_library
+from cosim.master.engines.registry import Engine, UnitKind
+from cosim.master.units.fmi.fmi2 import FmuUnit
+from cosim.master.engines.start import Ended, call_failure, record_end, start
+from cosim.master.recording import Recording, finish
 from cosim.master.unit import StepError, UnitError, value_family
 
 __all__ = ["CEngine", "c_loop_library"]
@@ -58,7 +59,7 @@ def c_loop_library() -> ctypes.CDLL | None:
     """The compiled loop (None without a C compiler), loaded once per process."""
     global _LIBRARY  # a loaded library, not configuration: one per process is the point
     if _LIBRARY is None:
-        source = resources.files("cosim.master").joinpath("c_loop.c").read_text()
+        source = resources.files("cosim.master.engines").joinpath("c_loop.c").read_text()
         path = cached_library("c_loop", source)
         if path is None:
             return None
@@ -97,7 +98,7 @@ class CEngine(Engine):
 
     @classmethod
     def problem(cls, units: Sequence[UnitKind]) -> str | None:
-        from cosim.fmu.build import have_c_compiler
+        from cosim.toolchain import have_c_compiler
 
         if not have_c_compiler():
             return "no C compiler found (the c engine compiles its loop and the project FMUs)"

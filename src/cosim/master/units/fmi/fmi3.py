@@ -1,7 +1,7 @@
 """FMU backend for FMI 3.0: any FMI 3.0 Co-Simulation FMU, given by path, as a :class:`Unit`.
 
-The FMI 3.0 twin of :class:`~cosim.master.fmu.FmuUnit` (same :class:`Unit` and
-:class:`Port` interface, same load errors as :class:`~cosim.master.fmu.FmuLoadError`),
+The FMI 3.0 twin of :class:`~cosim.master.units.fmi.fmi2.FmuUnit` (same :class:`Unit` and
+:class:`Port` interface, same load errors as :class:`~cosim.master.units.fmi.fmi2.FmuLoadError`),
 loaded with fmpy (``read_model_description``, ``extract``, ``FMU3Slave``).
 
 Types. ``Float64``, ``Int32`` and ``Boolean`` variables are exchanged (as ``Real``,
@@ -32,10 +32,12 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from cosim.fmu.binaries import FMI3_PLATFORM, binary_path
-from cosim.master.fmu import FmuLoadError, parse_start, release_slave
-from cosim.master.fmu_log import MessageLog
-from cosim.master.unit import Port, Unit, UnitError, UnitVariable, value_family, value_problem
+from cosim.build.binaries import FMI3_PLATFORM, binary_path
+from cosim.master.units.fmi.fmi2 import FmuLoadError, parse_start, release_slave
+from cosim.master.units.fmi.log import MessageLog
+from cosim.master.unit import (
+    FmiElement, NativeFmi, Port, Unit, UnitError, UnitVariable, value_family, value_problem,
+)
 
 __all__ = ["Fmu3Unit", "fmi_version_of", "FMI3_STATUS"]
 
@@ -360,6 +362,20 @@ class Fmu3Unit(Unit):
 
     def last_message(self) -> str:
         return self._port_message or self._log.last()
+
+    def native_fmi(self) -> NativeFmi | None:
+        slave = self._slave
+        if slave is None or not self._instantiated:
+            return None
+        dll = slave.dll
+
+        def address(fn: str) -> int:
+            return ctypes.cast(getattr(dll, fn), ctypes.c_void_p).value
+
+        def element(name: str) -> FmiElement:
+            e = self._elements[name]
+            return FmiElement(e.fmi_type, e.value_reference, e.offset, e.size)
+        return NativeFmi("3.0", slave.component, address, element, self._refused)
 
     def status_text(self, code: int) -> str:
         return _status(code)
