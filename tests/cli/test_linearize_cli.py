@@ -61,6 +61,8 @@ def test_full_input_vector_holds_nothing(tmp_path):
         (["pd"], "discrete (no derivative)"),
         (["nosuch"], "unknown component 'nosuch'"),
         (["--t", "x"], "--t must be a number"),
+        (["--option", "nokey"], "--option must be KEY=VALUE, got 'nokey'"),
+        (["--x", "q1=inf"], "--x q1 must be finite"),
     ],
 )
 def test_bad_input_is_one_line_error(capsys, argv, message):

@@ -25,7 +25,8 @@ def test_simulate_prints_final_state_and_writes_png(tmp_path, capsys):
 
 @pytest.mark.parametrize("argv, words", [
     (["--param", "foo=1"], ["unknown five-bar parameter", "'foo'"]),
-    (["--param", "L1=abc"], ["L1", "not a number"]),
+    (["--param", "L1=abc"], ["--param L1 must be a number", "abc"]),
+    (["--param", "L1=nan"], ["--param L1 must be finite"]),
     (["--param", "L1"], ["NAME=VALUE"]),
     (["--param", "mode=3"], ["'mode'", "+1 or -1"]),
     (["--time", "-1"], ["simulation time"]),

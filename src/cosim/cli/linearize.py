@@ -15,6 +15,7 @@ import argparse
 import json
 from pathlib import Path
 
+from cosim.assignments import parse_assignments, parse_number, split_assignment
 from cosim.errors import CosimError
 
 __all__ = ["register", "LinearizeArgumentError"]
@@ -24,24 +25,8 @@ class LinearizeArgumentError(CosimError, ValueError):
     """A ``cosim linearize`` argument that cannot be used."""
 
 
-def _number(text: str, what: str) -> float:
-    try:
-        return float(text)
-    except ValueError:
-        raise LinearizeArgumentError(f"{what} must be a number, got {text!r}") from None
-
-
-def _assignments(items, what: str) -> dict[str, float]:
-    out: dict[str, float] = {}
-    for item in items or ():
-        name, sep, value = item.partition("=")
-        if not sep or not name:
-            raise LinearizeArgumentError(f"{what} must be NAME=VALUE, got {item!r}")
-        out[name.strip()] = _number(value, f"{what} {name.strip()}")
-    return out
-
-
 def _option_value(text: str):
+    """A build option: an int, else a float, else the text (``--option n=7``)."""
     for cast in (int, float):
         try:
             return cast(text)
@@ -53,10 +38,8 @@ def _option_value(text: str):
 def _options(items) -> dict:
     out = {}
     for item in items or ():
-        name, sep, value = item.partition("=")
-        if not sep or not name:
-            raise LinearizeArgumentError(f"--option must be KEY=VALUE, got {item!r}")
-        out[name.strip()] = _option_value(value.strip())
+        name, value = split_assignment(item, "--option", form="KEY=VALUE")
+        out[name] = _option_value(value)
     return out
 
 
@@ -75,13 +58,13 @@ def _states(component, args) -> dict[str, float] | None:
                     f"{component.name!r} has no state {name!r}; its states are: "
                     f"{', '.join(names)}"
                 )
-            states[name] = _number(text, f"--{flag} value {i}")
+            states[name] = parse_number(text, f"--{flag} value {i}")
         wanted = [n for n in names if n.startswith(prefix) and n[len(prefix):].isdigit()]
         if len(values) != len(wanted):
             raise LinearizeArgumentError(
                 f"--{flag} needs {len(wanted)} values ({', '.join(wanted)}), got {len(values)}"
             )
-    states.update(_assignments(args.x, "--x"))
+    states.update(parse_assignments(args.x, "--x"))
     return states or None
 
 
@@ -89,10 +72,10 @@ def _inputs(args):
     if not args.u:
         return None
     if all("=" in item for item in args.u):
-        return _assignments(args.u, "--u")
+        return parse_assignments(args.u, "--u")
     if any("=" in item for item in args.u):
         raise LinearizeArgumentError("--u takes either all input values or NAME=VALUE items")
-    return [_number(v, f"--u value {i}") for i, v in enumerate(args.u, start=1)]
+    return [parse_number(v, f"--u value {i}") for i, v in enumerate(args.u, start=1)]
 
 
 def run(args) -> int:
@@ -109,9 +92,9 @@ def run(args) -> int:
         component,
         x=_states(component, args),
         u=_inputs(args),
-        params=_assignments(args.param, "--param") or None,
+        params=parse_assignments(args.param, "--param") or None,
         hold=args.hold,
-        t=_number(args.t, "--t"),
+        t=parse_number(args.t, "--t"),
     )
     sys = linearize(component, point)
     print(report_text(component, point, sys))

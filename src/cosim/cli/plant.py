@@ -14,24 +14,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from cosim.errors import CosimError
+from cosim.assignments import parse_assignments
 
-__all__ = ["register", "PlantCliError", "parse_assignment"]
-
-
-class PlantCliError(CosimError, ValueError):
-    """A malformed `cosim plant` argument."""
-
-
-def parse_assignment(text: str) -> tuple[str, float]:
-    """'NAME=VALUE' -> (NAME, float(VALUE))."""
-    name, sep, value = text.partition("=")
-    if not sep or not name.strip():
-        raise PlantCliError(f"--param expects NAME=VALUE, got {text!r}")
-    try:
-        return name.strip(), float(value)
-    except ValueError:
-        raise PlantCliError(f"--param {name.strip()}: value {value!r} is not a number") from None
+__all__ = ["register"]
 
 
 def register(subparsers) -> None:
@@ -62,7 +47,7 @@ def _simulate(args: argparse.Namespace) -> int:
     from cosim.components.fivebar import FiveBarParameters
     from cosim.components.fivebar.demo import holding_torques, plot_run, simulate_open_loop
 
-    overrides = dict(parse_assignment(a) for a in args.param)
+    overrides = parse_assignments(args.param, "--param")
     params = FiveBarParameters.from_mapping(overrides)
     tau = args.tau if args.tau is not None else holding_torques(params)
     torque = (tau[0], tau[1], args.tau_d[0], args.tau_d[1])
