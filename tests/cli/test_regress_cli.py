@@ -9,7 +9,7 @@ import pytest
 
 from cosim.cli import main
 from cosim.sweep import is_sweep_file
-from cosim.cli.regress import DEFAULT_TOLERANCES
+from cosim.regression import DEFAULT_TOLERANCES
 from cosim.scenario import load_scenario
 from scenario_yaml import tracking_connections, tracking_metrics, write_scenario
 

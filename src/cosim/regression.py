@@ -1,0 +1,225 @@
+"""Regression against baselines: re-run a scenario and compare its metrics with a file.
+
+Where baselines live: the baseline of ``DIR/x.yaml`` (scenario name NAME) is
+``DIR/baselines/NAME.json`` (:func:`baseline_path`), in a folder beside the scenario
+file, so the project's ``scenarios/*.yaml`` have theirs in ``scenarios/baselines/``
+(:func:`default_baseline_dir`) and a scenario elsewhere never writes into the project; a
+folder given instead holds every baseline.
+
+A baseline ``NAME.json`` holds the scenario file (relative to the baseline), per-metric
+tolerances and the expected metrics of every variant (:func:`load_baseline`,
+:func:`write_baseline`)::
+
+    {"scenario": "../nominal.yaml",
+     "tolerances": {"default": {"rel": 1e-6, "abs": 1e-12}, "chattering": {...}},
+     "metrics": <the metrics.json document of a run>}
+
+A metric passes when |value - baseline| <= abs + rel |baseline|, with the tolerance of
+its name, else of its reducer (``max_abs``, ``total_variation_rate``, ...), else
+``default`` (:func:`tolerance`). A new baseline gets :data:`DEFAULT_TOLERANCES`: the
+default and each reducer's own (:class:`cosim.signals.reducers.Reducer` ``tolerance``).
+:func:`compare` gives one line per problem naming scenario, variant and metric;
+:func:`check_scenario` runs one scenario and compares it (or rewrites its baseline).
+``cosim regress`` (:mod:`cosim.cli.regress`) is the command line over this module.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+from typing import Iterator, Mapping, Sequence
+
+from cosim.errors import CosimError
+from cosim.report import flatten, metrics_document
+from cosim.signals.reducers import REGISTRY
+
+__all__ = ["DEFAULT_TOLERANCES", "BaselineError", "RegressionResult", "default_baseline_dir",
+           "baseline_path", "baseline_jobs", "tolerance", "compare", "load_baseline",
+           "write_baseline", "check_scenario"]
+
+# Relative tolerances allow for libm and compiler differences between machines.
+_DEFAULT = MappingProxyType({"rel": 1e-6, "abs": 1e-12})
+
+
+class _Tolerances(Mapping):
+    """``{"default": ..., REDUCER: {"rel", "abs"}}``: read-only, drawn from the reducer
+    registry (the reducers whose ``tolerance`` is not None), default first."""
+
+    def _table(self) -> dict[str, Mapping[str, float]]:
+        out: dict[str, Mapping[str, float]] = {"default": _DEFAULT}
+        for r in REGISTRY.values():
+            if r.tolerance is not None:
+                out[r.name] = MappingProxyType({"rel": r.tolerance[0], "abs": r.tolerance[1]})
+        return out
+
+    def __getitem__(self, key: str) -> Mapping[str, float]:
+        return self._table()[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._table())
+
+    def __len__(self) -> int:
+        return len(self._table())
+
+    def __repr__(self) -> str:
+        return f"DEFAULT_TOLERANCES({ {k: dict(v) for k, v in self._table().items()} })"
+
+
+#: The tolerances of a new baseline, keyed by metric name first, then by reducer, then
+#: "default". Read-only; a baseline file carries its own copy.
+DEFAULT_TOLERANCES: Mapping[str, Mapping[str, float]] = _Tolerances()
+
+
+class BaselineError(CosimError, ValueError):
+    """A missing or malformed baseline file."""
+
+
+def default_baseline_dir() -> Path:
+    """The project's ``scenarios/baselines/`` (checked when no scenario is named)."""
+    from cosim.build import project_root
+
+    return project_root() / "scenarios" / "baselines"
+
+
+def baseline_path(scenario_path: Path | str, name: str, baselines: Path | str | None = None) -> Path:
+    """``baselines/NAME.json`` when a folder is given, else ``baselines/NAME.json`` in the
+    scenario file's own folder (see the module docstring)."""
+    folder = Path(baselines) if baselines is not None else Path(scenario_path).parent / "baselines"
+    return folder / f"{name}.json"
+
+
+def baseline_jobs(scenarios: Sequence[Path | str], baselines: Path | str | None = None) -> list[tuple[Path, Path]]:
+    """(baseline path, scenario path) pairs to check: the named scenarios' baselines, or
+    with none named every baseline in ``baselines`` (default: :func:`default_baseline_dir`)
+    with the scenario it names."""
+    from cosim.scenario import load_scenario
+
+    if scenarios:
+        return [(baseline_path(s, load_scenario(s).name, baselines), Path(s)) for s in scenarios]
+    bdir = Path(baselines) if baselines else default_baseline_dir()
+    files = sorted(bdir.glob("*.json"))
+    if not files:
+        raise BaselineError(f"{bdir}: no baselines (create them with cosim regress SCENARIO.yaml --update)")
+    return [(f, (f.parent / load_baseline(f)["scenario"]).resolve()) for f in files]
+
+
+def tolerance(tolerances: Mapping, metric: str, reducer: str) -> tuple[float, float]:
+    """``(rel, abs)`` of ``metric`` (computed by ``reducer``): by name, else by reducer,
+    else ``default``."""
+    t = tolerances.get(metric) or tolerances.get(reducer) or tolerances.get("default", _DEFAULT)
+    return float(t.get("rel", 0.0)), float(t.get("abs", 0.0))
+
+
+def compare(name: str, current: dict, baseline: dict, tolerances: Mapping) -> list[str]:
+    """One line per metric (or variant) that moved past its tolerance or is missing."""
+    cur, base = flatten(current), flatten(baseline)
+    lines = []
+    for vname in baseline.get("variants", {}):
+        if vname not in current.get("variants", {}):
+            lines.append(f"{name} / {vname}: variant missing from the run")
+    for vname, v in current.get("variants", {}).items():
+        if not v.get("completed", True):
+            lines.append(f"{name} / {vname}: run failed: {v.get('failure', '')}")
+    for (vname, key), b in base.items():
+        if (vname, key) not in cur:
+            if vname in current.get("variants", {}):
+                lines.append(f"{name} / {vname} / {key}: metric missing from the run")
+            continue
+        c = cur[(vname, key)]
+        reducer = baseline.get("metrics", {}).get(key, {}).get("reducer", "")
+        rel, abs_ = tolerance(tolerances, key, reducer)
+        c = None if isinstance(c, float) and c != c else c
+        if c is None or b is None:  # NaN (an empty window) is written as null
+            if c is not b:
+                lines.append(f"{name} / {vname} / {key}: {c}, baseline {b}")
+            continue
+        if not abs(c - b) <= abs_ + rel * abs(b):
+            lines.append(
+                f"{name} / {vname} / {key}: {c:.9g}, baseline {b:.9g} "
+                f"(differs by {abs(c - b):.3g}; tolerance rel {rel:g}, abs {abs_:g})"
+            )
+    for (vname, key) in cur:
+        if (vname, key) not in base and vname in baseline.get("variants", {}):
+            lines.append(f"{name} / {vname} / {key}: not in the baseline (run cosim regress --update)")
+    return lines
+
+
+def load_baseline(path: Path | str) -> dict:
+    """A baseline document, checked (see the module docstring); raises :class:`BaselineError`
+    naming the file (and line, or key) otherwise."""
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise BaselineError(f"{path}: baseline not found (create it with cosim regress --update)") from None
+    except json.JSONDecodeError as exc:
+        raise BaselineError(f"{path}:{exc.lineno}: malformed baseline JSON: {exc.msg}") from None
+    if not isinstance(doc, dict):
+        raise BaselineError(f"{path}: a baseline is a JSON object with 'scenario' and 'metrics'")
+    for key in ("scenario", "metrics"):
+        if key not in doc:
+            raise BaselineError(f"{path}: baseline has no {key!r} key")
+    variants = doc["metrics"].get("variants", {}) if isinstance(doc["metrics"], dict) else None
+    if not isinstance(variants, dict):
+        raise BaselineError(f"{path}: metrics.variants: expected a mapping of variants")
+    for vname, v in variants.items():
+        values = v.get("values", {}) if isinstance(v, dict) else None
+        if not isinstance(values, dict):
+            raise BaselineError(f"{path}: metrics.variants.{vname}.values: expected a mapping of metrics")
+        for m, x in values.items():
+            if x is not None and (isinstance(x, bool) or not isinstance(x, (int, float))):
+                raise BaselineError(f"{path}: metrics.variants.{vname}.values.{m}: expected a number or "
+                                    f"null, got {x!r}")
+    return doc
+
+
+def write_baseline(path: Path | str, scenario_path: Path | str, tolerances: Mapping, metrics: dict) -> None:
+    """Write a baseline: the scenario relative to it, ``tolerances``, the metrics document."""
+    path = Path(path)
+    rel = Path(os.path.relpath(Path(scenario_path).resolve(), path.parent.resolve()))
+    plain = {k: dict(v) for k, v in tolerances.items()}
+    doc = {"scenario": rel.as_posix(), "tolerances": plain, "metrics": metrics}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+
+
+@dataclass(frozen=True)
+class RegressionResult:
+    """One scenario checked (or its baseline rewritten)."""
+
+    scenario: str               # its name
+    baseline: Path
+    variants: int
+    metrics: int                # (variant, metric) values compared
+    wall_s: float               # the run's wall time
+    problems: tuple[str, ...]   # one line each (see :func:`compare`); empty: it holds
+    updated: bool = False       # the baseline was (re)written from this run
+
+
+def check_scenario(baseline: Path | str, scenario_path: Path | str, update: bool = False) -> RegressionResult:
+    """Run the scenario at ``scenario_path`` and compare its metrics with ``baseline``;
+    with ``update``, rewrite the baseline from the run instead (keeping its tolerances;
+    creating it with :data:`DEFAULT_TOLERANCES` when missing), the problems then being the
+    variants that failed. Raises :class:`BaselineError` for a missing or malformed baseline
+    (unless updating a missing one)."""
+    from cosim.scenario import load_scenario, run_scenario
+
+    bpath, spath = Path(baseline), Path(scenario_path)
+    doc = None if update and not bpath.exists() else load_baseline(bpath)
+    scenario = load_scenario(spath)
+    t0 = time.perf_counter()
+    runs = run_scenario(scenario)
+    wall = time.perf_counter() - t0
+    current = metrics_document(scenario.name, runs, scenario.metrics)
+    tolerances = doc.get("tolerances", DEFAULT_TOLERANCES) if doc else DEFAULT_TOLERANCES
+    if update:
+        write_baseline(bpath, spath, tolerances, current)
+        problems = tuple(f"{scenario.name} / {r.name}: run failed: {r.recording.failure}"
+                         for r in runs if not r.recording.completed)
+    else:
+        problems = tuple(compare(scenario.name, current, doc["metrics"], tolerances))
+    return RegressionResult(scenario.name, bpath, len(runs), len(flatten(current)), wall, problems, update)
