@@ -10,7 +10,7 @@ import pytest
 from cosim.master import Recording
 from cosim.report import metric_row, metric_symbolic, metric_units, metric_value, metrics_document
 from cosim.scenario import MetricSpec, MetricsSpec, Variant, VariantRun
-from cosim.signals import parse_expression
+from cosim.signals import REDUCERS, parse_expression
 
 E = "r.q_ref - p.q"
 
@@ -103,9 +103,7 @@ def test_units_follow_signals_and_reducer_unless_given():
     assert doc["variants"]["v"]["values"]["mse"] == metric_value(spec.metrics[0], rec)
 
 
-@pytest.mark.parametrize("reducer", ["mean", "mean_abs", "mean_square", "rms", "std", "max", "min",
-                                     "max_abs", "integral", "total_variation", "total_variation_rate",
-                                     "final"])
+@pytest.mark.parametrize("reducer", REDUCERS)
 def test_symbolic_metric_equals_the_numeric_one(reducer):
     A, rec = _sine(1001)
     spec = _m("x", reducer, "(r.q_ref - p.q) * 100 + 0.3 * c.tau", start=0.25)

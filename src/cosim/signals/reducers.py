@@ -135,8 +135,9 @@ _BUILTIN = (
     Reducer("final", "y[-1]", lambda t, y: float(y[-1]), lambda t, y: y[:, y.numel() - 1], _same),
 )
 
+_BY_NAME: dict[str, Reducer] = {r.name: r for r in _BUILTIN}
 #: every reducer by name, read-only
-REGISTRY: Mapping[str, Reducer] = MappingProxyType({r.name: r for r in _BUILTIN})
+REGISTRY: Mapping[str, Reducer] = MappingProxyType(_BY_NAME)
 #: the reducers' names, in table order (the keys a metric in a scenario file may use)
 REDUCERS: tuple[str, ...] = tuple(REGISTRY)
 
