@@ -68,10 +68,8 @@ def _exists(name: str) -> bool:
 def run(args) -> int:
     from cosim.components import CATALOG, load
     from cosim.build import build_fmu, default_fmu_dir
+    from cosim.build.builder import FmuBuildError, fmu_path, resolve_platforms
     from cosim.build.zipped import read_guid
-    from cosim.build.builder import FmuBuildError
-
-    from cosim.build.builder import fmu_path, resolve_platforms
 
     versions = fmi_versions(args.fmi)
     out_dir = args.out if args.out is not None else default_fmu_dir()
