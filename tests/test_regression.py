@@ -68,3 +68,24 @@ def test_load_refuses_with_one_line_naming_the_file(tmp_path, text, message):
         load_baseline(path)
     assert str(info.value).startswith(str(path)) and message in str(info.value)
     assert "\n" not in str(info.value)
+
+
+def test_check_runs_scores_the_runs_against_the_baseline():
+    import numpy as np
+
+    from cosim.master import Recording
+    from cosim.regression import check_runs
+    from cosim.scenario import MetricSpec, MetricsSpec, Variant, VariantRun
+    from cosim.signals import parse_expression
+
+    t = np.linspace(0.0, 1.0, 11)
+    rec = Recording(("u.y",), t, (2 * t)[:, None])
+    runs = [VariantRun(Variant("v", "V"), rec)]
+    spec = MetricsSpec((MetricSpec("peak", "max", parse_expression("u.y")),
+                        MetricSpec("avg", "mean", parse_expression("u.y"))))
+    baseline = {"scenario": "x", "metrics": _doc({"v": {"peak": 2.0, "avg": 1.0}})}
+    baseline["metrics"]["metrics"]["peak"]["reducer"] = "max"
+    assert check_runs("s", runs, spec, baseline) == []
+    baseline["metrics"]["variants"]["v"]["values"]["peak"] = 2.0001   # within max's 1e-4
+    baseline["metrics"]["variants"]["v"]["values"]["avg"] = 1.0001    # not within 1e-6
+    assert [line.split(":")[0] for line in check_runs("s", runs, spec, baseline)] == ["s / v / avg"]

@@ -19,7 +19,8 @@ its name, else of its reducer (``max_abs``, ``total_variation_rate``, ...), else
 ``default`` (:func:`tolerance`). A new baseline gets :data:`DEFAULT_TOLERANCES`: the
 default and each reducer's own (:class:`cosim.signals.reducers.Reducer` ``tolerance``).
 :func:`compare` gives one line per problem naming scenario, variant and metric;
-:func:`check_scenario` runs one scenario and compares it (or rewrites its baseline).
+:func:`check_runs` checks one scenario's runs against its baseline, :func:`check_scenario`
+runs the scenario first (or rewrites its baseline from the run).
 ``cosim regress`` (:mod:`cosim.cli.regress`) is the command line over this module.
 """
 
@@ -39,7 +40,7 @@ from cosim.signals.reducers import REGISTRY
 
 __all__ = ["DEFAULT_TOLERANCES", "BaselineError", "RegressionResult", "default_baseline_dir",
            "baseline_path", "baseline_jobs", "tolerance", "compare", "load_baseline",
-           "write_baseline", "check_scenario"]
+           "write_baseline", "check_runs", "check_scenario"]
 
 # Relative tolerances allow for libm and compiler differences between machines.
 _DEFAULT = MappingProxyType({"rel": 1e-6, "abs": 1e-12})
@@ -185,6 +186,14 @@ def write_baseline(path: Path | str, scenario_path: Path | str, tolerances: Mapp
     doc = {"scenario": rel.as_posix(), "tolerances": plain, "metrics": metrics}
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+
+
+def check_runs(name: str, runs: Sequence, metrics, baseline: Mapping) -> list[str]:
+    """The problems of one scenario's ``runs`` (its :class:`~cosim.scenario.VariantRun` s,
+    scored by its ``metrics`` spec) against a ``baseline`` document (:func:`load_baseline`),
+    with the baseline's tolerances (:data:`DEFAULT_TOLERANCES` when it has none)."""
+    current = metrics_document(name, runs, metrics)
+    return compare(name, current, baseline["metrics"], baseline.get("tolerances", DEFAULT_TOLERANCES))
 
 
 @dataclass(frozen=True)
