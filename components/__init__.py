@@ -84,10 +84,10 @@ def _cached(name: str, options_json: str):
     """Built once per process, and kept between processes as a pickle in the user cache
     (``~/.cache/cosim/components``), keyed by the sources and the options: deriving the
     plant costs 0.4 s, loading its pickle 5 ms."""
-    from cosim.master.engines.compiled import compiled_cache_dir
+    from cosim.cache import cache_dir
 
     key = hashlib.sha256(f"{_source_key()}\0{name}\0{options_json}".encode()).hexdigest()[:24]
-    path = compiled_cache_dir().parent / "components" / f"{name}-{key}.pickle"
+    path = cache_dir("components") / f"{name}-{key}.pickle"
     try:
         return pickle.loads(path.read_bytes())
     except (OSError, pickle.UnpicklingError, EOFError, AttributeError, ImportError, ValueError, TypeError):

@@ -87,9 +87,9 @@ def project_root(start: Path | None = None) -> Path:
 def user_cache_fmu_dir() -> Path:
     """``$XDG_CACHE_HOME/cosim/fmus`` (an absolute XDG_CACHE_HOME only, as the XDG spec
     says), else ``~/.cache/cosim/fmus``."""
-    xdg = os.environ.get("XDG_CACHE_HOME", "")
-    base = Path(xdg) if xdg and Path(xdg).is_absolute() else Path.home() / ".cache"
-    return base / "cosim" / "fmus"
+    from cosim.cache import cache_dir
+
+    return cache_dir("fmus")
 
 
 def default_fmu_dir(start: Path | None = None) -> Path:

@@ -53,9 +53,9 @@ class Compiled:
 def compiled_cache_dir() -> Path:
     """``$XDG_CACHE_HOME/cosim/compiled`` (absolute XDG_CACHE_HOME only), else
     ``~/.cache/cosim/compiled``."""
-    from cosim.build.builder import user_cache_fmu_dir
+    from cosim.cache import cache_dir
 
-    return user_cache_fmu_dir().parent / "compiled"
+    return cache_dir("compiled")
 
 
 def _key(prefix: str, fns: Sequence[ca.Function], cc_identity: str) -> str:
