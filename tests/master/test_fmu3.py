@@ -61,7 +61,7 @@ def test_foreign_fmi3_variables_arrays_types_and_boolean_start(stack):
     assert {v[n].value_reference for n in v if n.startswith("y[")} == {3}
     assert unit.output_dependencies["y[2,1]"] == () and unit.output_dependencies["positive"] == ()
     unit.close()
-    with pytest.raises(FmuLoadError, match=r"no binaries/x86_64-linux/stack.so .*it has: linux64"):
+    with pytest.raises(FmuLoadError, match=r"linux64_only.fmu: no binary for x86_64-linux; it has: linux64$"):
         Fmu3Unit(stack["linux64_only"], "s")
 
 
@@ -138,7 +138,7 @@ def test_c_engine_refuses_fmi3_and_a_failed_step_is_reported_with_the_fmus_words
     assert list(unit.read(["gains[1]", "gains[2]", "gains[3]"])) == [1.0, 7.0, 3.0]
     with pytest.raises(UnitError, match="'enabled' is Boolean; it takes true or false"):
         unit.set_start({"enabled": 0.5})
-    with pytest.raises(UnitError, match="no parameter or input called 'y\\[1,1\\]'"):
+    with pytest.raises(UnitError, match="'y\\[1,1\\]' is an output with initial=\"calculated\"; only inputs"):
         unit.set_start({"y[1,1]": 1.0})
     unit.initialize()
     port = unit.bind(["u"], ["y[1,1]", "n", "positive"], 1.0)

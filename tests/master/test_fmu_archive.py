@@ -1,8 +1,9 @@
 """FMU archives from elsewhere (issue 14): entries escaping the extraction folder (``..``,
 absolute paths, symbolic links), an archive unpacking past the size limit, a missing or
 malformed modelDescription.xml, a binary for another platform, a library that does not
-load: each refused with one line naming the file, and nothing written anywhere but one
-temporary folder, removed again."""
+load: each refused with one line naming the file, and nothing written anywhere but the
+temporary folders: the extraction cache (one folder per content, removed at exit) and
+one folder per instance (removed on close)."""
 
 import os
 import stat
@@ -14,7 +15,8 @@ import fmpy
 import pytest
 
 from cosim.master import FmuLoadError, FmuUnit
-from cosim.master.units.fmi import fmi2 as fmu_module
+from cosim.master.units.fmi import archive as fmu_module
+from cosim.master.units.fmi.archive import clear_extractions
 
 pytestmark = pytest.mark.needs_cc
 
@@ -28,7 +30,9 @@ def sandbox(tmp_path, monkeypatch):
     work.mkdir()
     monkeypatch.setattr(tempfile, "tempdir", str(tmp))
     monkeypatch.chdir(work)
+    clear_extractions()  # extractions made elsewhere: this test's go into tmp
     yield tmp_path
+    clear_extractions()
     assert list(tmp.iterdir()) == [], "an extraction folder was left behind"
     assert list(work.iterdir()) == [], "something was written into the working folder"
 
@@ -108,9 +112,20 @@ def test_a_binary_for_another_platform_and_one_that_does_not_load(foreign_fmus, 
     assert os.getcwd() == str(sandbox / "work"), msg
 
 
-def test_a_good_archive_extracts_into_one_temporary_folder_removed_on_close(foreign_fmus, sandbox):
-    unit = FmuUnit(foreign_fmus["decay"], "u")
-    (folder,) = (sandbox / "tmp").iterdir()
-    assert (folder / "modelDescription.xml").is_file()
-    unit.close()
-    assert not folder.exists()
+def test_a_good_archive_is_extracted_once_and_each_instance_has_its_own_library(foreign_fmus, sandbox):
+    path = foreign_fmus["decay"]
+    a = FmuUnit(path, "a")
+    (cache,) = (sandbox / "tmp").glob("cosim-fmu-cache-*")
+    (extracted,) = cache.iterdir()  # one folder for the content
+    assert (extracted / "modelDescription.xml").is_file()
+    b = FmuUnit(path, "b")
+    assert list(cache.iterdir()) == [extracted]  # not extracted again
+    folders = sorted(set((sandbox / "tmp").iterdir()) - {cache})
+    assert len(folders) == 2  # one per instance, each with a copy of the library
+    libs = [f / "binaries" / fmpy.platform / "decay.so" for f in folders]
+    assert all(lib.is_file() and not lib.is_symlink() for lib in libs)
+    assert os.stat(libs[0]).st_ino != os.stat(libs[1]).st_ino  # dlopen would share one file's globals
+    assert (folders[0] / "modelDescription.xml").resolve() == (extracted / "modelDescription.xml").resolve()
+    a.close()
+    b.close()
+    assert list((sandbox / "tmp").iterdir()) == [cache]  # the instances' folders are gone

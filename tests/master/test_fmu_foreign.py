@@ -24,7 +24,7 @@ from cosim.master import (
     build_schedule,
     simulate,
 )
-from cosim.master.units.fmi.fmi2 import parse_start
+from cosim.master.units.fmi.archive import parse_start
 from cosim.scenario import ScenarioError, load_scenario, run_scenario
 
 pytestmark = pytest.mark.needs_cc
@@ -179,7 +179,7 @@ def test_values_that_do_not_fit_the_type(foreign, gain_fmu, tmp_path):
 
 def test_fmus_that_cannot_run_here_give_one_line(foreign):
     cases = {
-        "me": "is a Model Exchange FMU without Co-Simulation; the master runs FMI 2.0 Co-Simulation FMUs",
+        "me": ": a Model Exchange FMU without Co-Simulation; the master runs Co-Simulation FMUs",
         "darwin": ": no binary for linux64; it has: darwin64",
         "nomd": ": no modelDescription.xml in the archive",
         "garbage": ": cannot load binaries/linux64/tally.so: ",
@@ -198,17 +198,17 @@ def test_fmus_that_cannot_run_here_give_one_line(foreign):
 
 
 def test_a_library_that_does_not_load_leaves_the_cwd_and_no_folder(foreign, monkeypatch):
-    from cosim.master.units.fmi import fmi2 as fmu
+    from cosim.master.units.fmi.archive import FmuArchive
 
-    extracted = []
-    extract = fmu.extract_fmu
-    monkeypatch.setattr(fmu, "extract_fmu", lambda *a, **k: extracted.append(extract(*a, **k)) or extracted[-1])
+    made = []
+    instance_folder = FmuArchive.instance_folder
+    monkeypatch.setattr(FmuArchive, "instance_folder", lambda self: made.append(instance_folder(self)) or made[-1])
     monkeypatch.setattr(FmuUnit, "__del__", lambda self: None)  # the cleanup is not left to gc
     cwd = os.getcwd()
     with pytest.raises(FmuLoadError, match="cannot load binaries/"):
         FmuUnit(foreign["garbage"], "c")
     assert os.getcwd() == cwd  # fmpy left it in the library folder
-    assert len(extracted) == 1 and not Path(extracted[0]).exists()
+    assert len(made) == 1 and not made[0].exists()
 
 
 @pytest.mark.parametrize("failing", ["tally", "fuse"])

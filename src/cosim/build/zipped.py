@@ -1,13 +1,18 @@
-"""The .fmu (and .ssp) zip: fixed order, timestamps and permissions, so equal content gives equal bytes."""
+"""The .fmu (and .ssp) zip: fixed order, timestamps and permissions, so equal content gives
+equal bytes; and the cheap look at an FMU's modelDescription.xml root element
+(:func:`description_root`), the one implementation of it (the master's
+:class:`~cosim.master.units.fmi.archive.FmuArchive` checks the FMI version with it before
+the full parse; :func:`read_guid` lets the builder skip rebuilds)."""
 
 from __future__ import annotations
 
 import os
-import re
 import zipfile
 from pathlib import Path
+from typing import IO
+from xml.etree.ElementTree import ParseError, XMLPullParser
 
-__all__ = ["write_archive", "write_fmu", "read_guid"]
+__all__ = ["write_archive", "write_fmu", "read_guid", "description_root"]
 
 _EPOCH = (1980, 1, 1, 0, 0, 0)  # the earliest date a zip entry can carry
 
@@ -41,13 +46,33 @@ def write_archive(path: Path, entries: dict[str, bytes], first: str = "") -> Pat
     return path
 
 
+def description_root(archive: zipfile.ZipFile) -> dict[str, str]:
+    """The attributes of the root element of ``archive``'s modelDescription.xml
+    (``fmiVersion``, ``guid`` or ``instantiationToken``, ``modelName``...), read up to the
+    end of that start tag only. Raises KeyError (no modelDescription.xml) or ValueError
+    (no XML element at its start)."""
+    with archive.open("modelDescription.xml") as f:
+        return _root_attributes(f)
+
+
+def _root_attributes(f: IO[bytes]) -> dict[str, str]:
+    parser = XMLPullParser(events=("start",))
+    try:
+        while chunk := f.read(4096):
+            parser.feed(chunk)
+            for _, element in parser.read_events():
+                return dict(element.attrib)
+    except ParseError as exc:
+        raise ValueError(f"not XML: {exc}") from None
+    raise ValueError("no root element")
+
+
 def read_guid(path: Path) -> str | None:
     """The guid (FMI 3.0: instantiationToken) of the FMU at ``path``, or None if it is
-    missing or unreadable."""
+    missing or unreadable (:func:`description_root`)."""
     try:
         with zipfile.ZipFile(path) as zf:
-            head = zf.read("modelDescription.xml")[:4096].decode("utf-8", "replace")
-    except (OSError, KeyError, zipfile.BadZipFile):
+            root = description_root(zf)
+    except (OSError, KeyError, ValueError, zipfile.BadZipFile):
         return None
-    match = re.search(r'\b(?:guid|instantiationToken)="([^"]*)"', head)
-    return match.group(1) if match else None
+    return root.get("guid", root.get("instantiationToken"))
