@@ -174,7 +174,6 @@ class FmiUnit(Unit):
         self.archive = archive
         self.model_description = archive.model_description
         self._variables = archive.variables
-        self._deps = archive.output_dependencies
         self._elements: Mapping[str, FmiElement] = archive.elements
         self._log = MessageLog()
         try:
@@ -209,11 +208,13 @@ class FmiUnit(Unit):
 
     @property
     def variables(self) -> Mapping[str, UnitVariable]:
-        return self._variables
+        """The archive's variables (FMI 3.0 arrays as elements)."""
+        return self.archive.variables
 
     @property
     def output_dependencies(self) -> Mapping[str, tuple[str, ...]]:
-        return self._deps
+        """The archive's output dependencies."""
+        return self.archive.output_dependencies
 
     def status_text(self, code: int) -> str:
         return self.VERSION.status(code)
