@@ -1,8 +1,12 @@
 """The unit interface: what the master needs from one co-simulation unit.
 
-A unit is an FMI 2.0 co-simulation slave (:class:`~cosim.master.units.fmi.fmi2.FmuUnit`) or a
-project :class:`~cosim.component.Component` evaluated in-process
-(:class:`~cosim.master.units.inprocess.InProcessUnit`). The master talks to both through
+A unit is an FMU instance, FMI 2.0 or 3.0 (:class:`~cosim.master.units.fmi.fmi2.FmuUnit`,
+:class:`~cosim.master.units.fmi.fmi3.Fmu3Unit`, on the shared
+:class:`~cosim.master.units.fmi.instance.FmiUnit`; opened by
+:func:`~cosim.master.units.fmi.open_fmu`), an FMU in a child process
+(:class:`~cosim.master.units.isolated.IsolatedUnit`) or a project
+:class:`~cosim.component.Component` evaluated in-process
+(:class:`~cosim.master.units.inprocess.InProcessUnit`). The master talks to each through
 :class:`Unit` and, in the stepping loop, through the :class:`Port` a unit returns from
 :meth:`Unit.bind`: fixed arrays of value references with numpy buffers, prepared once,
 so one exchange costs a few C calls and no per-step Python bookkeeping.
@@ -170,7 +174,8 @@ def value_problem(var, value) -> str | None:
 
 
 def start_problem(var: "UnitVariable") -> str | None:
-    """Why FMI 2.0 does not let an importer set ``var`` before initialisation, or None.
+    """Why FMI (2.0 and 3.0 alike) does not let an importer set ``var`` before
+    initialisation, or None.
 
     Settable: inputs, and variables that are not constant with ``initial`` exact or approx
     (parameters are exact unless declared otherwise). The text reads after the name."""
