@@ -129,3 +129,20 @@ def test_a_good_archive_is_extracted_once_and_each_instance_has_its_own_library(
     a.close()
     b.close()
     assert list((sandbox / "tmp").iterdir()) == [cache]  # the instances' folders are gone
+
+
+def test_the_root_attributes_are_read_by_one_function_for_the_builder_and_the_archive(foreign_fmus, tmp_path):
+    from cosim.build.zipped import description_root, read_guid
+    from cosim.master.units.fmi.archive import FmuArchive
+
+    path = foreign_fmus["decay"]
+    with zipfile.ZipFile(path) as z:
+        root = description_root(z)
+    archive = FmuArchive.open(path)
+    assert root["fmiVersion"] == archive.fmi_version == "2.0"
+    assert read_guid(path) == root["guid"] == archive.token
+    three = _zip(tmp_path / "three.fmu", {"modelDescription.xml": b'<?xml version="1.0"?>\n<!-- c -->\n'
+                                          b'<fmiModelDescription fmiVersion="3.0" instantiationToken="{t}">'})
+    assert read_guid(three) == "{t}"  # the start tag alone: the rest is never read
+    assert read_guid(_zip(tmp_path / "junk.fmu", {"modelDescription.xml": b"not xml"})) is None
+    assert read_guid(tmp_path / "missing.fmu") is None
