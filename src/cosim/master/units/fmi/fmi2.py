@@ -24,16 +24,13 @@ from pathlib import Path
 from typing import Sequence
 
 from cosim.master.unit import Port, TextPort, UnitError
-from cosim.master.units.fmi.archive import (
-    MAX_EXTRACTED_BYTES, FmuArchive, FmuLoadError, archive_problem, extract_fmu, parse_start,
-)
+from cosim.master.units.fmi.archive import FmuArchive, FmuLoadError
 from cosim.master.units.fmi.instance import FmiPort, FmiUnit
 from cosim.master.units.fmi.log import callbacks_for
 from cosim.master.units.fmi.versions import FMI2
 
-# FmuLoadError, the archive checks and parse_start are re-exported: older imports name them here.
-__all__ = ["FmuUnit", "FmuLoadError", "default_experiment", "archive_problem", "extract_fmu",
-           "parse_start", "MAX_EXTRACTED_BYTES"]
+# FmuLoadError lives in .archive; it is re-exported because callers import it from here.
+__all__ = ["FmuUnit", "FmuLoadError", "default_experiment"]
 
 
 def default_experiment(path: str | Path) -> dict[str, float]:
