@@ -146,3 +146,17 @@ def test_the_root_attributes_are_read_by_one_function_for_the_builder_and_the_ar
     assert read_guid(three) == "{t}"  # the start tag alone: the rest is never read
     assert read_guid(_zip(tmp_path / "junk.fmu", {"modelDescription.xml": b"not xml"})) is None
     assert read_guid(tmp_path / "missing.fmu") is None
+
+
+def test_a_child_process_removes_its_extractions_when_it_ends(foreign_fmus, sandbox, monkeypatch):
+    """A multiprocessing child ends with os._exit (no atexit): its cache goes anyway."""
+    import multiprocessing
+
+    from cosim.master.units.fmi import open_fmu
+
+    monkeypatch.setenv("TMPDIR", str(sandbox / "tmp"))  # the child's temporary folder
+    child = multiprocessing.get_context("spawn").Process(target=open_fmu, args=(str(foreign_fmus["decay"]), "u"))
+    child.start()
+    child.join(60)
+    assert child.exitcode == 0  # it loaded the unit (extracting the archive), then ended
+    assert list((sandbox / "tmp").iterdir()) == []

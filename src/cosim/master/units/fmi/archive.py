@@ -31,11 +31,11 @@ every input (FMI 2.0, section 2.2.8; FMI 3.0, section 2.4.8).
 
 from __future__ import annotations
 
-import atexit
 import dataclasses
 import hashlib
 import io
 import math
+import multiprocessing.util
 import os
 import re
 import shutil
@@ -67,7 +67,7 @@ _LOCK = threading.RLock()
 _CACHE: dict[str, "FmuArchive"] = {}  # content digest -> parsed archive
 _DIGESTS: dict[tuple, str] = {}  # (path, device, inode, size, mtime) -> content digest
 _EXTRACTED: dict[str, Path] = {}  # content digest -> extracted folder
-_ROOTS: dict[str, Path] = {}  # temporary folder -> this process's extraction cache in it
+_ROOTS: dict[str, tuple[Path, int]] = {}  # temporary folder -> (extraction cache in it, its process)
 _OPENED = [0]  # archives checked and parsed in this process
 
 
@@ -176,25 +176,30 @@ def extract_fmu(path: Path, limit: int | None = None, into: Path | None = None) 
 
 
 def clear_extractions() -> None:
-    """Remove this process's extraction cache (done at exit; instances still running
-    keep their own folders)."""
+    """Remove the extraction caches this process made (done at exit; instances still
+    running keep their own folders)."""
     with _LOCK:
-        for root in _ROOTS.values():
-            shutil.rmtree(root, ignore_errors=True)
-        _ROOTS.clear()
+        for tmp, (root, pid) in list(_ROOTS.items()):
+            if pid == os.getpid():  # a forked child leaves its parent's cache alone
+                shutil.rmtree(root, ignore_errors=True)
+            del _ROOTS[tmp]
         _EXTRACTED.clear()
 
 
-_ROOT_PID = os.getpid()
-atexit.register(lambda: os.getpid() == _ROOT_PID and clear_extractions())  # not in forked children
+# At exit, also in multiprocessing children: they end with os._exit, which skips atexit
+# but runs multiprocessing's finalizers.
+multiprocessing.util.Finalize(None, clear_extractions, exitpriority=0)
 
 
 def _extraction_root() -> Path:
     """This process's extraction cache inside the current temporary folder."""
     tmp = tempfile.gettempdir()
-    root = _ROOTS.get(tmp)
-    if root is None or not root.is_dir():
-        root = _ROOTS[tmp] = Path(tempfile.mkdtemp(prefix="cosim-fmu-cache-"))
+    root, pid = _ROOTS.get(tmp, (None, None))
+    if root is None or pid != os.getpid() or not root.is_dir():
+        if pid is not None and pid != os.getpid():
+            _EXTRACTED.clear()  # inherited from the parent through fork: not ours
+        root = Path(tempfile.mkdtemp(prefix="cosim-fmu-cache-"))
+        _ROOTS[tmp] = (root, os.getpid())
     return root
 
 
