@@ -103,3 +103,96 @@ def test_the_python_and_c_refusals_agree(toy_fmus):
             Experiment(0.0, 0.01, 50))
     py, c = _run("python", *args), _run("c", *args)
     assert str(c.failure) == str(py.failure) and np.array_equal(c.values, py.values)
+
+
+# -- FMI 3.0 ------------------------------------------------------------------------------
+
+import foreign3  # noqa: E402
+from cosim.master import Unit  # noqa: E402
+from cosim.master.units.fmi import open_fmu  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def fmus3(tmp_path_factory):
+    """The toys as FMI 3.0 FMUs, the foreign stack and mix (FMI 3.0), the gain as FMI 2.0."""
+    out3, out2 = tmp_path_factory.mktemp("toys3"), tmp_path_factory.mktemp("gain2")
+    paths = {name: build_fmu(make(), out3, fmi_version="3.0") for name, make in
+             (("plant", toys.oscillator), ("ctrl", toys.spring), ("g", toys.gain),
+              ("fz", lambda: toys.fuse(limit=0.08)), ("bu", lambda: toys.blowup(t_bad=0.2)))}
+    paths.update(stack=foreign3.build_fmu3("stack", out3), mix=foreign3.build_fmu3("mix", out3),
+                 gain2=build_fmu(toys.gain(k=0.5), out2))
+    return paths
+
+
+def _run_any(engine, paths, names, links, record, algorithm, exp, start=None):
+    """As :func:`_run`, each FMU opened by its own FMI version (``open_fmu``)."""
+    units: list[Unit] = [open_fmu(paths[n.split(":")[-1]], n.split(":")[0]) for n in names]
+    s = build_schedule([UnitInterface.of(u) for u in units], links, algorithm, record)
+    if engine == "c":
+        return CEngine().simulate(units, s, exp, start)
+    return simulate(units, s, exp, start)
+
+
+@pytest.mark.parametrize("algorithm", ["gauss_seidel", "jacobi"])
+def test_c_loop_steps_fmi3_fmus_as_the_python_loop_does(toy_fmus, fmus3, algorithm):
+    exp = Experiment(0.0, 1e-3, 437)
+    start = [{"m": 0.7}, {"k": 5.0}, {}]
+    args = (fmus3, ["plant", "ctrl", "g"], LINKS, RECORD, algorithm, exp, start)
+    py, c = _run_any("python", *args), _run_any("c", *args)
+    assert c.engine == "c" and c.completed
+    assert np.array_equal(c.values, py.values) and np.array_equal(c.time, py.time)
+    fmi2 = _run("c", toy_fmus, *args[1:])  # the same components as FMI 2.0 FMUs
+    assert np.array_equal(c.values, fmi2.values)
+    assert np.ptp(c.column("ctrl.tau1")) > 0.1
+
+
+MIXED_LINKS = [Link(E("stack", "n"), E("gain", "u")), Link(E("gain", "y"), E("stack", "u")),
+               Link(E("gain", "y"), E("mix", "w[2]"))]
+MIXED_RECORD = [E("stack", "y[2,1]"), E("stack", "y[3,2]"), E("stack", "n"), E("stack", "positive"),
+                E("gain", "y"), E("mix", "s"), E("mix", "z")]
+
+
+@pytest.mark.parametrize("algorithm", ["gauss_seidel", "jacobi"])
+def test_a_mix_of_fmi2_and_fmi3_with_arrays_is_bit_identical(fmus3, algorithm):
+    """stack (3.0: array outputs, Int32, Boolean) -> gain (2.0) -> one element of mix's
+    input array w (3.0): w[1] and w[3] are fed by no connection and keep their values."""
+    exp = Experiment(0.0, 0.1, 30)
+    start = [{"gains[2]": 5.0, "inc": 2}, {"k": 0.5}, {}]
+    args = (fmus3, ["stack", "gain:gain2", "mix"], MIXED_LINKS, MIXED_RECORD, algorithm, exp, start)
+    py, c = _run_any("python", *args), _run_any("c", *args)
+    assert c.completed and np.array_equal(c.values, py.values)
+    # mix: s integrates w[1] + 10 w[2] + 100 w[3] with w[1] = 1 and w[3] = 3 held; z = w[2]
+    # as set for the step just taken (gain.y: after it with Gauss-Seidel, before with Jacobi)
+    z = c.column("mix.z")
+    assert z[-1] >= 28  # gain.y = 0.5 n, n += 2 (one step later through Jacobi's delays)
+    expected = np.concatenate([[0.0], np.cumsum(0.1 * (1.0 + 10.0 * z[1:] + 300.0))])
+    assert np.allclose(c.column("mix.s"), expected, rtol=0, atol=1e-9)
+    assert c.column("stack.n")[-1] == 60 and set(c.column("stack.positive")) == {0.0, 1.0}
+
+
+def test_a_failing_fmi3_step_is_reported_as_the_python_loop_does(fmus3):
+    links = LINKS + [Link(E("plant", "q1"), E("fz", "u"))]
+    record = RECORD + [E("fz", "z")]
+    args = (fmus3, ["plant", "ctrl", "g", "fz"], links, record, "gauss_seidel",
+            Experiment(0.0, 1e-3, 2000), [{"q1_0": 0.25}, {}, {}, {}])
+    py, c = _run_any("python", *args), _run_any("c", *args)
+    assert py.failure is not None and (py.failure.unit, py.failure.status) == ("fz", "fmi3Error")
+    assert 0.05 < py.failure.time < 1.9 and "fuse blown" in c.failure.detail
+    assert str(c.failure) == str(py.failure) and np.array_equal(c.values, py.values)
+
+
+@pytest.mark.parametrize("case", ["step", "outputs"])
+def test_a_foreign_fmi3_failure_names_unit_time_call_and_the_fmus_words(fmus3, case):
+    """mix's step fails above its limit; with no limit its acc overflows and
+    fmi3GetFloat64 refuses to hand s out."""
+    start = [{"w[1]": 1e308, "limit": 50.0 if case == "step" else float("inf")}]
+    args = (fmus3, ["mix"], [], [E("mix", "s"), E("mix", "z")], "gauss_seidel",
+            Experiment(0.0, 0.1, 40), start)
+    py, c = _run_any("python", *args), _run_any("c", *args)
+    f = c.failure
+    assert str(f) == str(py.failure) and np.array_equal(c.values, py.values)
+    if case == "step":
+        assert str(f) == "mix: step from t = 0 s failed with fmi3Error: fmi3DoStep: acc exceeds limit"
+    else:
+        assert (f.phase, f.status) == ("outputs", "fmi3Error") and len(c.time) == 18  # 1e307 a step
+        assert f.detail == "fmi3GetFloat64 of s, z returned fmi3Error: fmi3GetFloat64: s is inf"

@@ -1,19 +1,27 @@
-"""The c engine: the stepping loop in C over FMI 2.0 Co-Simulation FMUs (ours or anyone's).
+"""The c engine: the stepping loop in C over FMI 2.0 and FMI 3.0 Co-Simulation FMUs
+(ours or anyone's).
 
-Python does what happens once: loading the FMUs (:class:`~cosim.master.units.fmi.fmi2.FmuUnit`,
-fmpy), instantiation, start values, initial links, initialisation and the propagation of
-the outputs at ``t0`` (:func:`cosim.master.engines.start.start`, shared with the Python loop).
-Then ``c_loop.c`` (compiled once and cached by content, :func:`cached_library`) receives
-each FMU's raw fmi2 function pointers and component handle and the schedule's arrays
-split by value family, and runs the communication steps with the schedule's Gauss-Seidel
-or Jacobi semantics, returning to Python only at about a hundred progress points. The
-FMUs' log messages still reach each unit's log through the callbacks fmpy registered, so
-a failure is reported with the same unit, time, status and words as the Python loop's.
-A doStep returning fmi2Discard returns to Python, which asks the FMU whether it ended the
+Python does what happens once: loading the FMUs, instantiation, start values, initial
+links, initialisation and the propagation of the outputs at ``t0``
+(:func:`cosim.master.engines.start.start`, shared with the Python loop). Then each unit
+is asked for its FMU instance (:meth:`~cosim.master.unit.Unit.native_fmi`: the FMI
+version, the instance handle, the function addresses, where each variable lives), and
+``c_loop.c`` (compiled once and cached by content, :func:`cached_library`) receives
+them with the schedule's arrays split by value family, and runs the communication steps
+with the schedule's Gauss-Seidel or Jacobi semantics, returning to Python only at about a
+hundred progress points. Any unit that answers ``native_fmi`` can be stepped here; one
+that does not (in-process, isolated in a child process) is refused by name.
+
+FMI 3.0 arrays are set and got whole, as the unit's own port does; the elements of an
+input array that no connection feeds keep the values the FMU holds after the start
+(read once before the first step). The FMUs' log messages still reach each unit's log
+through the callbacks registered at instantiation, so a failure is reported with the
+same unit, time, status name (fmi2Error, fmi3Error) and words as the Python loop's. A
+doStep returning Discard returns to Python, which asks the unit whether it ended the
 simulation (:meth:`~cosim.master.unit.Unit.ended`) and then records the last point as
-the Python loop does (:func:`~cosim.master.engines.start.record_end`). The loop moves numbers
-only: a schedule with String exchanges is refused (:meth:`CEngine.schedule_problem`), and
-``auto`` then picks the Python loop.
+the Python loop does (:func:`~cosim.master.engines.start.record_end`). The loop moves
+numbers only: a schedule with String exchanges is refused
+(:meth:`CEngine.schedule_problem`), and ``auto`` then picks the Python loop.
 """
 
 from __future__ import annotations
@@ -26,29 +34,39 @@ import numpy as np
 
 from cosim.master.engines.compiled import cached_library
 from cosim.master.engines.registry import Engine, UnitKind
-from cosim.master.units.fmi.fmi2 import FmuUnit
 from cosim.master.engines.start import Ended, call_failure, record_end, start
 from cosim.master.recording import Recording, finish
-from cosim.master.unit import StepError, UnitError, value_family
+from cosim.master.unit import NativeFmi, StepError, Unit, UnitError, value_family
 
 __all__ = ["CEngine", "c_loop_library"]
 
 _FAMILIES = ("Real", "Integer", "Boolean")
-_FNS = ("fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean",
-        "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2DoStep")
+#: per FMI version: the function of each family and direction, then doStep (c_loop.c's
+#: enum order), and the FMI 3.0 type each family exchanges
+_FNS = {
+    "2.0": ("fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean",
+            "fmi2GetReal", "fmi2GetInteger", "fmi2GetBoolean", "fmi2DoStep"),
+    "3.0": ("fmi3SetFloat64", "fmi3SetInt32", "fmi3SetBoolean",
+            "fmi3GetFloat64", "fmi3GetInt32", "fmi3GetBoolean", "fmi3DoStep"),
+}
+_FMI3_TYPES = ("Float64", "Int32", "Boolean")
+_N_FNS = 7
 _PHASES = ("inputs", "step", "outputs")
 
 _p = ctypes.c_void_p
 
 
+class _Exchange(ctypes.Structure):
+    _fields_ = [("vr_off", _p), ("vr", _p), ("buf_off", _p), ("ent_off", _p),
+                ("ent_buf", _p), ("ent_slot", _p), ("real", _p), ("int32", _p), ("boolean", _p)]
+
+
 class _Loop(ctypes.Structure):
     _fields_ = [
         ("n_units", ctypes.c_longlong), ("order", _p), ("jacobi", ctypes.c_int),
-        ("components", _p), ("fns", _p),
-        ("in_off", _p), ("in_vr", _p), ("in_slot", _p),
-        ("out_off", _p), ("out_vr", _p), ("out_slot", _p),
-        ("values", _p), ("n_record", ctypes.c_longlong), ("record_slots", _p),
-        ("data", _p), ("real_buf", _p), ("int_buf", _p),
+        ("version", _p), ("instances", _p), ("fns", _p),
+        ("inp", _Exchange), ("out", _Exchange),
+        ("values", _p), ("n_record", ctypes.c_longlong), ("record_slots", _p), ("data", _p),
     ]
 
 
@@ -72,21 +90,88 @@ def c_loop_library() -> ctypes.CDLL | None:
     return _LIBRARY
 
 
-def _split(units: Sequence[FmuUnit], names: Sequence[Sequence[str]], slots_of) -> tuple:
-    """CSR arrays by (unit, family): offsets (3 n + 1), value references, slots, and the
-    variable names of each (unit, family) for messages."""
-    offsets, vrs, slots, labels = [0], [], [], []
-    for u, unit in enumerate(units):
-        slots_u = slots_of(u)
-        for family in _FAMILIES:
-            picked = [(n, int(s)) for n, s in zip(names[u], slots_u)
-                      if value_family(unit.variables[n].type) == family]
-            vrs += [unit.variables[n].value_reference for n, _ in picked]
-            slots += [s for _, s in picked]
-            labels.append(tuple(n for n, _ in picked))
-            offsets.append(len(vrs))
-    return (np.array(offsets, dtype=np.int64), np.array(vrs, dtype=np.uint32),
-            np.array(slots, dtype=np.int64), labels)
+def _ptr(a: np.ndarray):
+    return a.ctypes.data_as(ctypes.c_void_p)
+
+
+class _Side:
+    """One direction (inputs or outputs) of every unit, as c_loop.c's ``cosim_exchange``:
+    CSR arrays by (unit, family) and the buffers, with the variable names of each
+    (unit, family) for messages."""
+
+    def __init__(self, units: Sequence[Unit], natives: Sequence[NativeFmi],
+                 names: Sequence[Sequence[str]], slots_of) -> None:
+        vr_off, vrs, buf_off, ent_off, ent_buf, ent_slot = [0], [], [0], [0], [], []
+        self.labels: list[tuple[str, ...]] = []
+        for u, (unit, native) in enumerate(zip(units, natives)):
+            slots_u = slots_of(u)
+            for f, family in enumerate(_FAMILIES):
+                picked = [(n, int(s)) for n, s in zip(names[u], slots_u)
+                          if value_family(unit.variables[n].type) == family]
+                self.labels.append(tuple(n for n, _ in picked))
+                if native.version == "3.0":
+                    # whole arrays: each value reference once, its elements in a row
+                    base: dict[int, int] = {}
+                    size = 0
+                    for n, s in picked:
+                        e = native.element(n)
+                        if e.fmi_type != _FMI3_TYPES[f]:
+                            raise UnitError(f"{unit.name}: {e.fmi_type} variable {n!r} cannot be "
+                                            "exchanged (FMI 3.0: Float64, Int32, Boolean)")
+                        if e.value_reference not in base:
+                            base[e.value_reference] = size
+                            size += e.size
+                            vrs.append(e.value_reference)
+                        ent_buf.append(base[e.value_reference] + e.offset)
+                        ent_slot.append(s)
+                else:
+                    for i, (n, s) in enumerate(picked):
+                        vrs.append(native.element(n).value_reference)
+                        ent_buf.append(i)
+                        ent_slot.append(s)
+                    size = len(picked)
+                vr_off.append(len(vrs))
+                buf_off.append(buf_off[-1] + size)
+                ent_off.append(len(ent_slot))
+        i64 = np.int64
+        self.vr_off, self.buf_off, self.ent_off = (np.array(a, dtype=i64) for a in (vr_off, buf_off, ent_off))
+        self.vr = np.array(vrs, dtype=np.uint32)
+        self.ent_buf, self.ent_slot = np.array(ent_buf, dtype=i64), np.array(ent_slot, dtype=i64)
+        n = max(int(self.buf_off[-1]), 1)
+        self.real, self.int32, self.boolean = np.zeros(n), np.zeros(n, np.int32), np.zeros(n, np.bool_)
+
+    def segment(self, u: int, f: int) -> tuple[np.ndarray, np.ndarray]:
+        """The value references and the buffer segment of unit ``u``, family ``f``."""
+        x = 3 * u + f
+        buffer = (self.real, self.int32, self.boolean)[f]
+        return (self.vr[self.vr_off[x]:self.vr_off[x + 1]],
+                buffer[self.buf_off[x]:self.buf_off[x + 1]])
+
+    def struct(self) -> _Exchange:
+        return _Exchange(*(_ptr(a) for a in (self.vr_off, self.vr, self.buf_off, self.ent_off,
+                                             self.ent_buf, self.ent_slot, self.real, self.int32,
+                                             self.boolean)))
+
+
+_GET3 = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.c_size_t,
+                         ctypes.c_void_p, ctypes.c_size_t)
+
+
+def _read_held_inputs(units, natives, side: _Side) -> None:
+    """Fill the FMI 3.0 input segments with the values the FMUs hold now, so the elements
+    of an input array no connection feeds keep them when the loop sets the whole array."""
+    for u, (unit, native) in enumerate(zip(units, natives)):
+        if native.version != "3.0":
+            continue
+        for f in range(3):
+            vr, buf = side.segment(u, f)
+            if not len(vr):
+                continue
+            call = _FNS["3.0"][3 + f]
+            code = _GET3(native.address(call))(native.instance, _ptr(vr), len(vr), _ptr(buf), len(buf))
+            if code > 1:
+                native.refused(call, side.labels[3 * u + f], code)
+                raise UnitError(f"{unit.name}: {unit.last_message()}")
 
 
 class CEngine(Engine):
@@ -107,8 +192,6 @@ class CEngine(Engine):
                 return f"unit {name!r} runs isolated in a child process; the c engine calls FMUs in this one"
             if backend == "inprocess":
                 return f"unit {name!r} asks for backend 'inprocess'; the c engine steps FMUs"
-            if backend == "fmu3":
-                return f"unit {name!r} is an FMI 3.0 FMU; the c engine steps FMI 2.0 FMUs"
         return None
 
     def simulate(self, units, schedule, experiment, start_values=None, initial_links=(),
@@ -118,9 +201,6 @@ class CEngine(Engine):
         data = np.zeros((n + 1, len(rec)))
         k_done, failure, ended = -1, None, None
         try:
-            for u in units:
-                if not isinstance(u, FmuUnit):
-                    raise UnitError(f"{u.name}: the c engine steps FMUs, got a {u.backend} unit")
             lib = c_loop_library()
             if lib is None:
                 raise UnitError("the c engine needs a C compiler; none found")
@@ -130,9 +210,10 @@ class CEngine(Engine):
             # the loop calls the FMUs directly; the ports serve the t0 propagation and the
             # last point of a run a unit ends
             ports, values = start(units, schedule, experiment, start_values, initial_links)
+            natives = [self._native(u) for u in units]
             data[0] = values[rec]
             k_done = 0
-            keep, loop = self._loop(lib, units, schedule, values, data)
+            keep, loop = self._loop(units, natives, schedule, values, data)
             fail = (ctypes.c_int * 4)()
             every = max(1, n // 100)
             k = 0
@@ -141,7 +222,7 @@ class CEngine(Engine):
                 done = lib.cosim_loop_run(ctypes.byref(loop), experiment.start_time, h, k, k_end, fail)
                 k_done = k + int(done)
                 if k_done < k_end:
-                    failure = self._failure(units, schedule, keep, fail, experiment.time(k_done))
+                    failure = self._failure(units, natives, keep, fail, experiment.time(k_done))
                     if isinstance(failure, Ended):
                         end, failure = failure, None
                         record_end(ports, units, schedule, values, data[k_done + 1],
@@ -160,39 +241,47 @@ class CEngine(Engine):
         return finish(schedule, experiment, data, k_done, failure, "c", ended)
 
     @staticmethod
-    def _loop(lib, units, schedule, values, data):
+    def _native(unit: Unit) -> NativeFmi:
+        native = unit.native_fmi()
+        if native is None:
+            raise UnitError(f"{unit.name}: the c engine steps FMUs loaded in this process, "
+                            f"got a {unit.backend} unit that is not one")
+        if native.version not in _FNS:
+            raise UnitError(f"{unit.name}: the c engine steps FMI 2.0 and 3.0 FMUs, "
+                            f"got FMI {native.version}")
+        return native
+
+    @staticmethod
+    def _loop(units, natives, schedule, values, data):
         n_units = schedule.n_units
-        comps = (ctypes.c_void_p * n_units)()
-        fns = (ctypes.c_void_p * (n_units * len(_FNS)))()
-        for u, unit in enumerate(units):
-            slave = unit._slave
-            comps[u] = slave.component
-            for j, fname in enumerate(_FNS):
-                fns[u * len(_FNS) + j] = ctypes.cast(getattr(slave.dll, fname), ctypes.c_void_p).value
-        ins = _split(units, schedule.input_names, schedule.input_slots_of)
-        outs = _split(units, schedule.output_names, schedule.output_slots_of)
-        width = max([len(x) for x in (*ins[3], *outs[3])] + [1])
+        instances = (ctypes.c_void_p * n_units)()
+        fns = (ctypes.c_void_p * (n_units * _N_FNS))()
+        for u, (unit, native) in enumerate(zip(units, natives)):
+            instances[u] = native.instance
+            for j, fname in enumerate(_FNS[native.version]):
+                try:
+                    fns[u * _N_FNS + j] = native.address(fname)
+                except (AttributeError, OSError):
+                    raise UnitError(f"{unit.name}: its FMU does not export {fname}") from None
+        version = np.array([int(nat.version[0]) for nat in natives], dtype=np.intc)
+        ins = _Side(units, natives, schedule.input_names, schedule.input_slots_of)
+        outs = _Side(units, natives, schedule.output_names, schedule.output_slots_of)
+        _read_held_inputs(units, natives, ins)
         order = np.ascontiguousarray(schedule.order, dtype=np.int64)
         record = np.ascontiguousarray(schedule.record_slots, dtype=np.int64)
-        real_buf = np.zeros(width)
-        int_buf = np.zeros(width, dtype=np.int32)
-        keep = dict(comps=comps, fns=fns, ins=ins, outs=outs, order=order, record=record,
-                    real_buf=real_buf, int_buf=int_buf, values=values, data=data)
-
-        def ptr(a):
-            return a.ctypes.data_as(ctypes.c_void_p)
-        loop = _Loop(n_units, ptr(order), int(schedule.algorithm == "jacobi"),
-                     ctypes.cast(comps, ctypes.c_void_p), ctypes.cast(fns, ctypes.c_void_p),
-                     ptr(ins[0]), ptr(ins[1]), ptr(ins[2]), ptr(outs[0]), ptr(outs[1]), ptr(outs[2]),
-                     ptr(values), len(record), ptr(record), ptr(data), ptr(real_buf), ptr(int_buf))
+        keep = dict(instances=instances, fns=fns, version=version, ins=ins, outs=outs,
+                    order=order, record=record, values=values, data=data)
+        loop = _Loop(n_units, _ptr(order), int(schedule.algorithm == "jacobi"), _ptr(version),
+                     ctypes.cast(instances, ctypes.c_void_p), ctypes.cast(fns, ctypes.c_void_p),
+                     ins.struct(), outs.struct(), _ptr(values), len(record), _ptr(record), _ptr(data))
         return keep, loop
 
     @staticmethod
-    def _failure(units, schedule, keep, fail, t: float) -> StepError | Ended:
+    def _failure(units, natives, keep, fail, t: float) -> StepError | Ended:
         u, phase, status, family = (int(fail[i]) for i in range(4))
-        unit = units[u]
-        if phase != 1:  # a refused value: name the call and the variables, as the Python port does
-            labels = (keep["ins"] if phase == 0 else keep["outs"])[3][3 * u + family]
-            call = ("fmi2Set" if phase == 0 else "fmi2Get") + _FAMILIES[family]
-            unit._refused(call, labels, status)
+        unit, native = units[u], natives[u]
+        if phase != 1:  # a refused value: name the call and the variables, as the unit's port does
+            side = keep["ins"] if phase == 0 else keep["outs"]
+            native.refused(_FNS[native.version][family + (0 if phase == 0 else 3)],
+                           side.labels[3 * u + family], status)
         return call_failure(unit, t, status, _PHASES[phase])
