@@ -43,12 +43,14 @@ import numpy as np
 from cosim.component import Component, all_finite, substep_count
 from cosim.master.engines.compiled import Compiled, compiled_functions
 from cosim.master.engines.registry import Engine, UnitKind
-from cosim.master.units.inprocess import InProcessUnit, advance, is_sx, status_message
+from cosim.master.units.inprocess import (
+    advance, is_sx, set_start_values, status_message, unit_variables,
+)
 from cosim.master.schedule import Link, Schedule
 from cosim.master.engines.start import initialisation_order, start
 from cosim.master.experiment import Experiment
 from cosim.master.recording import Recording, finish
-from cosim.master.unit import StepError, UnitError, status_name
+from cosim.master.unit import StepError, Unit, UnitError, status_name
 
 __all__ = ["FusedEngine", "FusedSystem", "CHUNK", "fused_system"]
 
@@ -137,6 +139,7 @@ class FusedSystem:
         self._chunk = self._chunk_function(CHUNK)
         self._one = self._chunk_function(1)
         self._compiled: Compiled | None = None
+        self._variables: list | None = None  # each unit's UnitVariables, on first use
 
     # -- sizes and layout ------------------------------------------------------------
     def _part(self, kind: str, vec, u: int):
@@ -276,21 +279,18 @@ class FusedSystem:
         uc = np.concatenate([[v.start for v in c.inputs] for c in self.components] + [[]])
         return p.astype(float), uc.astype(float)
 
-    def values_of(self, start_values: Sequence[Mapping[str, float]]) -> tuple[np.ndarray, np.ndarray]:
+    def values_of(self, start_values: Sequence[Mapping[str, float | str]]) -> tuple[np.ndarray, np.ndarray]:
         """``P`` and ``UC`` with ``start_values[i]`` (parameters and inputs by name) set on
-        unit ``i`` over the defaults; an unknown name raises :class:`UnitError`."""
+        unit ``i`` over the defaults, checked and mapped as the in-process unit does
+        (:func:`~cosim.master.units.inprocess.set_start_values`, the same messages)."""
         p, uc = self.default_values()
+        if self._variables is None:
+            self._variables = [unit_variables(c) for c in self.components]
         for u, (name, values) in enumerate(zip(self.schedule.unit_names, start_values)):
-            c = self.components[u]
-            pi = {n: k for k, n in enumerate(c.names("parameters"))}
-            ui = {n: k for k, n in enumerate(c.names("inputs"))}
-            for key, value in values.items():
-                if key in pi:
-                    p[self._offsets["np"][u] + pi[key]] = float(value)
-                elif key in ui:
-                    uc[self._offsets["nu"][u] + ui[key]] = float(value)
-                else:
-                    raise UnitError(f"{name}: no parameter or input called {key!r}")
+            if values:
+                op, ou = self._offsets["np"], self._offsets["nu"]
+                set_start_values(name, self.components[u], self._variables[u], values,
+                                 p[op[u]:op[u + 1]], uc[ou[u]:ou[u + 1]])  # views: set in place
         return p, uc
 
     def _failure(self, codes: np.ndarray, t: float) -> StepError:
@@ -408,14 +408,18 @@ class FusedSystem:
 
 
 
-def fused_system(units: Sequence[InProcessUnit], schedule: Schedule, experiment: Experiment,
+def fused_system(units: Sequence[Unit], schedule: Schedule, experiment: Experiment,
                  initial_links: Sequence[Link] = ()) -> FusedSystem:
-    """The :class:`FusedSystem` of in-process ``units`` (their components)."""
+    """The :class:`FusedSystem` of ``units``, each asked for its CasADi component
+    (:meth:`~cosim.master.unit.Unit.casadi_component`); a unit without one raises
+    :class:`UnitError` naming it."""
     comps = []
     for u in units:
-        if not isinstance(u, InProcessUnit):
-            raise UnitError(f"{u.name}: the fused engine needs in-process CasADi units, got a {u.backend} unit")
-        comps.append(u.component)
+        c = u.casadi_component()
+        if c is None:
+            raise UnitError(f"{u.name}: the fused engine composes CasADi components; "
+                            f"a {u.backend} unit has none")
+        comps.append(c)
     return FusedSystem(comps, schedule, experiment, initial_links)
 
 

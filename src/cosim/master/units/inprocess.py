@@ -8,6 +8,9 @@ step of length ``h`` is one call of a function that applies exactly the
 substep) and evaluates ``output`` at ``t + h``, as the generic FMI wrapper does, so the
 two backends agree to rounding. A non-zero status stops the step: the state is not
 advanced and the step reports ``fmi2Error`` with the component's status message.
+
+Start values are checked as the component's FMU checks them (the same variables, the
+same rules and messages: :func:`set_start_values`, also used by the fused engine).
 """
 
 from __future__ import annotations
@@ -19,9 +22,10 @@ import numpy as np
 
 from cosim.component import Component, all_finite, substep_count
 from cosim.build.variables import VariableTable, variable_table
-from cosim.master.unit import Port, Unit, UnitError, UnitVariable
+from cosim.master.unit import Port, Unit, UnitError, UnitVariable, start_problem, typed_value
 
-__all__ = ["InProcessUnit", "advance", "is_sx", "status_message"]
+__all__ = ["InProcessUnit", "advance", "is_sx", "status_message", "unit_variables",
+           "set_start_values"]
 
 _FMI_OK = 0
 _FMI_ERROR = 3
@@ -29,12 +33,50 @@ _FMI_ERROR = 3
 
 def _variables(table: VariableTable) -> dict[str, UnitVariable]:
     """The unit's variables from the component's FMU variable table: the same names,
-    value references and causalities as its FMU (``time`` and derivatives excluded)."""
+    value references, causalities, variabilities and initials as its FMU (``time`` and
+    derivatives excluded)."""
     return {
         v.name: UnitVariable(v.name, v.value_reference, v.causality, v.type, v.start,
-                             v.unit, v.description)
+                             v.unit, v.description, v.variability, v.initial or "")
         for v in table.variables if v.kind not in ("time", "derivative")
     }
+
+
+def unit_variables(c: Component) -> dict[str, UnitVariable]:
+    """The variables an in-process unit of ``c`` has (those of its FMI 2.0 FMU)."""
+    return _variables(variable_table(c))
+
+
+def set_start_values(name: str, c: Component, variables: Mapping[str, UnitVariable],
+                     values: Mapping[str, float | str], p: np.ndarray, u: np.ndarray) -> None:
+    """Put the start ``values`` (by variable name) of unit ``name`` evaluating ``c`` into
+    its parameter vector ``p`` and input vector ``u`` (in place), each checked as the
+    component's FMU checks it: a known variable (``variables``, see
+    :func:`unit_variables`) that may be given a start value
+    (:func:`~cosim.master.unit.start_problem`: parameters and inputs) and a value of its
+    type (:func:`~cosim.master.unit.typed_value`). Raises :class:`UnitError` with the FMU
+    unit's words. The one mapping of start values in-process: :meth:`InProcessUnit.set_start`
+    and the fused engine's :meth:`~cosim.master.engines.fused.FusedSystem.values_of`."""
+    p_index = {n: i for i, n in enumerate(c.names("parameters"))}
+    u_index = {n: i for i, n in enumerate(c.names("inputs"))}
+    for key, value in values.items():
+        var = variables.get(key)
+        if var is None:
+            raise UnitError(f"{name}: no variable called {key!r}")
+        why = start_problem(var)
+        if why:
+            raise UnitError(f"{name}: {key!r} {why}")
+        try:
+            x = typed_value(var, value)
+        except ValueError as exc:
+            raise UnitError(f"{name}: {key!r} {exc}") from None
+        if key in p_index:
+            p[p_index[key]] = x
+        elif key in u_index:
+            u[u_index[key]] = x
+        else:  # the table lets no other variable be set; kept for a table that would
+            raise UnitError(f"{name}: {key!r} is {var.causality}; in-process only parameters "
+                            "and inputs take start values")
 
 
 def _dependencies(table: VariableTable) -> dict[str, tuple[str, ...]]:
@@ -194,17 +236,10 @@ class InProcessUnit(Unit):
     def instantiate(self, start_time: float, stop_time: float) -> None:
         self._time = float(start_time)
 
-    def set_start(self, values: Mapping[str, float]) -> None:
-        c = self.component
-        p_index = {n: i for i, n in enumerate(c.names("parameters"))}
-        u_index = {n: i for i, n in enumerate(c.names("inputs"))}
-        for name, value in values.items():
-            if name in p_index:
-                self._p[p_index[name]] = float(value)
-            elif name in u_index:
-                self._u[u_index[name]] = float(value)
-            else:
-                raise UnitError(f"{self.name}: no parameter or input called {name!r}")
+    def set_start(self, values: Mapping[str, float | str]) -> None:
+        """Set parameters and inputs before :meth:`initialize`, checked as the FMU checks
+        them (:func:`set_start_values`)."""
+        set_start_values(self.name, self.component, self._variables, values, self._p, self._u)
 
     def initialize(self) -> None:
         c = self.component
