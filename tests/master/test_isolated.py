@@ -12,6 +12,7 @@ import pytest
 
 from cosim.cli import main
 from cosim.toolchain import find_c_compiler
+from cosim.master import UnitError
 from cosim.scenario import load_scenario, run_scenario
 
 pytestmark = pytest.mark.needs_cc
@@ -99,3 +100,101 @@ def test_isolation_refuses_what_it_cannot_be(tmp_path, fault_fmu):
     (tmp_path / "bad.yaml").write_text(text)
     with pytest.raises(ScenarioError, match=r"bad.yaml:\d+: components.fault.isolate.timeout: must be positive"):
         load_scenario(tmp_path / "bad.yaml")
+
+
+# -- the whole contract through the pipe ---------------------------------------------------
+
+import foreign3  # noqa: E402
+import toys  # noqa: E402
+
+from cosim.build import build_fmu  # noqa: E402
+from cosim.master import Endpoint as E, Experiment, Link, UnitInterface, build_schedule, simulate  # noqa: E402
+from cosim.master.units.fmi import open_fmu  # noqa: E402
+from cosim.master.units.isolated import IsolatedUnit  # noqa: E402
+
+
+def test_a_self_terminating_fmu_isolated_ends_the_run_normally(tmp_path, foreign_fmus):
+    """stairs ends itself at 0.85 s (fmi2Discard + fmi2Terminated): asked through the
+    pipe, the run ends there as it does in this process."""
+    runs = {}
+    for isolate in ("true", ""):
+        path = tmp_path / f"stairs{bool(isolate)}.yaml"
+        path.write_text(f"components:\n  s:\n    fmu: {foreign_fmus['stairs']}\n"
+                        + (f"    isolate: {isolate}\n" if isolate else ""))
+        (run,) = run_scenario(load_scenario(path))
+        runs[bool(isolate)] = run.recording
+    rec, here = runs[True], runs[False]
+    assert rec.completed and rec.ended_by == "s" and rec.time[-1] == 0.85 and len(rec.time) == 10
+    assert np.array_equal(rec.values, here.values) and np.array_equal(rec.time, here.time)
+
+
+def _stack_scenario(tmp_path, name, isolate, big=False):
+    from test_fmu3 import SCENARIO
+
+    stack = foreign3.build_fmu3("stack", tmp_path)
+    gain = build_fmu(toys.gain(k=0.5), tmp_path)
+    text = SCENARIO.format(stack=stack, gain=gain, enabled="true")
+    if isolate:
+        text = text.replace("  stack:\n", "  stack:\n    isolate: true\n")
+    if big:  # the step from 0.2 s fails (acc exceeds 100)
+        text = text.replace("gains[2]: 5.0", "gains[2]: 5.0e4").replace("k: 0.5", "k: 500")
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(text)
+    return run_scenario(load_scenario(path))[0].recording
+
+
+@pytest.mark.parametrize("big", [False, True])
+def test_an_fmi3_fmu_isolated_equals_it_in_this_process(tmp_path, big):
+    rec, here = (_stack_scenario(tmp_path, f"s{i}", isolate, big) for i, isolate in enumerate((True, False)))
+    assert np.array_equal(rec.values, here.values) and rec.names == here.names
+    if not big:
+        assert rec.completed and rec.column("stack.n")[-1] == 20 and rec.column("stack.y[2,1]")[-1] > 0
+    else:  # the FMI 3.0 status name and the FMU's own words, through the pipe
+        assert str(rec.failure) == str(here.failure) == (
+            "stack: step from t = 0.2 s failed with fmi3Error: fmi3DoStep: acc exceeds 100")
+
+
+def _ctrl_run(unit_of, path, exp):
+    """spring (its states z1, z2 are locals) fed by a gain of time."""
+    g, ctrl = unit_of(path["g"], "g"), unit_of(path["ctrl"], "ctrl")
+    links = [Link(E("g", "t_out"), E("ctrl", "q_ref")), Link(E("g", "y"), E("ctrl", "q1"))]
+    record = [E("ctrl", "tau1"), E("ctrl", "z1"), E("ctrl", "z2"), E("ctrl", "k")]
+    s = build_schedule([UnitInterface.of(u) for u in (g, ctrl)], links, "gauss_seidel", record)
+    return simulate([g, ctrl], s, exp, [{}, {"k": 3.0}])
+
+
+def test_an_isolated_unit_records_locals_and_parameters(tmp_path):
+    paths = {"g": build_fmu(toys.gain(), tmp_path), "ctrl": build_fmu(toys.spring(), tmp_path)}
+    exp = Experiment(0.0, 0.01, 50)
+    here = _ctrl_run(open_fmu, paths, exp)
+    iso = _ctrl_run(lambda p, n: IsolatedUnit(p, n) if n == "ctrl" else open_fmu(p, n), paths, exp)
+    assert iso.completed and iso.names == ("ctrl.tau1", "ctrl.z1", "ctrl.z2", "ctrl.k")
+    assert np.array_equal(iso.values, here.values)
+    assert iso.column("ctrl.z1")[-1] != 0 and set(iso.column("ctrl.k")) == {3.0}
+
+
+def test_strings_through_the_pipe(foreign_fmus):
+    """label: a String parameter and input set, its String output exchanged and recorded,
+    read_text, and a refused start value raised as in this process."""
+    def run(unit):
+        s = build_schedule([UnitInterface.of(unit)], [], "gauss_seidel",
+                           [E("a", "message"), E("a", "length")])
+        return simulate([unit], s, Experiment(0.0, 0.1, 5), [{"prefix": "A: ", "text": "hi"}])
+
+    iso, here = run(IsolatedUnit(foreign_fmus["label"], "a")), run(open_fmu(foreign_fmus["label"], "a"))
+    assert iso.text_names == ("a.message",) and iso.text == here.text
+    assert iso.text_column("a.message") == [f"A: hi#{k}" for k in range(6)]
+    assert np.array_equal(iso.values, here.values)
+    unit = IsolatedUnit(foreign_fmus["label"], "a")
+    try:
+        unit.instantiate(0.0, 1.0)
+        unit.set_start({"text": "ok"})
+        unit.initialize()
+        assert unit.read_text(["message", "text"]) == ["n=ok#0", "ok"]
+        with pytest.raises(UnitError, match=r"^a: 'text' is String; it takes a text, got 2.0$"):
+            unit.set_start({"text": 2.0})
+        assert unit.status_text(3) == "fmi2Error" and unit.native_fmi() is None
+    finally:
+        unit.close()
+        unit.close()  # twice: safe
+    assert unit.last_message() == "" and unit.messages() == ()

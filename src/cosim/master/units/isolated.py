@@ -1,13 +1,26 @@
 """An FMU in a process of its own: a crash or a hang becomes a failure, not the end.
 
-:class:`IsolatedUnit` is a :class:`~cosim.master.unit.Unit` whose FMU is loaded and run
-by :class:`~cosim.master.units.fmi.fmi2.FmuUnit` in a child process (``spawn``: a clean interpreter
-that loads nothing but that FMU). Every call is a message over a pipe; one communication
-step is one round trip (the inputs set, ``fmi2DoStep`` and the outputs read in the child).
-Each answer is awaited at most ``timeout`` seconds. When the child dies (a segmentation
-fault, an abort) or does not answer in time (it is then killed), the call fails with
-``fmi2Fatal`` and a message saying which, so the run stops there with what it recorded,
-naming unit and time like any failed step; the master goes on (other variants, sweeps).
+:class:`IsolatedUnit` is a :class:`~cosim.master.unit.Unit` whose FMU (FMI 2.0 or 3.0,
+opened by :func:`~cosim.master.units.fmi.open_fmu`) is loaded and run in a child process
+(``spawn``: a clean interpreter that loads nothing but that FMU). It is a full proxy:
+every method of the contract is forwarded (start values of every type, Strings through
+:meth:`~IsolatedUnit.bind_text` and :meth:`~IsolatedUnit.read_text`, the variables it can
+record, locals included, the end of a simulation the FMU asks for, its messages and
+its FMI version's status names), and the child's own errors arrive as they were raised
+there, so an isolated unit reports what the same unit in this process reports. It is
+no native FMU to the c engine (:meth:`~cosim.master.unit.Unit.native_fmi` is None: the
+instance lives in the other process).
+
+Every call is a message over a pipe; one communication step is one round trip (the
+inputs set, the doStep and the outputs read in the child; a value refused on the way
+out is reported by ``pull``, a value refused on the way in by ``step``, its message
+starting with ``inputs:``). Each answer is awaited at most ``timeout`` seconds (starting
+the child and loading the FMU at most :data:`STARTUP_TIMEOUT` s, or ``timeout`` if
+longer: a fresh interpreter imports numpy and fmpy first). When the child dies (a
+segmentation fault, an abort) or does not answer in time (it is then killed), the call
+fails with the Fatal status and a message saying which, so the run stops there with
+what it recorded, naming unit and time like any failed step; the master goes on (other
+variants, sweeps).
 
 The cost is one pipe round trip a step (see ``bench/bench_isolation.py``).
 """
@@ -15,31 +28,64 @@ The cost is one pipe round trip a step (see ``bench/bench_isolation.py``).
 from __future__ import annotations
 
 import multiprocessing
+import pickle
 import signal
 from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
 
-from cosim.master.unit import Port, Unit, UnitError, UnitVariable
+from cosim.master.unit import Port, TextPort, Unit, UnitError, UnitVariable, status_name
 
-__all__ = ["IsolatedUnit", "DEFAULT_TIMEOUT"]
+__all__ = ["IsolatedUnit", "DEFAULT_TIMEOUT", "STARTUP_TIMEOUT"]
 
 DEFAULT_TIMEOUT = 60.0  # s an isolated FMU may take to answer one call
+STARTUP_TIMEOUT = 60.0  # s the child may take to start and load the FMU (at least)
 _FATAL = 4
+#: the status codes whose names the child reports once (FMI 2.0 has 0..5, FMI 3.0 0..4)
+_CODES = range(0, 8)
+
+
+def _sendable(exc: BaseException) -> BaseException:
+    """``exc`` if it survives pickling, else a :class:`UnitError` with its text."""
+    try:
+        pickle.loads(pickle.dumps(exc))
+        return exc
+    except Exception:  # noqa: BLE001  (any exception class may refuse to pickle)
+        return UnitError(str(exc) or type(exc).__name__)
+
+
+def _exchange(unit: Unit, port: Port, inputs, t: float, h: float):
+    """One communication step in the child: (code, phase, outputs, message)."""
+    port.inputs[:] = inputs
+    code = port.push()
+    if code > 1:
+        return code, "inputs", None, unit.last_message()
+    code = port.step(t, h)
+    if code > 1:
+        return code, "step", None, unit.last_message()
+    code = port.pull()
+    if code > 1:
+        return code, "outputs", None, unit.last_message()
+    return code, "", port.outputs.copy(), ""
 
 
 def _serve(conn, path: str, name: str) -> None:
-    """The child: load the FMU, then answer (method, args) messages until "close"."""
-    from cosim.master.units.fmi.fmi2 import FmuUnit
+    """The child: open the FMU, then answer (method, args) messages until "close"."""
+    from cosim.master.units.fmi import open_fmu
 
     try:
-        unit = FmuUnit(path, name)
-    except Exception as exc:  # noqa: BLE001  (sent back as the parent's error)
-        conn.send(("error", f"{type(exc).__name__}: {exc}"))
+        unit = open_fmu(path, name)
+    except Exception as exc:  # noqa: BLE001  (raised again in the parent)
+        conn.send(("error", _sendable(exc)))
         return
-    conn.send(("ok", (dict(unit.variables), dict(unit.output_dependencies))))
+    variables = dict(unit.variables)
+    conn.send(("ok", dict(
+        variables=variables, dependencies=dict(unit.output_dependencies), backend=unit.backend,
+        statuses={c: unit.status_text(c) for c in _CODES},
+        recordable={n: unit.record_problem(n) for n in variables})))
     ports: list = []
+    texts: list = []
     while True:
         method, args = conn.recv()
         try:
@@ -50,32 +96,36 @@ def _serve(conn, path: str, name: str) -> None:
             if method == "bind":
                 ports.append(unit.bind(*args))
                 result = len(ports) - 1
+            elif method == "bind_text":
+                texts.append(unit.bind_text(*args))
+                result = len(texts) - 1
             elif method == "exchange":  # push, step, pull: one communication step
                 k, inputs, t, h = args
+                result = _exchange(unit, ports[k], inputs, t, h)
+            elif method == "sync":  # push (if asked) and pull without a step
+                k, inputs = args
                 p = ports[k]
-                p.inputs[:] = inputs
-                code = p.push()
+                code = 0
+                if inputs is not None:
+                    p.inputs[:] = inputs
+                    code = p.push()
                 if code > 1:
                     result = (code, "inputs", None, unit.last_message())
                 else:
-                    code = p.step(t, h)
-                    if code > 1:
-                        result = (code, "step", None, unit.last_message())
-                    else:
-                        pulled = p.pull()
-                        result = (pulled, "outputs" if pulled > 1 else "", p.outputs.copy(), unit.last_message())
-            elif method == "sync":  # push and pull without a step (outputs at t0)
-                k, inputs = args
-                p = ports[k]
-                p.inputs[:] = inputs
-                code = p.push()
-                result = (code, "inputs", None, unit.last_message()) if code > 1 else \
-                    (p.pull(), "outputs", p.outputs.copy(), unit.last_message())
+                    code = p.pull()
+                    result = (code, "outputs", p.outputs.copy() if code <= 1 else None, unit.last_message())
+            elif method == "text_push":
+                k, values = args
+                texts[k].inputs[:] = values
+                result = (texts[k].push(), None, unit.last_message())
+            elif method == "text_pull":
+                code = texts[args].pull()
+                result = (code, list(texts[args].outputs), unit.last_message())
             else:
                 result = getattr(unit, method)(*args)
             conn.send(("ok", result))
-        except Exception as exc:  # noqa: BLE001
-            conn.send(("error", str(exc)))
+        except Exception as exc:  # noqa: BLE001  (raised again in the parent)
+            conn.send(("error", _sendable(exc)))
 
 
 def _signal_name(code: int | None) -> str:
@@ -90,42 +140,84 @@ def _signal_name(code: int | None) -> str:
 
 
 class _IsolatedPort(Port):
+    """The numeric exchange with the child: ``push`` only marks the inputs as pending,
+    ``step`` sends them with the step and brings the outputs back (one round trip);
+    ``pull`` after a step hands those over, otherwise asks the child."""
+
     def __init__(self, unit: "IsolatedUnit", k: int, n_in: int, n_out: int) -> None:
         self._unit, self._k = unit, k
         self.inputs = np.zeros(n_in)
         self.outputs = np.zeros(n_out)
-        self._stepped = False
+        self._pending = False   # inputs pushed since the last round trip
+        self._stepped = False   # outputs of the last step are here
+        self._pulled = 0        # the status the last step's outputs came with
 
     def push(self) -> int:
-        self._stepped = False  # sent with the step (one round trip), or with pull
+        self._pending = True
+        self._stepped = False
         return 0
 
     def step(self, t: float, h: float) -> int:
         got = self._unit._call("exchange", (self._k, self.inputs.copy(), t, h), failing=True)
+        self._pending = False
         if got is None:
             return _FATAL
         code, phase, outputs, message = got
-        self._unit._message = message
+        if phase == "outputs":  # the step went through: pull reports the refusal
+            self._unit._message = message
+            self._stepped, self._pulled = True, code
+            return 0
         if code > 1:
-            if phase != "step":
-                self._unit._message = f"{phase}: {message}"
+            self._unit._message = message if phase == "step" else f"{phase}: {message}"
             return code
+        self._unit._message = ""
         self.outputs[:] = outputs
-        self._stepped = True
-        return 0
+        self._stepped, self._pulled = True, code
+        return code
 
     def pull(self) -> int:
         if self._stepped:
-            return 0
-        got = self._unit._call("sync", (self._k, self.inputs.copy()), failing=True)
+            self._stepped = False
+            return self._pulled
+        inputs = self.inputs.copy() if self._pending else None
+        self._pending = False
+        got = self._unit._call("sync", (self._k, inputs), failing=True)
         if got is None:
             return _FATAL
         code, phase, outputs, message = got
-        self._unit._message = message
+        self._unit._message = message if code > 1 else ""
         if code > 1:
             return code
         self.outputs[:] = outputs
-        return 0
+        return code
+
+
+class _IsolatedTextPort(TextPort):
+    """The String exchange with the child: one round trip for each of push and pull."""
+
+    def __init__(self, unit: "IsolatedUnit", k: int, n_in: int, n_out: int) -> None:
+        self._unit, self._k = unit, k
+        self.inputs = [""] * n_in
+        self.outputs = [""] * n_out
+
+    def _answer(self, got) -> int:
+        if got is None:
+            return _FATAL
+        code, outputs, message = got
+        self._unit._message = message if code > 1 else ""
+        if outputs is not None and code <= 1:
+            self.outputs[:] = outputs
+        return code
+
+    def push(self) -> int:
+        if not self.inputs:
+            return 0
+        return self._answer(self._unit._call("text_push", (self._k, list(self.inputs)), failing=True))
+
+    def pull(self) -> int:
+        if not self.outputs:
+            return 0
+        return self._answer(self._unit._call("text_pull", self._k, failing=True))
 
 
 class IsolatedUnit(Unit):
@@ -144,13 +236,17 @@ class IsolatedUnit(Unit):
         self._proc.start()
         child.close()
         got = self._call("__init__", None, startup=True)
-        self._variables, self._deps = got
+        self._variables: Mapping[str, UnitVariable] = got["variables"]
+        self._deps: Mapping[str, tuple[str, ...]] = got["dependencies"]
+        self.backend = got["backend"]
+        self._statuses: Mapping[int, str] = got["statuses"]
+        self._recordable: Mapping[str, str | None] = got["recordable"]
 
     # -- the pipe ----------------------------------------------------------------------
     def _call(self, method: str, args, failing: bool = False, startup: bool = False):
-        """Send one call and wait for its answer. A dead or silent child: with
-        ``failing`` the message is kept and None returned (the step fails with
-        fmi2Fatal); otherwise :class:`UnitError`."""
+        """Send one call and wait for its answer; an error raised in the child is raised
+        here. A dead or silent child: with ``failing`` the message is kept and None
+        returned (the step fails with the Fatal status); otherwise :class:`UnitError`."""
         if self._proc is None:
             if failing:
                 return None
@@ -158,7 +254,7 @@ class IsolatedUnit(Unit):
         try:
             if not startup:
                 self._conn.send((method, args))
-            ready = self._conn.poll(self.timeout)
+            ready = self._conn.poll(max(self.timeout, STARTUP_TIMEOUT) if startup else self.timeout)
             if ready:
                 status, value = self._conn.recv()
             else:
@@ -170,10 +266,11 @@ class IsolatedUnit(Unit):
         if status == "error":
             if startup:
                 self._stop()
-            raise UnitError(f"{self.name}: {value}")
+            raise value
         if status == "silent":
-            self._message = (f"no answer within the {self.timeout:g} s timeout "
-                             f"({'fmi2DoStep' if method == 'exchange' else method}); its process was killed")
+            what = f"{self._fmi()}DoStep" if method == "exchange" else method
+            self._message = (f"no answer within the {self.timeout:g} s timeout ({what}); "
+                             "its process was killed")
         else:
             self._proc.join(5)
             self._message = f"the FMU's process died ({_signal_name(self._proc.exitcode)}) during {method}"
@@ -181,6 +278,11 @@ class IsolatedUnit(Unit):
         if failing:
             return None
         raise UnitError(f"{self.name}: {self._message}")
+
+    def _fmi(self) -> str:
+        """The prefix of the FMU's FMI functions (``fmi2``, ``fmi3``), from its status names."""
+        ok = getattr(self, "_statuses", {}).get(0, "fmi2OK")
+        return ok[:-2] if ok.endswith("OK") else "fmi2"
 
     def _stop(self) -> None:
         proc, self._proc = self._proc, None
@@ -205,7 +307,7 @@ class IsolatedUnit(Unit):
     def instantiate(self, start_time: float, stop_time: float) -> None:
         self._call("instantiate", (start_time, stop_time))
 
-    def set_start(self, values: Mapping[str, float]) -> None:
+    def set_start(self, values: Mapping[str, float | str]) -> None:
         self._call("set_start", (dict(values),))
 
     def initialize(self) -> None:
@@ -214,12 +316,40 @@ class IsolatedUnit(Unit):
     def read(self, names: Sequence[str]) -> np.ndarray:
         return np.asarray(self._call("read", (list(names),)))
 
+    def read_text(self, names: Sequence[str]) -> list[str]:
+        return list(self._call("read_text", (list(names),)))
+
     def bind(self, inputs: Sequence[str], outputs: Sequence[str], step_size: float) -> Port:
         k = self._call("bind", (list(inputs), list(outputs), step_size))
         return _IsolatedPort(self, k, len(inputs), len(outputs))
 
+    def bind_text(self, inputs: Sequence[str], outputs: Sequence[str]) -> TextPort:
+        k = self._call("bind_text", (list(inputs), list(outputs)))
+        return _IsolatedTextPort(self, k, len(inputs), len(outputs))
+
+    def record_problem(self, name: str) -> str | None:
+        if name in self._recordable:
+            return self._recordable[name]
+        return self._call("record_problem", (name,))
+
+    def ended(self) -> float | None:
+        if self._proc is None:
+            return None
+        return self._call("ended", ())
+
     def last_message(self) -> str:
-        return self._message
+        if self._proc is None or self._message:
+            return self._message
+        return self._call("last_message", ())
+
+    def messages(self) -> tuple[str, ...]:
+        """The last messages the FMU logged, oldest first (none once its process ended)."""
+        if self._proc is None:
+            return ()
+        return tuple(self._call("messages", ()))
+
+    def status_text(self, code: int) -> str:
+        return self._statuses.get(code) or status_name(code)
 
     def close(self) -> None:
         if self._proc is not None:
