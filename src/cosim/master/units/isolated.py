@@ -330,6 +330,8 @@ class IsolatedUnit(Unit):
     def record_problem(self, name: str) -> str | None:
         if name in self._recordable:
             return self._recordable[name]
+        if self._proc is None:
+            return f"{self.name!r} has no variable {name!r} (its process has ended)"
         return self._call("record_problem", (name,))
 
     def ended(self) -> float | None:
