@@ -196,3 +196,21 @@ def test_a_foreign_fmi3_failure_names_unit_time_call_and_the_fmus_words(fmus3, c
     else:
         assert (f.phase, f.status) == ("outputs", "fmi3Error") and len(c.time) == 18  # 1e307 a step
         assert f.detail == "fmi3GetFloat64 of s, z returned fmi3Error: fmi3GetFloat64: s is inf"
+
+
+def test_the_uncertain_scenario_with_fmi3_fmus_is_bit_identical_on_c_and_python(tmp_path):
+    """scenarios/uncertain.yaml, every component an FMI 3.0 FMU of ours (the CMAC's weights
+    are arrays there), each variant on both engines."""
+    from test_fmu3 import _uncertain
+
+    from cosim.scenario import load_scenario, run_scenario
+
+    path = _uncertain(tmp_path, "3.0")
+    c_path = tmp_path / "uncertain_c.yaml"
+    c_path.write_text(path.read_text().replace("engine: python", "engine: c"))
+    py, c = (run_scenario(load_scenario(p)) for p in (path, c_path))
+    assert [r.variant.name for r in c] == ["cmac_sd", "cmac_smc", "rbf", "pd"]
+    for a, b in zip(py, c):
+        assert (a.engine, b.engine) == ("python", "c") and b.recording.completed
+        assert b.recording.names == a.recording.names
+        assert np.array_equal(b.recording.values, a.recording.values), b.variant.name

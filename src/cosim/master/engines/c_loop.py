@@ -244,8 +244,8 @@ class CEngine(Engine):
     def _native(unit: Unit) -> NativeFmi:
         native = unit.native_fmi()
         if native is None:
-            raise UnitError(f"{unit.name}: the c engine steps FMUs loaded in this process, "
-                            f"got a {unit.backend} unit that is not one")
+            raise UnitError(f"{unit.name}: the c engine steps FMUs loaded in this process; "
+                            f"this unit ({unit.backend}) is not one")
         if native.version not in _FNS:
             raise UnitError(f"{unit.name}: the c engine steps FMI 2.0 and 3.0 FMUs, "
                             f"got FMI {native.version}")

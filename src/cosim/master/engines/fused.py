@@ -418,7 +418,7 @@ def fused_system(units: Sequence[Unit], schedule: Schedule, experiment: Experime
         c = u.casadi_component()
         if c is None:
             raise UnitError(f"{u.name}: the fused engine composes CasADi components; "
-                            f"a {u.backend} unit has none")
+                            f"this unit ({u.backend}) has none")
         comps.append(c)
     return FusedSystem(comps, schedule, experiment, initial_links)
 
