@@ -1,7 +1,8 @@
 """The fused engine: a schedule of CasADi components as one step map of the whole system.
 
-When every unit is a project :class:`~cosim.component.Component` (in-process), the
-schedule is composed symbolically (:class:`FusedSystem`):
+When every unit offers its CasADi :class:`~cosim.component.Component`
+(:meth:`~cosim.master.unit.Unit.casadi_component`: the in-process units), the schedule
+is composed symbolically (:class:`FusedSystem`):
 
 * the system state is ``X`` (every unit's state, stacked in declaration order) and ``V``
   (the slot values: the held connection values of the schedule);
@@ -9,7 +10,8 @@ schedule is composed symbolically (:class:`FusedSystem`):
   :func:`~cosim.master.engines.start.initialisation_order`, each unit's ``initial_state``
   and the schedule's propagation passes at ``t0``, exactly as the Python loop does;
   ``P`` stacks every unit's parameters, ``UC`` every unit's input values (the constant
-  ones; connected entries are overwritten from ``V``);
+  ones; connected entries are overwritten from ``V``), start values mapped onto them by
+  the in-process units' own rule (:func:`~cosim.master.units.inprocess.set_start_values`);
 * ``step(t, X, V, P, UC) -> (X', V', codes)`` is one communication step with the
   schedule's Gauss-Seidel or Jacobi semantics, each unit advanced by
   :func:`cosim.master.units.inprocess.advance` (the substep rule of both backends) and its

@@ -1,9 +1,11 @@
 """The python engine: the fixed-step loop in Python over any :class:`~cosim.master.unit.Unit`.
 
 Communication points are ``t_k = t0 + k h`` (:meth:`Experiment.time`). The loop touches
-only the schedule's arrays and the units' :class:`~cosim.master.unit.Port` buffers. A
-step returning more than ``fmi2Warning`` stops the run: the result keeps every
-communication point recorded so far and names unit, time and FMI status.
+only the schedule's arrays and the units' :class:`~cosim.master.unit.Port` buffers, so
+it runs any unit of the contract (in-process, FMI 2.0 and 3.0 FMUs, isolated ones) and
+Strings beside the numbers. A call returning more than Warning stops the run: the result
+keeps every communication point recorded so far and names unit, time and the status in
+the unit's FMI version (:meth:`~cosim.master.unit.Unit.status_text`).
 """
 
 from __future__ import annotations

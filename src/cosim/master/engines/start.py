@@ -3,8 +3,9 @@ instantiation, start values, initial links, initialisation, binding the ports an
 outputs made consistent at ``t0``; the last point of a run a unit ends itself; the error
 a failed call raises.
 
-A unit that ends the simulation itself (FMI 2.0: doStep returns fmi2Discard and
-``fmi2Terminated`` is true, see :meth:`~cosim.master.unit.Unit.ended`) ends the run
+A unit that ends the simulation itself (a doStep returning Discard after which
+:meth:`~cosim.master.unit.Unit.ended` gives the time it reached; FMI 2.0:
+``fmi2Terminated`` true, asked of an isolated FMU in its own process) ends the run
 normally: one last point is recorded at the time it reached (fmi2LastSuccessfulTime),
 holding its outputs there and the other units' latest exchanged values, and the
 recording names it (:attr:`~cosim.master.recording.Recording.ended_by`), as fmpy's
@@ -169,7 +170,7 @@ def record_end(ports: Sequence[Port], units: Sequence[Unit], schedule: Schedule,
 def call_failure(unit: Unit, t: float, code: int, phase: str = "step") -> Exception:
     """The exception a call returning ``code`` raises: :class:`StepError`, or
     :class:`Ended` for a step the unit refused because it ended the simulation."""
-    if phase == "step" and code == 2:  # fmi2Discard: did the unit end the simulation?
+    if phase == "step" and code == 2:  # Discard (FMI 2.0 and 3.0): did the unit end the simulation?
         t_end = unit.ended()
         if t_end is not None:
             return Ended(unit.name, t_end)
