@@ -158,15 +158,17 @@ _GET3 = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_void_p, ctypes.
 
 
 def _read_held_inputs(units, natives, side: _Side) -> None:
-    """Fill the FMI 3.0 input segments with the values the FMUs hold now, so the elements
-    of an input array no connection feeds keep them when the loop sets the whole array."""
+    """Fill the FMI 3.0 input segments that hold elements no connection feeds (of an input
+    array fed in part) with the values the FMU holds now, so they keep them when the loop
+    sets the whole array."""
     for u, (unit, native) in enumerate(zip(units, natives)):
         if native.version != "3.0":
             continue
         for f in range(3):
             vr, buf = side.segment(u, f)
-            if not len(vr):
-                continue
+            x = 3 * u + f
+            if len(buf) == side.ent_off[x + 1] - side.ent_off[x]:
+                continue  # every element is set from a slot each step: nothing to keep
             call = _FNS["3.0"][3 + f]
             code = _GET3(native.address(call))(native.instance, _ptr(vr), len(vr), _ptr(buf), len(buf))
             if code > 1:
