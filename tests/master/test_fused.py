@@ -142,3 +142,21 @@ def test_gradient_equals_central_finite_differences():
         # central differences: truncation O(d^2), rounding O(eps J / d)
         assert g[i] == pytest.approx(fd, rel=1e-6, abs=1e-9 * abs(J) / d), name
     assert np.all(np.abs(g) > 0)
+
+
+@pytest.mark.parametrize("values, words", [
+    ({"nope": 1.0}, "plant: no variable called 'nope'"),
+    ({"q1": 1.0}, "plant: 'q1' is an output with initial=\"calculated\"; only inputs and variables "
+                  "with initial exact or approx can be given start values"),
+    ({"m": "heavy"}, "plant: 'm' is Real; it takes a number, got the text 'heavy'"),
+])
+def test_start_values_are_refused_by_the_one_rule_the_in_process_unit_applies(values, words):
+    units, s = _system("gauss_seidel")
+    system = FusedSystem([u.component for u in units], s, Experiment(0.0, 1e-3, 5))
+    for refuse in (lambda: system.values_of([values, {}, {}]), lambda: units[0].set_start(values)):
+        with pytest.raises(UnitError) as exc:
+            refuse()
+        assert str(exc.value) == words
+    P, UC = system.values_of([{"m": 0.7, "tau2": 0.5}, {"k": 5.0}, {}])
+    assert P[system.index("plant.m")] == 0.7 and P[system.index("ctrl.k")] == 5.0
+    assert UC[system.inputs.index("plant.tau2")] == 0.5
