@@ -49,7 +49,7 @@ def run_variant(
     t0 = time.perf_counter()
     a = assemble(scenario, variant)
     rec = a.simulate(progress)
-    settings = {u.name: dict(v) for u, v in zip(a.units, a.start_values)}
+    settings = {u.name: v for u, v in zip(a.units, a.settings())}
     return VariantRun(variant, rec, a.backends, time.perf_counter() - t0,
                       a.schedule.order_names(), settings, a.signal_units())
 

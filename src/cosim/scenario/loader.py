@@ -22,7 +22,7 @@ Format (every key except ``components`` is optional; ``start_time``, ``stop_time
         backend: inprocess          # per-unit override
         isolate: {timeout: 10}      # or true: the FMU in a child process (a crash or hang fails the run)
       other:
-        fmu: ../fmus/other.fmu      # any FMI 2.0 CS FMU, relative to this file
+        fmu: ../fmus/other.fmu      # any FMI 2.0 or 3.0 CS FMU, relative to this file
         parameters: {mode: drive, label: "left"}   # Enumeration items by name; Strings
     initial:                        # parameter <- output at start_time
       - reference.q1_ref -> plant.q1_0
@@ -48,8 +48,9 @@ Format (every key except ``components`` is optional; ``start_time``, ``stop_time
       path: {xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref, scale: 1e3}}
 
 Values under ``parameters``, ``inputs``, ``start``: numbers, true/false, or text (String
-variables, Enumeration items by name); each is checked against the unit's model
-description when the units are loaded (:func:`cosim.master.unit.typed_value`).
+variables, Enumeration items by name); each is checked against the unit's variables when
+the system is described (:func:`cosim.scenario.description.describe`, by
+:func:`cosim.master.unit.typed_value`), before any unit is loaded.
 
 Reducers: cosim.signals.reducers; expressions (signal arithmetic, functions, ``t``):
 cosim.signals.expressions.
@@ -67,6 +68,9 @@ import yaml
 from cosim.master.engines.registry import ENGINE_NAMES
 from cosim.master.schedule import ALGORITHMS, Endpoint, Link
 from cosim.scenario.located import NodeReader, Problem, ScenarioError, compose_file
+from cosim.scenario.parameter_files import read_parameter_file
+from cosim.scenario.timeline import timeline_problem
+from cosim.scenario.tune_section import parse_tune
 from cosim.signals.expressions import ExpressionError, parse_expression
 from cosim.signals.reducers import REDUCERS
 from cosim.scenario.schema import (
@@ -80,6 +84,7 @@ from cosim.scenario.schema import (
     UnitSpec,
     Variant,
     XYSpec,
+    parse_endpoint,
 )
 
 __all__ = ["load_scenario", "scenario_problems", "parse_endpoint", "start_value"]
@@ -106,14 +111,6 @@ _TOP = (
 )
 _UNIT = ("component", "fmu", "options", "parameters", "inputs", "start", "backend", "isolate")
 _VALUES = ("parameters", "inputs", "start")
-
-
-def parse_endpoint(text: str) -> Endpoint | None:
-    """``unit.variable`` (the variable may itself contain dots), or None."""
-    unit, dot, var = text.strip().partition(".")
-    if not dot or not unit.isidentifier() or not var:
-        return None
-    return Endpoint(unit, var)
 
 
 def _endpoint(r: NodeReader, node: yaml.Node, key: str) -> Endpoint | None:
@@ -243,8 +240,6 @@ def _units(r: NodeReader, node: yaml.Node, key: str, base: Path) -> tuple[UnitSp
 
 def _parameter_files(r: NodeReader, node: yaml.Node, key: str, base: Path) -> tuple:
     """The overrides of every parameter file listed (relative to the scenario file)."""
-    from cosim.tune.spec import read_parameter_file
-
     out = []
     for i, item in enumerate(r.sequence(node, key) or []):
         text = r.string(item, f"{key}[{i}]")
@@ -384,24 +379,27 @@ def _figures(r: NodeReader, node: yaml.Node) -> tuple[FigureSpec, ...]:
     return tuple(out)
 
 
-_EXPERIMENT = (("start_time", "startTime"), ("stop_time", "stopTime"), ("step_size", "stepSize"))
+_EXPERIMENT = ("start_time", "stop_time", "step_size")
+_ATTRIBUTE = {"stop_time": "stopTime", "step_size": "stepSize"}  # for messages: the XML's words
 
 
 def _experiment(r: NodeReader, root: yaml.Node, m: dict, units, start, stop, step):
     """start_time, stop_time, step_size: as written, else from the first FMU (in
-    declaration order) whose DefaultExperiment gives them; start_time 0 otherwise. An
-    FMU that cannot be read is skipped here (loading the units reports it)."""
-    given = dict(zip((k for k, _ in _EXPERIMENT), (start, stop, step)))
-    missing = [k for k, _ in _EXPERIMENT if k not in m]
+    declaration order) whose DefaultExperiment gives them
+    (:attr:`~cosim.master.units.fmi.archive.FmuArchive.default_experiment`); start_time 0
+    otherwise. An FMU that cannot be read is skipped here (describing the units reports
+    it)."""
+    given = dict(zip(_EXPERIMENT, (start, stop, step)))
+    missing = [k for k in _EXPERIMENT if k not in m]
     if missing and not r.problems and any(u.fmu is not None for u in units):
         from cosim.errors import CosimError
-        from cosim.master.units.fmi.fmi2 import default_experiment
+        from cosim.master.units.fmi.archive import FmuArchive
 
         for u in units:
             if u.fmu is None or not missing:
                 continue
             try:
-                de = default_experiment(u.fmu)
+                de = FmuArchive.open(u.fmu).default_experiment
             except CosimError:
                 continue
             for k in [k for k in missing if k in de]:
@@ -411,9 +409,9 @@ def _experiment(r: NodeReader, root: yaml.Node, m: dict, units, start, stop, ste
                 missing.remove(k)
     if given["start_time"] is None and "start_time" not in m:
         given["start_time"] = 0.0
-    for k, attr in _EXPERIMENT[1:]:
+    for k in _EXPERIMENT[1:]:
         if given[k] is None and k not in m:
-            r.problem(root, k, f"missing required key (and no FMU's DefaultExperiment gives {attr})")
+            r.problem(root, k, f"missing required key (and no FMU's DefaultExperiment gives {_ATTRIBUTE[k]})")
     return given["start_time"], given["stop_time"], given["step_size"]
 
 
@@ -464,24 +462,15 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
     figures = _figures(r, m["figures"][1]) if "figures" in m else None
     tune = None
     if "tune" in m:
-        from cosim.tune.spec import parse_tune
-
         tune = parse_tune(r, m["tune"][1], metrics.names())
         if tune is not None:  # cosim run reports the tune objective as a metric
             metrics = MetricsSpec(metrics.metrics + (MetricSpec(
                 "objective", "sum", None, unit="", label="tune objective", group="tune",
                 where=tune.where, terms=tune.objective),))
     files = _parameter_files(r, m["parameter_files"][1], "parameter_files", base) if "parameter_files" in m else ()
-    stop_node = m["stop_time"][1] if "stop_time" in m else root
-    if None not in (start, stop, step) and not stop > start:
-        r.problem(stop_node, "stop_time", f"must be after start_time ({start!r}), got {stop!r}")
-    elif None not in (start, stop, step):
-        n = round((stop - start) / step)
-        if abs(n * step - (stop - start)) > 1e-9 * step:
-            r.problem(
-                stop_node, "stop_time",
-                f"stop_time - start_time = {stop - start!r} s is not a whole number of steps of {step!r} s",
-            )
+    if None not in (start, stop, step) and (why := timeline_problem(start, stop, step)):
+        key = why[0]
+        r.problem(m[key][1] if key in m else root, key, why[1])
     if r.problems or None in (name, description, start, stop, step, algorithm, backend, engine):
         return None, r.problems
     where = r.where(root, "(top level)")
@@ -504,10 +493,10 @@ def scenario_problems(path: str | Path) -> list[Problem]:
 
 
 def load_scenario(path: str | Path) -> Scenario:
-    """The :class:`Scenario` at ``path``; raises :class:`ScenarioError` (one line)."""
-    if Path(path).suffix.lower() == ".ssp":  # an SSP 1.0 system: cosim.ssp reads it
-        from cosim.ssp import load_ssp
-        return load_ssp(path)
+    """The :class:`Scenario` of the YAML file at ``path``; raises :class:`ScenarioError`
+    (one line). An SSP archive is read by :func:`cosim.ssp.load_system`."""
+    if Path(path).suffix.lower() == ".ssp":
+        raise ScenarioError(f"{path}: an SSP archive, not a scenario file (cosim.ssp.load_system reads both)")
     scenario, problems = _parse(Path(path))
     if problems or scenario is None:
         raise ScenarioError(problems or [f"{path}: cannot read scenario"])

@@ -4,7 +4,7 @@ A scenario is a system of named units (project components or FMUs by path), the
 connections among them, an experiment (start, stop, step, algorithm), what to record,
 the metrics to compute and a comparison set of *variants*: the same system once per
 variant, a variant replacing whole unit definitions (typically the controller).
-See ``scenarios/README.md`` (or :mod:`cosim.scenario.loader`) for the YAML form.
+See :mod:`cosim.scenario.loader` for the YAML form.
 """
 
 from __future__ import annotations
@@ -18,6 +18,7 @@ from cosim.scenario.located import Where
 
 __all__ = [
     "BACKENDS",
+    "parse_endpoint",
     "Override",
     "UnitSpec",
     "LinkSpec",
@@ -36,6 +37,14 @@ __all__ = [
 
 BACKENDS = ("auto", "fmu", "inprocess")
 _NOWHERE = Where("", 0, "")
+
+
+def parse_endpoint(text: str) -> Endpoint | None:
+    """``unit.variable`` (the variable may itself contain dots), or None."""
+    unit, dot, var = text.strip().partition(".")
+    if not dot or not unit.isidentifier() or not var:
+        return None
+    return Endpoint(unit, var)
 
 
 @dataclass(frozen=True)
@@ -58,6 +67,7 @@ class UnitSpec:
     key_where: tuple[tuple[str, Where], ...] = field(default=(), compare=False)
     start: tuple[tuple[str, float | str], ...] = ()
     isolate: float | None = None  # run the FMU in a child process; the timeout per call (s)
+    ssp: Path | None = None  # the SSP archive the FMU was imported from
 
     def located(self, key: str) -> Where:
         """Where ``parameters.NAME``, ``inputs.NAME``, ``start.NAME`` or ``options`` was
@@ -218,6 +228,7 @@ class TuneCase:
 
     name: str
     values: tuple[tuple[str, float], ...] = ()
+    where: Where = field(default=_NOWHERE, compare=False)
 
 
 @dataclass(frozen=True)
@@ -279,15 +290,25 @@ class Scenario:
                 return v
         raise KeyError(name)
 
-    def units_of(self, variant: Variant) -> tuple[UnitSpec, ...]:
-        """The base units with the variant's replacements, in declaration order, with
-        the :attr:`overrides` applied."""
+    def base_units_of(self, variant: Variant) -> tuple[UnitSpec, ...]:
+        """The base units with the variant's replacements, in declaration order, as
+        written (no overrides)."""
         replaced = {u.name: u for u in variant.units}
         out = [replaced.pop(u.name, u) for u in self.units]
         out += [u for u in variant.units if u.name in replaced]
-        # later wins: the scenario's parameter files, the variant's, then --set
-        overrides = (*self.parameter_overrides, *variant.overrides, *self.overrides)
-        return tuple(_overridden(u, overrides) for u in out)
+        return tuple(out)
+
+    def overrides_of(self, variant: Variant) -> tuple[Override, ...]:
+        """Every override of ``variant``, later winning: the scenario's parameter files,
+        the variant's, then ``--set``."""
+        return (*self.parameter_overrides, *variant.overrides, *self.overrides)
+
+    def units_of(self, variant: Variant) -> tuple[UnitSpec, ...]:
+        """:meth:`base_units_of` with the overrides written in, without knowing the units'
+        variables (a variable the file gives under ``start`` stays there, any other goes
+        under ``parameters``). What runs is placed by
+        :func:`cosim.scenario.description.place_overrides`, which knows them."""
+        return tuple(_overridden(u, self.overrides_of(variant)) for u in self.base_units_of(variant))
 
 
 def _overridden(spec: UnitSpec, overrides: tuple[Override, ...]) -> UnitSpec:
@@ -297,7 +318,7 @@ def _overridden(spec: UnitSpec, overrides: tuple[Override, ...]) -> UnitSpec:
     values = dict(spec.parameters)
     start = dict(spec.start)
     wheres = dict(spec.key_where)
-    for o in mine:  # a variable the file gives under start stays there; else a parameter
+    for o in mine:
         table, key = (start, "start") if o.target.variable in start else (values, "parameters")
         table[o.target.variable] = o.value
         wheres[f"{key}.{o.target.variable}"] = o.where
