@@ -32,7 +32,9 @@ def test_batch_rows_equal_cosim_run_with_set(short, tmp_path):
     sets = [{"controller.zeta1": 0.05, "plant.m3": 0.07}, {"controller.zeta1": 0.09, "plant.m3": 0.06},
             {"controller.lambda": 150.0}]
     recs = fv.run_batch(sets)
-    rows = fv.metrics(recs)
+    from cosim.report.metrics import metric_row
+
+    rows = [metric_row(fv.scenario.metrics, r) for r in recs]
     assert rows[0]["mse_A"] != rows[1]["mse_A"]
     for i, s in enumerate(sets):
         out = tmp_path / f"r{i}"

@@ -20,6 +20,7 @@ from cosim.cli import main
 from cosim.components import load
 from cosim.build import build_fmu
 from cosim.scenario import load_scenario, run_variant
+from cosim.ssp import load_system
 
 pytestmark = pytest.mark.needs_cc
 
@@ -139,7 +140,7 @@ def write_ssp(path: Path, fmus, ssd: str | None = None, extra: dict | None = Non
 
 def test_a_hand_written_ssp_runs_like_the_same_system_in_yaml(tmp_path, fmus, cache):
     ssp = write_ssp(tmp_path / "handmade.ssp", fmus)
-    s = load_scenario(ssp)
+    s = load_system(ssp)
     assert (s.algorithm, s.step_size, s.stop_time) == ("jacobi", 0.002, 0.5)
     arm = next(u for u in s.units if u.name == "arm")
     # the .ssv's prefix stripped; the inline set, later, overrides its q2_0; inputs split off

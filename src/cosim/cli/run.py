@@ -11,7 +11,6 @@ recorded; every failure is reported as one line and the exit status is 1.
 
 from __future__ import annotations
 
-import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -20,13 +19,13 @@ from cosim.cli import one_line
 from cosim.errors import CosimError
 from cosim.master import ALGORITHMS
 from cosim.master.engines.registry import ENGINE_NAMES
-from cosim.scenario.located import Where
-from cosim.scenario.overrides import COMMAND_LINE, with_overrides
-from cosim.scenario import BACKENDS, Scenario, load_scenario, run_scenario
+from cosim.scenario.overrides import RunOptions, apply_options
+from cosim.scenario import BACKENDS, Scenario, run_scenario
 from cosim.scenario.execute import Interrupted
 from cosim.report import format_table, scenario_title, write_results
+from cosim.ssp.systems import load_system
 
-__all__ = ["register", "ProgressBar", "RunOptionError", "apply_overrides"]
+__all__ = ["register", "ProgressBar", "RunOptionError", "apply_overrides", "run_options"]
 
 
 class RunOptionError(CosimError, ValueError):
@@ -55,30 +54,26 @@ class ProgressBar:
         self.stream.flush()
 
 
+def run_options(args) -> RunOptions:
+    """The :class:`RunOptions` of the parsed command line."""
+    return RunOptions(tuple(getattr(args, "set", None) or ()), getattr(args, "stop_time", None),
+                      getattr(args, "backend", None), getattr(args, "engine", None),
+                      getattr(args, "algorithm", None))
+
+
 def apply_overrides(scenario: Scenario, args) -> Scenario:
-    changes = {}
-    if getattr(args, "backend", None):
-        changes["backend"] = args.backend
-    if getattr(args, "algorithm", None):
-        changes["algorithm"] = args.algorithm
-    if getattr(args, "engine", None):
-        changes["engine"] = args.engine
-        changes["engine_where"] = Where(COMMAND_LINE, 0, f"--engine {args.engine}")
-    if getattr(args, "stop_time", None) is not None:
-        if not args.stop_time > scenario.start_time:
-            raise RunOptionError(f"--stop-time {args.stop_time} is not after start_time {scenario.start_time}")
-        changes["stop_time"] = args.stop_time
+    """``scenario`` with the command line's options applied, each checked by the rule the
+    file's value meets (:func:`cosim.scenario.overrides.apply_options`)."""
     for name in getattr(args, "variant", None) or ():
         if name not in scenario.variant_names():
             raise RunOptionError(
                 f"{scenario.path}: no variant {name!r}; variants: {', '.join(scenario.variant_names())}"
             )
-    scenario = dataclasses.replace(scenario, **changes) if changes else scenario
-    return with_overrides(scenario, getattr(args, "set", None) or ())
+    return apply_options(scenario, run_options(args))
 
 
 def _run(args) -> int:
-    scenario = apply_overrides(load_scenario(args.scenario), args)
+    scenario = apply_overrides(load_system(args.scenario), args)
     out = Path(args.out) if args.out else Path("results") / scenario.name
     quiet = args.quiet
 
@@ -114,7 +109,7 @@ def register(subparsers) -> None:
         "run", help="run a scenario file: every variant, results folder, table",
         description=__doc__.split("\n\n")[0],
     )
-    p.add_argument("scenario", help="scenario YAML file, e.g. scenarios/uncertain.yaml")
+    p.add_argument("scenario", help="scenario YAML file (e.g. scenarios/uncertain.yaml) or SSP archive")
     p.add_argument("--out", help="results folder (default results/<scenario name>)")
     p.add_argument("--variant", action="append", metavar="NAME", help="run only this variant (repeatable)")
     p.add_argument("--backend", choices=BACKENDS, help="override the scenario's backend")

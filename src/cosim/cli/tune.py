@@ -17,25 +17,17 @@ import json
 import sys
 from pathlib import Path
 
-from cosim.scenario import load_scenario
+from cosim.ssp.systems import load_system
+from cosim.tune.spec import write_parameter_file
 
 __all__ = ["register", "write_parameter_file"]
-
-
-def write_parameter_file(path: Path, parameters: dict[str, float], comment: str) -> Path:
-    """A parameter file: ``unit.parameter: value`` lines (repr-exact), with a comment."""
-    lines = [f"# {line}" for line in comment.splitlines()]
-    lines += [f"{name}: {value!r}" for name, value in parameters.items()]
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return path
 
 
 def _tune(args) -> int:
     from cosim.tune.optimise import derivative_free, tune
     from cosim.tune.problem import TuneError, tune_problem
 
-    scenario = load_scenario(args.scenario)
+    scenario = load_system(args.scenario)
     if scenario.tune is None:
         raise TuneError(f"{scenario.path}: no 'tune:' section (see cosim.tune.spec)")
     tuned = [v for v, params in scenario.tune.parameters if params]

@@ -9,8 +9,8 @@ values as the nominal point. Then
   value}``) in one call per chunk (CasADi ``map`` over runs) and returns one
   :class:`~cosim.master.recording.Recording` per set, each exactly the recording that
   ``cosim run FILE --variant V --set ...`` gives for those values;
-* :meth:`FusedVariant.metrics` scores recordings with the scenario's metrics, one row
-  (``{"A.mse": ..., "path.rms_path_error": ...}``) per run;
+* every value set is checked against the parameter it sets by the rule of every other
+  front door (:func:`~cosim.master.unit.typed_value`, the message of ``--set``);
 * :meth:`FusedVariant.gradient` returns the value of a scalar of the recorded signals
   and its gradient with respect to chosen parameters, by reverse-mode AD through the
   whole rollout (compiled once and cached like the rollout).
@@ -19,22 +19,23 @@ Example::
 
     fv = fused_variant(load_scenario("scenarios/uncertain.yaml"), "cmac_sd")
     recs = fv.run_batch([{"controller.zeta1": z} for z in (0.05, 0.07, 0.09)])
+    rows = [metric_row(fv.scenario.metrics, r) for r in recs]   # cosim.report.metrics
     J, g = fv.gradient(lambda s, t: casadi.sumsqr(s["reference.q1_ref"] - s["plant.q1"]),
                        ["controller.zeta1", "controller.lambda"])
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
 from cosim.master.engines.fused import FusedSystem, fused_system
 from cosim.master.recording import Recording
-from cosim.report.metrics import metric_row
+from cosim.master.unit import UnitVariable, value_problem
 from cosim.scenario.assembly import assemble
-from cosim.scenario.located import Problem, ScenarioError
+from cosim.scenario.located import Problem, ScenarioError, Where
 from cosim.scenario.schema import Scenario
 
 __all__ = ["FusedVariant", "fused_variant"]
@@ -49,25 +50,39 @@ class FusedVariant:
     system: FusedSystem
     P: np.ndarray
     UC: np.ndarray
+    variables: Mapping[str, UnitVariable] = field(default_factory=dict)  # "unit.parameter" ->
 
-    def parameters(self, values: Mapping[str, float] | None = None) -> np.ndarray:
-        """``P`` with ``values`` (``unit.parameter`` -> value) set over the nominal."""
+    def check(self, name: str, value, source: str = "fused batch") -> float:
+        """``value`` for the parameter ``name`` as the unit takes it; raises
+        :class:`ScenarioError` (``SOURCE: NAME=VALUE: NAME: why``) as ``--set`` does."""
+        where = Where(source, 0, f"{name}={value!r}")
+        var = self.variables.get(name)
+        if var is None or var.causality != "parameter":
+            unit = name.partition(".")[0]
+            raise ScenarioError(Problem(where, f"{unit!r} has no parameter {name.partition('.')[2]!r} "
+                                               f"in variant {self.variant!r}"))
+        why = value_problem(var, value)
+        if why:
+            raise ScenarioError(Problem(where, f"{name}: {why}"))
+        return float(value)
+
+    def parameters(self, values: Mapping[str, float] | None = None, source: str = "fused batch") -> np.ndarray:
+        """``P`` with ``values`` (``unit.parameter`` -> value) set over the nominal, each
+        checked (:meth:`check`)."""
         p = self.P.copy()
         for name, v in (values or {}).items():
-            p[self.system.index(name)] = float(v)
+            p[self.system.index(name)] = self.check(name, v, source) if self.variables else float(v)
         return p
 
     def run_batch(self, sets: Sequence[Mapping[str, float]],
-                  progress: Callable[[int, int], None] | None = None) -> list[Recording]:
-        """One recording per parameter set, all rolled out together."""
+                  progress: Callable[[int, int], None] | None = None,
+                  source: str = "fused batch") -> list[Recording]:
+        """One recording per parameter set, all rolled out together; every value is
+        checked first (:meth:`check`, ``source`` naming where the sets come from)."""
         if not sets:
             return []
-        P = np.column_stack([self.parameters(s) for s in sets])
+        P = np.column_stack([self.parameters(s, source) for s in sets])
         return self.system.run_batch(P, self.UC[:, None], progress)
-
-    def metrics(self, recordings: Sequence[Recording]) -> list[dict[str, float]]:
-        """The scenario's metrics of each recording, flattened (``"A.mse"``, ...)."""
-        return [metric_row(self.scenario.metrics, rec) for rec in recordings]
 
     def gradient(self, objective, parameters: Sequence[str],
                  values: Mapping[str, float] | None = None) -> tuple[float, np.ndarray]:
@@ -82,15 +97,11 @@ def fused_variant(scenario: Scenario, variant: str) -> FusedVariant:
     raises :class:`ScenarioError` naming the unit otherwise)."""
     import dataclasses
 
-    try:
-        v = scenario.variant(variant)
-    except KeyError:
-        raise ScenarioError(Problem(scenario.where, f"no variant {variant!r}; variants: "
-                                    f"{', '.join(scenario.variant_names())}")) from None
-    a = assemble(dataclasses.replace(scenario, engine="fused"), v)
+    a = assemble(dataclasses.replace(scenario, engine="fused"), variant)
     try:
         system = fused_system(a.units, a.schedule, a.experiment, a.initial_links)
         P, UC = system.values_of(a.start_values)
     finally:
         a.close()
-    return FusedVariant(scenario, variant, system, P, UC)
+    variables = {f"{u.name}.{n}": var for u in a.description.units for n, var in u.variables.items()}
+    return FusedVariant(scenario, variant, system, P, UC, variables)

@@ -1,17 +1,22 @@
 """A scenario variant as an SSP 1.0 archive: ``SystemStructure.ssd`` plus the FMUs.
 
-* every unit is an ``ssd:Component`` whose ``source`` is ``resources/NAME.fmu`` (project
-  components are built as for ``backend: fmu``; ``fmu:`` units are copied);
+* the variant is described and assembled as ``cosim run`` does with ``backend: fmu``
+  (:func:`cosim.scenario.description.describe`, :func:`cosim.scenario.assembly.assemble`):
+  every unit is an ``ssd:Component`` whose ``source`` is ``resources/NAME.fmu``, the very
+  FMU ``cosim run`` loads (project components built into the assembly's cache,
+  :func:`~cosim.scenario.assembly.unit_fmu`; ``fmu:`` units copied);
 * its connectors are every input, output and parameter of the FMU, typed (``ssc:Real``,
   ``ssc:Integer``, ``ssc:Boolean``, with the unit as written in the FMU);
-* the unit's parameter and input values go inline into one ``ssv:ParameterSet`` per
-  component (``ssd:ParameterBindings``);
+* the unit's parameter and input values, typed as the units take them, go inline into
+  one ``ssv:ParameterSet`` per component (``ssd:ParameterBindings``);
 * connections as ``ssd:Connection``; start and stop time in ``ssd:DefaultExperiment``,
   the step size in the annotations libcosim and cosim read (see :mod:`cosim.ssp.ssd`);
 * initial links (a parameter taken from another unit's output at the start time) have
-  no SSP equivalent: each is resolved to its value at export, by initialising the
-  source FMU with its own values, written into the target's parameter set and noted in
-  a ``cosim:ResolvedInitialLinks`` annotation and the system's description.
+  no SSP equivalent: each is resolved to its value at export by starting the assembled
+  units as every engine does (:func:`cosim.master.engines.start.start`: start values,
+  initial links in the initialisation order) and reading the target parameter back,
+  written into the target's parameter set and noted in a ``cosim:ResolvedInitialLinks``
+  annotation and the system's description.
 
 The archive is checked against the SSP 1.0 schemas before it is written; the same
 scenario gives the same bytes.
@@ -19,19 +24,18 @@ scenario gives the same bytes.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
-import importlib
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Mapping
 
-import fmpy
-from fmpy.fmi2 import FMU2Slave
 from lxml import etree
 
 from cosim import __version__
 from cosim.errors import CosimError
 from cosim.build.zipped import write_archive
+from cosim.master.unit import UnitVariable
 from cosim.ssp.ssd import COSIM_ANNOTATION, FMU_TYPE, NS, OSP_ANNOTATION, SSD_NAME, q, schema_problems
 
 __all__ = ["SspExportError", "export_ssp", "system_structure", "resolved_initial_links"]
@@ -48,90 +52,34 @@ class _Unit:
     name: str
     fmu: Path
     resource: str  # archive name
-    md: object  # fmpy ModelDescription
-    values: tuple[tuple[str, float], ...]  # parameters and inputs, in order
+    variables: Mapping[str, UnitVariable]  # in model-description order
+    values: tuple[tuple[str, float], ...]  # parameters and inputs, typed, in order
 
 
 def _number(x: float) -> str:
     return repr(float(x))
 
 
-def _fmu_of(spec) -> Path:
-    """The FMU file of a unit: its ``fmu:`` path, or the project component built."""
-    if spec.fmu is not None:
-        return Path(spec.fmu)
-    from cosim import components
-    from cosim.build import build_fmu, default_fmu_dir
+def _initial_values(description) -> dict[tuple[str, str], tuple[float, str]]:
+    """(unit, parameter) -> (value, "source.output") of every initial link: the value
+    the target parameter holds once the assembled units are started (initial links
+    resolved in the initialisation order, chains included)."""
+    from cosim.master.engines.start import start
+    from cosim.scenario.assembly import assemble_description
 
-    options = dict(spec.options)
+    links = description.initial_links
+    if not links:
+        return {}
+    a = assemble_description(description)
     try:
-        if ":" in spec.component:
-            module, _, fn = spec.component.partition(":")
-            component = getattr(importlib.import_module(module), fn)(**options)
-        else:
-            component = components.load(spec.component, **options)
-        if not options:
-            return build_fmu(component, default_fmu_dir())  # the FMU `cosim build` makes
-        digest = hashlib.sha256(repr(sorted(options.items())).encode()).hexdigest()[:12]
-        return build_fmu(component, default_fmu_dir() / "options" / f"{component.name}-{digest}")
-    except (CosimError, ImportError, AttributeError, TypeError, ValueError) as exc:
-        raise SspExportError(f"unit {spec.name!r} ({spec.source}): {exc}") from None
-
-
-def _initial_values(scenario, units: dict[str, _Unit]) -> dict[tuple[str, str], tuple[float, str]]:
-    """(unit, parameter) -> (value, "source.output") of every initial link, read from
-    the source FMU initialised at the start time with its own values (and its own
-    resolved initial links, so chains resolve in order)."""
-    resolved: dict[tuple[str, str], tuple[float, str]] = {}
-    links = [ls.link for ls in scenario.initial]
-
-    def output_at_start(unit: str, output: str, seen: tuple[str, ...]) -> float:
-        if unit in seen:
-            raise SspExportError(f"initial links form a cycle through {' -> '.join(seen + (unit,))}")
-        for l in links:
-            if l.target.unit == unit and (unit, l.target.variable) not in resolved:
-                value = output_at_start(l.source.unit, l.source.variable, seen + (unit,))
-                resolved[(unit, l.target.variable)] = (value, str(l.source))
-        u = units[unit]
-        values = dict(u.values) | {p: v for (n, p), (v, _) in resolved.items() if n == unit}
-        return _read_at_start(u, values, output, scenario.start_time)
-
-    for l in links:
-        if (l.target.unit, l.target.variable) not in resolved:
-            value = output_at_start(l.source.unit, l.source.variable, (l.target.unit,))
-            resolved[(l.target.unit, l.target.variable)] = (value, str(l.source))
-    return resolved
-
-
-def _read_at_start(u: _Unit, values: dict[str, float], output: str, t0: float) -> float:
-    variables = {v.name: v for v in u.md.modelVariables}
-    if output not in variables or variables[output].causality != "output":
-        raise SspExportError(f"initial link: {u.name!r} has no output {output!r}")
-    with tempfile.TemporaryDirectory(prefix="cosim-ssp-") as tmp:
-        folder = fmpy.extract(str(u.fmu), tmp)
-        fmu = FMU2Slave(guid=u.md.guid, unzipDirectory=folder,
-                        modelIdentifier=u.md.coSimulation.modelIdentifier,
-                        instanceName=u.name)
-        fmu.instantiate(loggingOn=False)
-        try:
-            fmu.setupExperiment(startTime=t0)
-            for name, value in values.items():
-                v = variables[name]
-                if v.type == "Real":
-                    fmu.setReal([v.valueReference], [float(value)])
-                elif v.type == "Boolean":
-                    fmu.setBoolean([v.valueReference], [bool(value)])
-                else:
-                    fmu.setInteger([v.valueReference], [int(value)])
-            fmu.enterInitializationMode()
-            fmu.exitInitializationMode()
-            v = variables[output]
-            read = {"Real": fmu.getReal, "Boolean": fmu.getBoolean}.get(v.type, fmu.getInteger)
-            value = float(read([v.valueReference])[0])
-            fmu.terminate()
-        finally:
-            fmu.freeInstance()
-    return value
+        start(a.units, a.schedule, a.experiment, a.start_values, links, [])
+        by_name = {u.name: u for u in a.units}
+        return {(l.target.unit, l.target.variable):
+                (float(by_name[l.target.unit].read([l.target.variable])[0]), str(l.source)) for l in links}
+    except CosimError as exc:
+        raise SspExportError(f"resolving the initial links: {exc}") from None
+    finally:
+        a.close()
 
 
 def _connector(parent, name: str, kind: str, v) -> None:
@@ -172,7 +120,7 @@ def system_structure(scenario, variant, units: list[_Unit],
         comp = etree.SubElement(elements, q("ssd:Component"), name=u.name, type=FMU_TYPE,
                                 source=u.resource)
         conns = etree.SubElement(comp, q("ssd:Connectors"))
-        variables = [v for v in u.md.modelVariables
+        variables = [v for v in u.variables.values()
                      if v.causality in ("input", "output", "parameter")]
         for v in variables:
             _connector(conns, v.name, v.causality, v)
@@ -237,17 +185,31 @@ def export_ssp(scenario, variant: str | None = None, out: Path | str | None = No
         variant = names[0]
     if variant not in names:
         raise SspExportError(f"{scenario.path}: no variant {variant!r}; variants: {', '.join(names)}")
-    v = scenario.variant(variant)
-    specs = scenario.units_of(v)
-    paths = [_fmu_of(s) for s in specs]
-    resources = _resource_names(specs, paths)
+    from cosim.scenario.assembly import unit_fmu
+    from cosim.scenario.description import describe
+
+    try:
+        d = describe(dataclasses.replace(scenario, backend="fmu", engine="python"), variant).check()
+    except CosimError as exc:
+        raise SspExportError(str(exc)) from None
+    v = d.variant
+    try:
+        paths = [unit_fmu(u) for u in d.units]
+    except CosimError as exc:
+        raise SspExportError(str(exc)) from None
+    resources = _resource_names(d.units, paths)
     units = []
-    for spec, path, resource in zip(specs, paths, resources):
-        md = fmpy.read_model_description(str(path))
-        if md.fmiVersion != "2.0" or md.coSimulation is None:
-            raise SspExportError(f"unit {spec.name!r}: {path} is not an FMI 2.0 co-simulation FMU")
-        units.append(_Unit(spec.name, path, resource, md, tuple(spec.parameters) + tuple(spec.inputs)))
-    resolved = _initial_values(scenario, {u.name: u for u in units})
+    for u, path, resource in zip(d.units, paths, resources):
+        if u.fmi_version != "2.0":
+            raise SspExportError(f"unit {u.name!r}: {path} is not an FMI 2.0 co-simulation FMU")
+        values = []
+        for sv in u.start:
+            if u.variables[sv.name].causality not in ("parameter", "input"):
+                raise SspExportError(f"unit {u.name!r}: {sv.name} is {u.variables[sv.name].causality}; an SSP "
+                                     "parameter binding sets parameters and inputs only")
+            values.append((sv.name, sv.value))
+        units.append(_Unit(u.name, path, resource, u.variables, tuple(values)))
+    resolved = _initial_values(d)
     root = system_structure(scenario, v, units, resolved)
     problems = schema_problems(root)
     if problems:

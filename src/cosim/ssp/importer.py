@@ -11,7 +11,12 @@ the meaning of the system is refused with one line naming the element (nested sy
 signal dictionaries, connections to the system's own connectors, transformations on
 connections, parameter mappings, FMI 1.0 or Model-Exchange-only FMUs, FMUs outside the
 archive). The FMUs are unpacked into ``$XDG_CACHE_HOME/cosim/ssp/<hash of the
-archive>/`` (default ``~/.cache``) and nowhere else.
+archive>/`` (default ``~/.cache``) and nowhere else; each is read through
+:meth:`~cosim.master.units.fmi.archive.FmuArchive.open` (the archive checks, the one
+parse of modelDescription.xml). The scenario returned goes through the loader's rules:
+the experiment by :func:`cosim.scenario.timeline.timeline`, every value when the
+system is described (:func:`cosim.scenario.description.describe`), each problem naming
+the SSD's line.
 """
 
 from __future__ import annotations
@@ -73,7 +78,7 @@ def _number(reader: _Reader, element, text: str | None, what: str) -> float:
         raise reader.fail(element, f"{what} {text!r} is not a number") from None
 
 
-def _parameter_values(reader: _Reader, pset) -> list[tuple[str, float]]:
+def _parameter_values(reader: _Reader, pset) -> list[tuple[str, float, int]]:
     values = []
     for p in pset.iterfind("ssv:Parameters/ssv:Parameter", NS):
         typed = [c for c in p if isinstance(c.tag, str) and c.tag != q("ssc:Annotations")
@@ -87,9 +92,10 @@ def _parameter_values(reader: _Reader, pset) -> list[tuple[str, float]]:
             text = v.get("value", "").strip()
             if text not in ("true", "false", "1", "0"):
                 raise reader.fail(v, f"parameter {p.get('name')!r}: Boolean {text!r}")
-            values.append((p.get("name"), 1.0 if text in ("true", "1") else 0.0))
+            values.append((p.get("name"), 1.0 if text in ("true", "1") else 0.0, p.sourceline or 0))
         else:
-            values.append((p.get("name"), _number(reader, v, v.get("value"), f"parameter {p.get('name')!r}:")))
+            values.append((p.get("name"), _number(reader, v, v.get("value"), f"parameter {p.get('name')!r}:"),
+                           p.sourceline or 0))
     return values
 
 
@@ -104,8 +110,9 @@ def _member(reader: _Reader, element, source: str, names: set[str]) -> str:
     return member
 
 
-def _bindings(reader: _Reader, zf: zipfile.ZipFile, component, names: set[str]) -> list[tuple[str, float]]:
-    values: dict[str, float] = {}
+def _bindings(reader: _Reader, zf: zipfile.ZipFile, component, names: set[str]) -> list[tuple[str, float, str, int]]:
+    """(name, value, file, line) of each value bound (a later binding wins)."""
+    values: dict[str, tuple[float, str, int]] = {}
     for b in component.iterfind("ssd:ParameterBindings/ssd:ParameterBinding", NS):
         if b.get("type", "application/x-ssp-parameter-set") != "application/x-ssp-parameter-set":
             raise reader.fail(b, f"type {b.get('type')!r} is not supported")
@@ -125,11 +132,12 @@ def _bindings(reader: _Reader, zf: zipfile.ZipFile, component, names: set[str]) 
             sets += [(reader, s) for s in pv.iterfind("ssv:ParameterSet", NS)]
         prefix = b.get("prefix", "")
         for r, pset in sets:
-            for name, value in _parameter_values(r, pset):
+            for name, value, line in _parameter_values(r, pset):
                 if prefix and not name.startswith(prefix):
                     raise r.fail(pset, f"parameter {name!r} lacks the binding's prefix {prefix!r}")
-                values[name[len(prefix):]] = value
-    return list(values.items())
+                values.pop(name[len(prefix):], None)
+                values[name[len(prefix):]] = (value, f"{r.path}:{r.member}", line)
+    return [(n, v, f, line) for n, (v, f, line) in values.items()]
 
 
 def _experiment(reader: _Reader, root) -> tuple[float, float, float, str]:
@@ -176,20 +184,21 @@ def _unpack(path: Path, data: bytes, members: list[str]) -> Path:
     return folder
 
 
-def _check_fmu(reader: _Reader, element, data: bytes, member: str) -> dict[str, str]:
-    """Refuses what is not an FMI 2.0 co-simulation FMU; the causality of each variable."""
-    import io
+def _check_fmu(reader: _Reader, element, path: Path, member: str):
+    """The :class:`~cosim.master.units.fmi.archive.FmuArchive` of ``member`` (unpacked at
+    ``path``); refuses what is not an FMI 2.0 co-simulation FMU."""
+    from cosim.master.units.fmi.archive import FmuArchive
 
     try:
-        with zipfile.ZipFile(io.BytesIO(data)) as fz:
-            md = etree.fromstring(fz.read("modelDescription.xml"))
-    except (zipfile.BadZipFile, KeyError, etree.XMLSyntaxError):
-        raise reader.fail(element, f"{member} is not an FMU (no readable modelDescription.xml)") from None
-    if md.get("fmiVersion") != "2.0":
-        raise reader.fail(element, f"{member} is FMI {md.get('fmiVersion')}; only FMI 2.0 is supported")
-    if md.find("CoSimulation") is None:
+        archive = FmuArchive.open(path)
+    except CosimError as exc:
+        raise reader.fail(element, f"{member} is not an FMU we can read: "
+                                   f"{str(exc).replace(str(path), member)}") from None
+    if archive.fmi_version != "2.0":
+        raise reader.fail(element, f"{member} is FMI {archive.fmi_version}; only FMI 2.0 is supported")
+    if not archive.co_simulation:
         raise reader.fail(element, f"{member} has no CoSimulation interface")
-    return {v.get("name"): v.get("causality", "local") for v in md.iterfind("ModelVariables/ScalarVariable")}
+    return archive
 
 
 def load_ssp(path: str | Path):
@@ -197,6 +206,7 @@ def load_ssp(path: str | Path):
     from cosim.master.schedule import Endpoint, Link
     from cosim.scenario.located import Where
     from cosim.scenario.schema import LinkSpec, Scenario, UnitSpec
+    from cosim.scenario.timeline import timeline
 
     path = Path(path)
     try:
@@ -235,10 +245,9 @@ def load_ssp(path: str | Path):
                                      f"only {FMU_TYPE} is supported")
             reader.refuse_children(e, {q("ssd:Connectors"), q("ssd:ParameterBindings")})
             member = _member(reader, e, e.get("source", ""), names)
-            causality = _check_fmu(reader, e, zf.read(member), member)
             members.append(member)
             values = _bindings(reader, zf, e, names)
-            units.append((e, member, values, causality))
+            units.append((e, member, values))
         links = []
         for c in system.iterfind("ssd:Connections/ssd:Connection", NS):
             reader.refuse_children(c, set())  # LinearTransformation and the mappings
@@ -250,13 +259,20 @@ def load_ssp(path: str | Path):
         start, stop, step, algorithm = _experiment(reader, root)
     folder = _unpack(path, data, members)
     specs = []
-    for e, member, values, causality in units:
+    for e, member, values in units:
+        archive = _check_fmu(reader, e, folder / member, member)
+        causality = {n: v.causality for n, v in archive.variables.items()}
         # a value of an input is the input's constant value; anything else is a parameter
-        # (assembly names what the FMU does not have)
-        inputs = tuple((n, v) for n, v in values if causality.get(n) == "input")
-        params = tuple((n, v) for n, v in values if causality.get(n) != "input")
+        # (describing the system names what the FMU does not have)
+        inputs = tuple((n, v) for n, v, _, _ in values if causality.get(n) == "input")
+        params = tuple((n, v) for n, v, _, _ in values if causality.get(n) != "input")
+        wheres = tuple((f"{'inputs' if causality.get(n) == 'input' else 'parameters'}.{n}",
+                        Where(f, line, f"ssv:Parameter {n}")) for n, _, f, line in values)
         specs.append(UnitSpec(name=e.get("name"), fmu=folder / member, parameters=params,
-                              inputs=inputs, where=where(e, f"ssd:Component {e.get('name')}")))
+                              inputs=inputs, where=where(e, f"ssd:Component {e.get('name')}"),
+                              key_where=wheres, ssp=path))
+    exp_where = where(root.find("ssd:DefaultExperiment", NS), "ssd:DefaultExperiment")
+    timeline(start, stop, step, exp_where)  # the loader's rule and message
     return Scenario(path=path, name=root.get("name") or path.stem,
                     description=system.get("description", ""), start_time=start,
                     stop_time=stop, step_size=step, algorithm=algorithm, backend="auto",

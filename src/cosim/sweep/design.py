@@ -17,7 +17,13 @@ A run's id is the SHA-256 (first 16 hex digits) of the scenario file's bytes, th
 variant and the ``unit.parameter=repr(value)`` settings, so rerunning a sweep skips what
 is done and a changed scenario file runs again. ``repr`` of a float round-trips, so
 ``cosim run FILE --variant V --set unit.parameter=VALUE`` with a row's printed values
-sets exactly the values the sweep ran.
+sets exactly the values the sweep ran (the runs themselves set the values as drawn,
+:func:`cosim.scenario.overrides.with_values`).
+
+The nominal values and the checks read the variant's description
+(:func:`cosim.scenario.description.describe`): nothing is built or loaded. Every drawn
+value is checked against its parameter by the rule of every front door
+(:func:`~cosim.master.unit.value_problem`) before anything runs.
 """
 
 from __future__ import annotations
@@ -28,7 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cosim.scenario.assembly import assemble
+from cosim.master.unit import value_problem
+from cosim.scenario.description import describe
 from cosim.scenario.located import Problem, ScenarioError
 from cosim.scenario.schema import Scenario
 from cosim.sweep.spec import SweepSpec
@@ -71,36 +78,46 @@ def nominal_values(scenario: Scenario, variant: str, spec: SweepSpec) -> dict[st
     """Each swept parameter's value in ``variant`` without the sweep (the file's value or
     the unit's default), after checking that it is a parameter of that unit, that no
     initial link overwrites it and that every band's signals are recorded."""
-    a = assemble(scenario, scenario.variant(variant))
-    try:
-        units = {u.name: (u, values) for u, values in zip(a.units, a.start_values)}
-        initial = {str(link.target) for link in a.initial_links}
-        out = {}
-        for p in spec.parameters:
-            unit, values = units.get(p.target.unit, (None, None))
-            var = unit.variables.get(p.target.variable) if unit is not None else None
-            if unit is None:
-                why = f"no component called {p.target.unit!r} in variant {variant!r}"
-            elif var is None or var.causality != "parameter":
-                why = f"{p.target.unit} has no parameter {p.target.variable!r} (variant {variant!r})"
-            elif p.name in initial:
-                why = "set at the start by an initial link; sweeping it would change nothing"
-            else:
-                why = None
+    d = describe(scenario, variant).check()
+    initial = {str(link.target) for link in d.initial_links}
+    out = {}
+    for p in spec.parameters:
+        try:
+            unit = d.unit(p.target.unit)
+        except KeyError:
+            unit = None
+        var = unit.variables.get(p.target.variable) if unit is not None else None
+        if unit is None:
+            why = f"no component called {p.target.unit!r} in variant {variant!r}"
+        elif var is None or var.causality != "parameter":
+            why = f"{p.target.unit} has no parameter {p.target.variable!r} (variant {variant!r})"
+        elif p.name in initial:
+            why = "set at the start by an initial link; sweeping it would change nothing"
+        else:
+            why = None
+        if why:
+            raise ScenarioError(Problem(p.where, why))
+        nominal = unit.start_values().get(p.target.variable, var.start)
+        if nominal is None and p.relative:
+            raise ScenarioError(Problem(p.where, "relative needs a nominal value, and the unit gives none"))
+        out[p.name] = float(nominal) if nominal is not None else float("nan")
+    recorded = set(d.schedule.record_names)
+    for b in spec.bands:
+        missing = [s for s in b.expression.signals if s not in recorded]
+        if missing:
+            raise ScenarioError(Problem(b.where, f"signal {missing[0]} is not recorded (add it to record:)"))
+    return out
+
+
+def _check_values(scenario: Scenario, variant: str, spec: SweepSpec, runs: list[Run]) -> None:
+    """Every drawn value fits its parameter (type, range), as a ``--set`` of it must."""
+    d = describe(scenario, variant)
+    where = {p.name: p.where for p in spec.parameters}
+    for r in runs:
+        for name, value in r.values:
+            why = value_problem(d.variable(name), value)
             if why:
-                raise ScenarioError(Problem(p.where, why))
-            nominal = values.get(p.target.variable, var.start)
-            if nominal is None and p.relative:
-                raise ScenarioError(Problem(p.where, "relative needs a nominal value, and the unit gives none"))
-            out[p.name] = float(nominal) if nominal is not None else float("nan")
-        recorded = set(a.schedule.record_names)
-        for b in spec.bands:
-            missing = [s for s in b.expression.signals if s not in recorded]
-            if missing:
-                raise ScenarioError(Problem(b.where, f"signal {missing[0]} is not recorded (add it to record:)"))
-        return out
-    finally:
-        a.close()
+                raise ScenarioError(Problem(where[name], f"{name}: {why} (run {r.sample} of variant {variant!r})"))
 
 
 def design(scenario: Scenario, spec: SweepSpec) -> list[Run]:
@@ -114,6 +131,7 @@ def design(scenario: Scenario, spec: SweepSpec) -> list[Run]:
     runs = []
     for variant in variants:
         nominal = nominal_values(scenario, variant, spec)
+        first = len(runs)
         drawn = {p.name: p.distribution.draw(U[:, j], nominal[p.name]) for j, p in enumerate(random)}
         for g, point in enumerate(points):
             fixed = dict(zip((p.name for p in grids), point))
@@ -121,4 +139,5 @@ def design(scenario: Scenario, spec: SweepSpec) -> list[Run]:
                 by_name = {**fixed, **{n: float(col[s]) for n, col in drawn.items()}}
                 values = tuple((p.name, float(by_name[p.name])) for p in spec.parameters)
                 runs.append(Run(run_id(spec.fingerprint, variant, values), variant, g * samples + s, values))
+        _check_values(scenario, variant, spec, runs[first:])
     return runs

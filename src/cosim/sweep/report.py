@@ -5,8 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
-
+from cosim.master.experiment import Experiment
 from cosim.scenario.schema import Scenario
 from cosim.sweep.design import sweep_variants
 from cosim.sweep.execute import SweepRun
@@ -41,8 +40,8 @@ def write_report(scenario: Scenario, spec: SweepSpec, result: SweepRun, out: Pat
         title = scenario.name
         distribution_figure(rows, variants, store.metrics, units, out / "distributions.png", title)
         if spec.bands:
-            n = round((scenario.stop_time - scenario.start_time) / scenario.step_size) + 1
-            t = scenario.start_time + np.arange(n)[::band_stride(n)] * scenario.step_size
+            times = Experiment.between(scenario.start_time, scenario.stop_time, scenario.step_size).times()
+            t = times[::band_stride(len(times))]
             series = {b.name: store.band_series(result.runs, b.name) for b in spec.bands}
             band_figure(series, t, out / "bands.png", title)
         scatter_figures(rows, variants, [p.name for p in spec.parameters], store.metrics, units, out, title)

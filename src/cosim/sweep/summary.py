@@ -22,18 +22,15 @@ PERCENTILES = (5, 25, 50, 75, 95)
 
 def metric_units(scenario: Scenario, names: Sequence[str]) -> dict[str, str]:
     """The unit of each metric column: the scenario's metric definitions with the units
-    of the signals they read (from the first variant's units, loaded in-process; nothing
-    is run)."""
+    of the signals they read (from the first variant's description: nothing is built,
+    loaded or run)."""
     import dataclasses
 
     from cosim.report.metrics import metric_units as units_of
-    from cosim.scenario import assemble
+    from cosim.scenario.description import describe
 
-    a = assemble(dataclasses.replace(scenario, engine="python", backend="inprocess"), scenario.comparison()[0])
-    try:
-        units = units_of(scenario.metrics, a.signal_units())
-    finally:
-        a.close()
+    d = describe(dataclasses.replace(scenario, engine="python", backend="inprocess"), scenario.comparison()[0])
+    units = units_of(scenario.metrics, d.signal_units())
     return {n: units.get(n, "") for n in names}
 
 

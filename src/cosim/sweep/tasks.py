@@ -11,8 +11,11 @@ with the run length beyond the band series (:data:`BAND_POINTS` points each).
   whose initialisation fails raises for the whole batch), its runs are redone one by
   one so that only the bad ones fail.
 * Other engines: :func:`~cosim.scenario.run_variant` per run with the run's values as
-  ``--set`` overrides (:func:`~cosim.scenario.overrides.with_overrides`), exactly as
-  ``cosim run --set`` does.
+  overrides (:func:`~cosim.scenario.overrides.with_values`: the values as drawn, checked
+  and placed as ``cosim run --set`` does).
+
+Either way a value is checked by the one rule (:func:`~cosim.master.unit.typed_value`)
+and a refused one fails its run with the same message (``sweep run ID: NAME=VALUE: ...``).
 
 A run whose recording has a failure (the arm leaves its workspace, a non-finite state)
 or which raises is a failed row carrying the message; its metrics are NaN.
@@ -75,6 +78,11 @@ def _failed(run: Run, exc: BaseException) -> RunResult:
     return RunResult(run.run_id, FAILED, f"{type(exc).__name__}: {exc}".replace("\n", " "))
 
 
+def _source(runs: Sequence[Run]) -> str:
+    """Where a run's values come from, for messages: ``sweep run ID``."""
+    return f"sweep run {runs[0].run_id}" if len(runs) == 1 else f"sweep runs {runs[0].run_id}.."
+
+
 _FUSED: dict[tuple[str, str], object] = {}  # (scenario fingerprint, variant) -> FusedVariant
 
 
@@ -95,7 +103,8 @@ def run_task(scenario: Scenario, key: str, variant: str, runs: Sequence[Run],
         fv = _fused(scenario, variant, key)
 
         def batch(rs):
-            return [_result(r, rec, scenario, bands) for r, rec in zip(rs, fv.run_batch([r.settings() for r in rs]))]
+            recs = fv.run_batch([r.settings() for r in rs], source=_source(rs))
+            return [_result(r, rec, scenario, bands) for r, rec in zip(rs, recs)]
 
         try:
             return batch(runs)
@@ -110,12 +119,12 @@ def run_task(scenario: Scenario, key: str, variant: str, runs: Sequence[Run],
                 out.append(_failed(r, exc))
         return out
     from cosim.scenario import run_variant
-    from cosim.scenario.overrides import with_overrides
+    from cosim.scenario.overrides import with_values
 
     out = []
     for r in runs:
         try:
-            sc = with_overrides(scenario, r.set_args())
+            sc = with_values(scenario, r.values, _source([r]))
             out.append(_result(r, run_variant(sc, sc.variant(variant)).recording, sc, bands))
         except Exception as exc:
             out.append(_failed(r, exc))

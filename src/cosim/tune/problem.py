@@ -19,7 +19,6 @@ The optimiser thus sees a piecewise-smooth function; the tests show it converges
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import casadi as ca
@@ -30,6 +29,7 @@ from cosim.master.engines.compiled import compiled_functions
 from cosim.report.metrics import metric_symbolic
 from cosim.scenario.batch import FusedVariant, fused_variant
 from cosim.scenario.located import Problem, ScenarioError
+from cosim.scenario.overrides import RunOptions, apply_options
 from cosim.scenario.schema import Scenario, TuneParameter
 
 __all__ = ["TuneProblem", "TuneError", "tune_problem"]
@@ -70,8 +70,9 @@ class TuneProblem:
         self.case_P = []
         for case in spec.cases:
             p = fv.P.copy()
-            for name, value in case.values:
-                p[system.index(name)] = value
+            for name, value in case.values:  # checked as any value set on a parameter
+                p[system.index(name)] = fv.check(name, value, str(case.where) if case.where.file else
+                                                 f"tune.cases.{case.name}")
             self.case_P.append(p)
         self.constraints = spec.constraints
         self._function = None
@@ -114,7 +115,7 @@ class TuneProblem:
         system = self.fv.system
         rollout = system.rollout_function()
         exp = system.experiment
-        time = exp.start_time + np.arange(exp.n_steps + 1) * exp.step_size
+        time = exp.times()
         z = ca.MX.sym("z", len(self.free))
         metrics = self.scenario.metrics.metrics
         needed = {n for n, _ in self.spec.objective} | {c.metric for c in self.constraints}
@@ -176,8 +177,6 @@ def tune_problem(scenario: Scenario, variant: str, stop_time: float | None = Non
     section), optionally cut at ``stop_time``."""
     if scenario.tune is None:
         raise TuneError(f"{scenario.path}: no 'tune:' section")
-    if stop_time is not None:
-        if not stop_time > scenario.start_time:
-            raise TuneError(f"--stop-time {stop_time} is not after start_time {scenario.start_time}")
-        scenario = dataclasses.replace(scenario, stop_time=stop_time)
+    if stop_time is not None:  # the rule and message of the loader and of cosim run
+        scenario = apply_options(scenario, RunOptions(stop_time=stop_time))
     return TuneProblem(scenario, variant, fused_variant(scenario, variant))
