@@ -184,6 +184,19 @@ def _unpack(path: Path, data: bytes, members: list[str]) -> Path:
     return folder
 
 
+def _unchecked_version(path: Path) -> str | None:
+    """The fmiVersion an archive that :class:`FmuArchive` refused claims, or None."""
+    from xml.etree.ElementTree import iterparse
+
+    try:
+        with zipfile.ZipFile(path) as zf, zf.open("modelDescription.xml") as f:
+            for _, element in iterparse(f, events=("start",)):
+                return element.get("fmiVersion")
+    except Exception:  # any failure: nothing more to say than the archive's message
+        return None
+    return None
+
+
 def _check_fmu(reader: _Reader, element, path: Path, member: str):
     """The :class:`~cosim.master.units.fmi.archive.FmuArchive` of ``member`` (unpacked at
     ``path``); refuses what is not an FMI 2.0 co-simulation FMU."""
@@ -192,6 +205,9 @@ def _check_fmu(reader: _Reader, element, path: Path, member: str):
     try:
         archive = FmuArchive.open(path)
     except CosimError as exc:
+        version = _unchecked_version(path)  # only to say why (FMI 1.0 fails the archive's schema check)
+        if version not in (None, "2.0"):
+            raise reader.fail(element, f"{member} is FMI {version}; only FMI 2.0 is supported") from None
         raise reader.fail(element, f"{member} is not an FMU we can read: "
                                    f"{str(exc).replace(str(path), member)}") from None
     if archive.fmi_version != "2.0":
