@@ -176,3 +176,15 @@ def test_fmpy_simulate_ssp_agrees_once_its_clock_is_accounted_for(exported, ours
     print(f"fmpy simulate_ssp vs our Jacobi master: {measured}; against t_on = 4 s over "
           f"the whole run (its switch-on one step late): {after_switch:.3g}")
     assert after_switch > 1e-9  # the one-step-later switch-on is visible
+
+
+def test_the_exported_fmus_are_the_ones_cosim_run_loads(exported):
+    from cosim.scenario.assembly import unit_fmu
+    from cosim.scenario.description import describe
+
+    d = describe(scenario(4.0), "cmac_sd")
+    assert d.problems == () and set(d.backends.values()) == {"fmu"}
+    with zipfile.ZipFile(exported[4.0]) as zf:
+        for u in d.units:
+            path = unit_fmu(u)  # the assembly's build cache: what cosim run loads
+            assert zf.read(f"resources/{path.name}") == path.read_bytes(), u.name

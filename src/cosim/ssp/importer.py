@@ -158,6 +158,10 @@ def _experiment(reader: _Reader, root) -> tuple[float, float, float, str]:
             if ours is not None:
                 step = _number(reader, ours, ours.get("stepSize"), "stepSize")
                 algorithm = ours.get("algorithm", algorithm)
+                from cosim.master.schedule import ALGORITHMS
+
+                if algorithm not in ALGORITHMS:  # the loader's choices
+                    raise reader.fail(ours, f"algorithm {algorithm!r} is not one of {', '.join(ALGORITHMS)}")
     if step is None:
         raise reader.fail(exp, "no step size: an osp:FixedStepAlgorithm baseStepSize "
                                "annotation (type com.opensimulationplatform) is needed")

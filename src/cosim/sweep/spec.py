@@ -21,8 +21,8 @@ Grids alone give the full factorial; distributions need ``samples``; both give e
 grid point times ``samples`` draws. :func:`load_sweep` returns the scenario and the
 :class:`SweepSpec`, or raises a one-line :class:`~cosim.scenario.located.ScenarioError`
 naming file, line and key (unknown keys included). Whether the variants, parameters and
-band signals exist is checked against the assembled scenario in
-:mod:`cosim.sweep.design`.
+band signals exist, and whether every drawn value fits its parameter, is checked against
+the described variants in :mod:`cosim.sweep.design` (nothing is built or loaded).
 """
 
 from __future__ import annotations
