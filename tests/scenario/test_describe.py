@@ -111,7 +111,7 @@ def test_a_wrong_value_in_the_file_is_located_by_line_on_every_backend(tmp_path)
                                                    "plant: {component: fivebar, parameters: {mode: 1.5}, inputs:")
     path = tmp_path / "f.yaml"
     path.write_text(text)
-    d = describe(load_scenario(path))
+    d = describe(path)  # a path is loaded first
     assert _problem(d) == f"{path}:6: components.plant.parameters.mode: plant.mode: is Integer; it takes an integer, got 1.5"
 
 
@@ -243,3 +243,17 @@ def test_an_ssp_experiment_goes_through_the_loaders_check(tmp_path, foreign_fmus
         load_system(path)
     assert str(exc.value) == (f"{path}:SystemStructure.ssd:20: stop_time: stop_time - start_time = 1.05 s "
                               "is not a whole number of steps of 0.1 s")
+
+
+def test_every_problem_is_found_at_once(tmp_path):
+    import dataclasses
+
+    path = _arm(tmp_path)
+    scenario = dataclasses.replace(load_scenario(path), stop_time=0.0105)  # built in code
+    d = describe(scenario, None, [BAD_SET])
+    assert [str(p) for p in d.problems] == [
+        f"{path}:1: stop_time: stop_time - start_time = 0.0105 s is not a whole number of steps of 0.001 s",
+        WANT]
+    with pytest.raises(ScenarioError) as exc:
+        d.check()
+    assert exc.value.problems == list(d.problems)

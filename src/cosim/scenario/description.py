@@ -32,6 +32,7 @@ from __future__ import annotations
 import dataclasses
 import importlib
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Mapping, Sequence
 
 from cosim.errors import CosimError
@@ -307,13 +308,18 @@ def _variant(scenario: Scenario, variant) -> Variant:
                                     f"{', '.join(scenario.variant_names())}")) from None
 
 
-def describe(source: Scenario, variant: str | Variant | None = None,
+def describe(source: Scenario | str | Path, variant: str | Variant | None = None,
              overrides: RunOptions | Sequence[str] | None = None) -> SystemDescription:
     """The :class:`SystemDescription` of ``variant`` (default: the first of the
-    comparison set) of ``source`` with ``overrides`` (the command line's
-    :class:`RunOptions`, or ``--set`` texts) applied. Problems are collected in
-    :attr:`SystemDescription.problems`; a command-line option that does not parse, or a
-    variant that does not exist, raises :class:`ScenarioError`."""
+    comparison set) of ``source`` (a :class:`Scenario`, or the path of a scenario YAML
+    file) with ``overrides`` (the command line's :class:`RunOptions`, or ``--set``
+    texts) applied. Problems are collected in :attr:`SystemDescription.problems`; a file
+    that does not load, a command-line option that does not parse, or a variant that
+    does not exist raises :class:`ScenarioError`."""
+    if isinstance(source, (str, Path)):
+        from cosim.scenario.loader import load_scenario
+
+        source = load_scenario(source)
     scenario = source
     if overrides:
         options = overrides if isinstance(overrides, RunOptions) else RunOptions(sets=tuple(overrides))
@@ -338,7 +344,7 @@ def describe(source: Scenario, variant: str | Variant | None = None,
             statics.append(_static(spec))
         except ScenarioError as exc:
             problems += exc.problems
-    if len(statics) != len(bases):
+    if len(statics) != len(bases):  # units that cannot be described: nothing more to check
         return result()
     kinds = [kind_of(s, scenario, a.fmi_version if a is not None else "") for s, (_, a, _) in zip(bases, statics)]
     try:
@@ -348,6 +354,7 @@ def describe(source: Scenario, variant: str | Variant | None = None,
         return result()
     overrides_all = scenario.overrides_of(v)
     units = []
+    unknown = len(problems)  # the experiment's problems do not stop the checks below
     for spec, (src, archive, component) in zip(bases, statics):
         try:
             backend = "fmu" if spec.fmu is not None or spec.isolate is not None else (
@@ -362,7 +369,7 @@ def describe(source: Scenario, variant: str | Variant | None = None,
         placed = place_overrides(spec, overrides_all, variables)
         units.append(UnitDescription(spec.name, placed, src, backend, version, spec.isolate is not None,
                                      variables, deps, archive, component, _typed_start(placed, variables)))
-    if problems:
+    if len(problems) > unknown:
         return result(units, engine)
     problems += system_problems(scenario, v, {u.name: u for u in units})
     if problems:

@@ -36,7 +36,7 @@ Format (every key except ``components`` is optional; ``start_time``, ``stop_time
         label: CMAC with signed distance
         components: {controller: {component: cmac_sd}}   # replaces the unit
         parameter_files: [tuned/cmac_sd.yaml]            # this variant's values
-    tune: ...                       # cosim tune: see cosim.tune.spec
+    tune: ...                       # cosim tune: see cosim.scenario.tune_section
     metrics:                        # NAME: {REDUCER: expression, [from, to, unit, scale, label, group]}
       mse_A: {mean_square: reference.q1_ref - plant.q1, scale: 1e-3, label: mse_A}
       chattering_A: {total_variation_rate: controller.tau1, from: 4.0}
