@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Sequence
+from typing import Sequence
 
 import numpy as np
 
@@ -11,10 +11,17 @@ from cosim.master.experiment import Experiment
 from cosim.master.schedule import Schedule
 from cosim.master.unit import StepError, UnitError
 
-if TYPE_CHECKING:
-    from cosim.master.engines.start import Ended
+__all__ = ["Recording", "Ended", "finish"]
 
-__all__ = ["Recording", "finish"]
+
+class Ended(Exception):
+    """Raised inside the loop when the unit called ``unit`` ended the simulation at ``time``
+    s (FMI 2.0: fmi2Discard with fmi2Terminated); the run ends normally there."""
+
+    def __init__(self, unit: str, time: float) -> None:
+        super().__init__(unit, time)
+        self.unit = unit
+        self.time = time
 
 
 @dataclass(frozen=True, eq=False)

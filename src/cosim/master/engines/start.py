@@ -23,6 +23,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from cosim.master.experiment import Experiment
+from cosim.master.recording import Ended
 from cosim.master.schedule import Link, Schedule
 from cosim.master.unit import Port, StepError, TextPort, Unit, UnitError
 
@@ -58,16 +59,6 @@ class _TextExchange(Port):
             for s, v in zip(self._out_slots, self._text.outputs):
                 self._texts[s] = v
         return code
-
-
-class Ended(Exception):
-    """Raised inside the loop when the unit called ``unit`` ended the simulation at ``time``
-    s (FMI 2.0: fmi2Discard with fmi2Terminated); the run ends normally there."""
-
-    def __init__(self, unit: str, time: float) -> None:
-        super().__init__(unit, time)
-        self.unit = unit
-        self.time = time
 
 
 def initialisation_order(schedule: Schedule, initial_links: Sequence[Link]) -> list[int]:
