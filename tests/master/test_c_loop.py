@@ -216,8 +216,6 @@ def test_the_uncertain_scenario_with_fmi3_fmus_is_bit_identical_on_c_and_python(
         assert np.array_equal(b.recording.values, a.recording.values), b.variant.name
 
 
-@pytest.mark.xfail(strict=True, reason="Fmu3Unit's port fills the unconnected elements of an input "
-                   "array with the declared starts, not the start values set (until the shared FMI base)")
 @pytest.mark.parametrize("engine", ["python", "c"])
 def test_an_unconnected_element_keeps_the_start_value_set_on_it(fmus3, engine):
     """mix.w[2] fed by a connection, w[3] given the start value 7 (declared: 3)."""

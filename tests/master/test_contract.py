@@ -118,15 +118,7 @@ REFUSED = [
 ]
 
 
-def _fmi3_pending(what: str):
-    """KINDS, the FMI 3.0 ones marked as failing: Fmu3Unit does not yet do ``what`` as the
-    FMI 2.0 unit does (issue 19: the shared FMI 2/3 base). Strict, so the mark must go
-    when it does."""
-    mark = pytest.mark.xfail(strict=True, reason=f"FMI 3.0 units: {what} (until the shared FMI base)")
-    return [pytest.param(k, marks=[mark] if k in FMI3_KINDS else []) for k in KINDS]
-
-
-@pytest.mark.parametrize("kind", _fmi3_pending("start values checked by the FMI 2.0 rules and words"))
+@pytest.mark.parametrize("kind", KINDS)
 def test_start_values_refused_with_the_same_words(make, kind):
     unit = make(kind)
     unit.instantiate(0.0, 1.0)
@@ -171,7 +163,7 @@ def test_a_recording_is_bit_identical(make, kind):
     assert rec.completed and np.array_equal(rec.values, ref.values) and np.array_equal(rec.time, ref.time)
 
 
-@pytest.mark.parametrize("kind", _fmi3_pending("any variable recorded, locals included"))
+@pytest.mark.parametrize("kind", KINDS)
 def test_what_each_kind_records(make, kind):
     unit = make(kind)
     assert unit.record_problem("nope") is not None

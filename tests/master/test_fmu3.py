@@ -115,7 +115,7 @@ def test_fmi3_foreign_fmu_mixed_with_an_fmi2_fmu_records_exact_values(stack, tmp
     path.write_text(SCENARIO.format(stack=stack["stack"], gain=gain, enabled=str(enabled).lower()))
     scenario = load_scenario(path)
     (variant,) = scenario.comparison()
-    assert choose_scenario_engine(scenario, variant).name == "python"  # auto skips c
+    assert choose_scenario_engine(scenario, variant).name == "c"  # auto: the c engine steps FMI 3.0 too
     (run,) = run_scenario(scenario)
     rec = run.recording
     assert rec.completed and rec.names == ("stack.y[2,1]", "stack.y[3,2]", "stack.n",
@@ -125,13 +125,12 @@ def test_fmi3_foreign_fmu_mixed_with_an_fmi2_fmu_records_exact_values(stack, tmp
     assert (expected[-1, 0] > 0) == enabled  # the arrays carry something
 
 
-def test_c_engine_refuses_fmi3_and_a_failed_step_is_reported_with_the_fmus_words(stack, tmp_path):
+def test_c_engine_takes_fmi3_and_a_failed_step_is_reported_with_the_fmus_words(stack, tmp_path):
     gain = build_fmu(toys.gain(k=0.5), tmp_path)
     path = tmp_path / "c.yaml"
     path.write_text("engine: c\n" + SCENARIO.format(stack=stack["stack"], gain=gain, enabled="true"))
     scenario = load_scenario(path)
-    with pytest.raises(ScenarioError, match="unit 'stack' is an FMI 3.0 FMU; the c engine steps FMI 2.0"):
-        choose_scenario_engine(scenario, scenario.comparison()[0])
+    assert choose_scenario_engine(scenario, scenario.comparison()[0]).name == "c"
     unit = Fmu3Unit(stack["stack"], "s")
     unit.instantiate(0.0, 1.0)
     unit.set_start({"inc": 1, "gains[2]": 7.0})  # one element: the others are kept

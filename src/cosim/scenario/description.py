@@ -95,9 +95,9 @@ class UnitDescription:
 
     @property
     def records_any_variable(self) -> bool:
-        """Whether the loaded unit reads any variable after each step (an FMI 2.0 FMU in
-        this process), else its outputs only (as the unit classes say)."""
-        return self.backend == "fmu" and not self.isolated and self.fmi_version == "2.0"
+        """Whether the loaded unit reads any variable after each step (an FMU of either
+        version, isolated or not), else its outputs only (as the unit classes say)."""
+        return self.backend == "fmu"
 
     def record_problem(self, name: str) -> str | None:
         """Why ``name`` cannot be recorded at every communication point, or None (the

@@ -79,11 +79,16 @@ class Exchange:
         self.vr = (ctypes.c_uint32 * len(vrs))(*vrs)
         nvr = len(vrs)
         self.args = (unit._slave.component, self.vr, nvr, self.ptr) + ((self.n_values,) if version.counted else ())
-        if direction == "Set" and self.partial:  # unconnected elements of an input array: their starts
-            for name, e in unit._elements.items():
-                if e.value_reference in base and unit.VERSION.types.get(e.fmi_type) is kind:
-                    start = unit.variables[name].start
-                    self.buffer[base[e.value_reference] + e.offset] = 0 if start is None else start
+        if direction == "Set" and self.partial:
+            # Unconnected elements of an input array keep what the FMU holds (a start
+            # value set on them included): ports are bound after initialisation, so read
+            # the arrays once; the declared starts only if the FMU refuses that read.
+            getter = getattr(unit._slave.dll, f"{version.prefix}Get{function}")
+            if getter(*self.args) > 1:
+                for name, e in unit._elements.items():
+                    if e.value_reference in base and unit.VERSION.types.get(e.fmi_type) is kind:
+                        start = unit.variables[name].start
+                        self.buffer[base[e.value_reference] + e.offset] = 0 if start is None else start
 
     def put(self, values: np.ndarray) -> None:
         """Copy the port entries ``values`` (float64, integral where the type is) into the buffer."""
