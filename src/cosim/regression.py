@@ -97,10 +97,10 @@ def baseline_jobs(scenarios: Sequence[Path | str], baselines: Path | str | None 
     """(baseline path, scenario path) pairs to check: the named scenarios' baselines, or
     with none named every baseline in ``baselines`` (default: :func:`default_baseline_dir`)
     with the scenario it names."""
-    from cosim.scenario import load_scenario
+    from cosim.ssp import load_system
 
     if scenarios:
-        return [(baseline_path(s, load_scenario(s).name, baselines), Path(s)) for s in scenarios]
+        return [(baseline_path(s, load_system(s).name, baselines), Path(s)) for s in scenarios]
     bdir = Path(baselines) if baselines else default_baseline_dir()
     files = sorted(bdir.glob("*.json"))
     if not files:
@@ -215,11 +215,12 @@ def check_scenario(baseline: Path | str, scenario_path: Path | str, update: bool
     creating it with :data:`DEFAULT_TOLERANCES` when missing), the problems then being the
     variants that failed. Raises :class:`BaselineError` for a missing or malformed baseline
     (unless updating a missing one)."""
-    from cosim.scenario import load_scenario, run_scenario
+    from cosim.scenario import run_scenario
+    from cosim.ssp import load_system
 
     bpath, spath = Path(baseline), Path(scenario_path)
     doc = None if update and not bpath.exists() else load_baseline(bpath)
-    scenario = load_scenario(spath)
+    scenario = load_system(spath)
     t0 = time.perf_counter()
     runs = run_scenario(scenario)
     wall = time.perf_counter() - t0

@@ -17,10 +17,10 @@ is checked by the loader's rule (:func:`cosim.scenario.timeline.timeline`).
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import Iterable, Mapping
 
+from cosim.assignments import AssignmentError, parse_value, split_assignment
 from cosim.scenario.located import Problem, ScenarioError, Where
 from cosim.scenario.schema import BACKENDS, Override, Scenario, parse_endpoint
 from cosim.scenario.timeline import timeline
@@ -32,24 +32,20 @@ COMMAND_LINE = "command line"
 
 
 def parse_override(text: str) -> Override:
-    """``unit.variable=value`` as an :class:`Override`; raises :class:`ScenarioError`."""
+    """``unit.variable=value`` as an :class:`Override` (the value typed by
+    :func:`cosim.assignments.parse_value`); raises :class:`ScenarioError`."""
     where = Where(COMMAND_LINE, 0, f"--set {text}" if text.isprintable() else f"--set {text!r}")
-    name, eq, value = text.partition("=")
-    target = parse_endpoint(name) if eq else None
+    try:
+        name, value = split_assignment(text, "--set", form="unit.variable=value")
+    except AssignmentError:
+        name, value = "", ""
+    target = parse_endpoint(name) if name else None
     if target is None:
         raise ScenarioError(Problem(where, "expected unit.variable=value"))
-    v = value.strip()
-    if len(v) >= 2 and v[0] == v[-1] and v[0] in "'\"":
-        return Override(target, v[1:-1], where)  # quoted: a text
-    if v.lower() in ("true", "false"):
-        return Override(target, 1.0 if v.lower() == "true" else 0.0, where)
     try:
-        number = float(v)
-    except ValueError:
-        return Override(target, v, where)  # a text: checked against the variable's type at load
-    if not math.isfinite(number):
-        raise ScenarioError(Problem(where, f"the value {v!r} is not finite"))
-    return Override(target, number, where)
+        return Override(target, parse_value(value), where)
+    except AssignmentError as exc:
+        raise ScenarioError(Problem(where, str(exc))) from None
 
 
 def with_overrides(scenario: Scenario, texts: Iterable[str]) -> Scenario:
