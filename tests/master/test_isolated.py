@@ -4,6 +4,7 @@ isolated unit gives the same values as one in this process."""
 
 import subprocess
 import sys
+import tempfile
 import zipfile
 from pathlib import Path
 
@@ -57,9 +58,15 @@ record: [fault.y]
 @pytest.mark.parametrize("mode, what", [(1, "the FMU's process died (SIGSEGV) during exchange"),
                                         (2, "the FMU's process died (SIGABRT) during exchange"),
                                         (3, "no answer within the 1 s timeout (fmi2DoStep); its process was killed")])
-def test_a_crash_or_hang_is_a_failure_with_the_recording_kept(tmp_path, fault_fmu, mode, what):
+def test_a_crash_or_hang_is_a_failure_with_the_recording_kept(tmp_path, fault_fmu, mode, what,
+                                                             monkeypatch):
     path = _scenario(tmp_path, fault_fmu, mode, "{timeout: 1}" if mode == 3 else "true")
+    scratch = tmp_path / "tmp"
+    scratch.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(scratch))
     (run,) = run_scenario(load_scenario(path))
+    # what the killed child extracted went into a folder the parent removed
+    assert not [p.name for p in scratch.iterdir() if p.name.startswith("cosim-isolated-")]
     rec = run.recording
     f = rec.failure
     assert f is not None and (f.unit, f.status) == ("fault", "fmi2Fatal")

@@ -29,7 +29,9 @@ from __future__ import annotations
 
 import multiprocessing
 import pickle
+import shutil
 import signal
+import tempfile
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -70,8 +72,11 @@ def _exchange(unit: Unit, port: Port, inputs, t: float, h: float):
     return code, "", port.outputs.copy(), ""
 
 
-def _serve(conn, path: str, name: str) -> None:
-    """The child: open the FMU, then answer (method, args) messages until "close"."""
+def _serve(conn, path: str, name: str, scratch: str) -> None:
+    """The child: open the FMU, then answer (method, args) messages until "close".
+    Everything it extracts goes into ``scratch``, a folder the parent removes, so a
+    child that crashes or is killed leaves nothing behind."""
+    tempfile.tempdir = scratch
     from cosim.master.units.fmi import open_fmu
 
     try:
@@ -232,7 +237,8 @@ class IsolatedUnit(Unit):
         self._message = ""
         ctx = multiprocessing.get_context("spawn")
         self._conn, child = ctx.Pipe()
-        self._proc = ctx.Process(target=_serve, args=(child, str(path), name), daemon=True)
+        self._scratch = tempfile.mkdtemp(prefix="cosim-isolated-")
+        self._proc = ctx.Process(target=_serve, args=(child, str(path), name, self._scratch), daemon=True)
         self._proc.start()
         child.close()
         got = self._call("__init__", None, startup=True)
@@ -294,6 +300,10 @@ class IsolatedUnit(Unit):
             self._conn.close()
         except OSError:
             pass
+        scratch = getattr(self, "_scratch", None)
+        if scratch is not None and (proc is None or not proc.is_alive()):
+            shutil.rmtree(scratch, ignore_errors=True)
+            self._scratch = None
 
     # -- the Unit interface ----------------------------------------------------------------
     @property
