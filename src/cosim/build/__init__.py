@@ -1,4 +1,4 @@
-"""FMU toolchain: a :class:`~cosim.component.Component` to a standalone FMI 2.0 FMU.
+"""FMU toolchain: a :class:`~cosim.component.Component` to a standalone FMI 2.0 or 3.0 FMU.
 
 ``build_fmu(component, out_dir) -> Path`` is the entry point; ``variable_table`` gives
 the names and value references an FMU of that component will have.

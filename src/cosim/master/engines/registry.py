@@ -9,7 +9,8 @@ point recorded before a failure. Engines differ only in where the loop runs:
 * ``python``: the loop in Python over any units (:mod:`cosim.master.engines.python`);
 * ``fused``: every unit a CasADi component, composed into one step map of the whole
   system, rolled out and compiled (:mod:`cosim.master.engines.fused`);
-* ``c``: a generic C loop over FMI 2.0 Co-Simulation FMUs (:mod:`cosim.master.engines.c_loop`).
+* ``c``: a generic C loop over FMI 2.0 and 3.0 Co-Simulation FMUs, through each unit's
+  :meth:`~cosim.master.unit.Unit.native_fmi` (:mod:`cosim.master.engines.c_loop`).
 
 ``auto`` picks the first of :data:`AUTO_ORDER` that applies. A new way of stepping is
 one :class:`Engine` subclass plus one line in :data:`_REGISTRY`; the scenario schema, the
