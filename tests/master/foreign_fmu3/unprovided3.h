@@ -2,7 +2,8 @@
  * FMU's refuse(instance, message) and returns fmi3Error (the instantiate functions of the
  * other interfaces return NULL). Include after defining refuse() and MODEL (the FMU's name),
  * and after the value functions the FMU does provide: define PROVIDES_INT64 if it provides
- * fmi3Get/SetInt64.
+ * fmi3Get/SetInt64, LACKS_INT32_BOOLEAN if it provides neither fmi3Get/SetInt32 nor
+ * fmi3Get/SetBoolean.
  */
 #define NO(fn, args) fmi3Status fn args { return refuse(instance, #fn ": not provided by " MODEL); }
 #define NOVAL(T, CT)                                                                              \
@@ -15,6 +16,9 @@ NOVAL(Float32, fmi3Float32) NOVAL(Int8, fmi3Int8) NOVAL(UInt8, fmi3UInt8) NOVAL(
 NOVAL(UInt16, fmi3UInt16) NOVAL(UInt32, fmi3UInt32)
 #ifndef PROVIDES_INT64
 NOVAL(Int64, fmi3Int64)
+#endif
+#ifdef LACKS_INT32_BOOLEAN
+NOVAL(Int32, fmi3Int32) NOVAL(Boolean, fmi3Boolean)
 #endif
 NOVAL(UInt64, fmi3UInt64) NOVAL(String, fmi3String)
 NO(fmi3GetBinary, (fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr, size_t sz[], fmi3Binary v[], size_t nv))
