@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cosim.master.unit import value_problem
-from cosim.scenario.description import describe
+from cosim.scenario.description import SystemDescription, describe
 from cosim.scenario.located import Problem, ScenarioError
 from cosim.scenario.schema import Scenario
 from cosim.sweep.spec import SweepSpec
@@ -74,11 +74,13 @@ def sweep_variants(scenario: Scenario, spec: SweepSpec) -> tuple[str, ...]:
     return spec.variants or names
 
 
-def nominal_values(scenario: Scenario, variant: str, spec: SweepSpec) -> dict[str, float]:
+def nominal_values(scenario: Scenario, variant: str, spec: SweepSpec,
+                   described: SystemDescription | None = None) -> dict[str, float]:
     """Each swept parameter's value in ``variant`` without the sweep (the file's value or
     the unit's default), after checking that it is a parameter of that unit, that no
-    initial link overwrites it and that every band's signals are recorded."""
-    d = describe(scenario, variant).check()
+    initial link overwrites it and that every band's signals are recorded. ``described``:
+    the variant's checked description, when the caller has it."""
+    d = described if described is not None else describe(scenario, variant).check()
     initial = {str(link.target) for link in d.initial_links}
     out = {}
     for p in spec.parameters:
@@ -109,9 +111,8 @@ def nominal_values(scenario: Scenario, variant: str, spec: SweepSpec) -> dict[st
     return out
 
 
-def _check_values(scenario: Scenario, variant: str, spec: SweepSpec, runs: list[Run]) -> None:
+def _check_values(d: SystemDescription, variant: str, spec: SweepSpec, runs: list[Run]) -> None:
     """Every drawn value fits its parameter (type, range), as a ``--set`` of it must."""
-    d = describe(scenario, variant)
     where = {p.name: p.where for p in spec.parameters}
     for r in runs:
         for name, value in r.values:
@@ -130,7 +131,8 @@ def design(scenario: Scenario, spec: SweepSpec) -> list[Run]:
     points = list(itertools.product(*(p.distribution.values for p in grids)))
     runs = []
     for variant in variants:
-        nominal = nominal_values(scenario, variant, spec)
+        described = describe(scenario, variant).check()
+        nominal = nominal_values(scenario, variant, spec, described)
         first = len(runs)
         drawn = {p.name: p.distribution.draw(U[:, j], nominal[p.name]) for j, p in enumerate(random)}
         for g, point in enumerate(points):
@@ -139,5 +141,5 @@ def design(scenario: Scenario, spec: SweepSpec) -> list[Run]:
                 by_name = {**fixed, **{n: float(col[s]) for n, col in drawn.items()}}
                 values = tuple((p.name, float(by_name[p.name])) for p in spec.parameters)
                 runs.append(Run(run_id(spec.fingerprint, variant, values), variant, g * samples + s, values))
-        _check_values(scenario, variant, spec, runs[first:])
+        _check_values(described, variant, spec, runs[first:])
     return runs
