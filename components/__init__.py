@@ -30,6 +30,7 @@ CATALOG: tuple[str, ...] = (
     "srv02",
     "voltage",
     "encoder",
+    "excitation",
 )
 
 
