@@ -2,6 +2,9 @@
 
 Each model package defines ``component(**options) -> cosim.component.Component``.
 ``CATALOG`` names them for ``cosim build`` and scenario files; :func:`load` imports one.
+``FILE_OPTIONS`` names the options that are paths to data files (relative to the
+scenario file that gives them; a cached component is keyed by the files' content);
+``STANDALONE`` the components built without any option (what ``cosim build`` builds).
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from pathlib import Path
 
 from cosim.errors import CosimError
 
-__all__ = ["CATALOG", "load", "UnknownComponentError"]
+__all__ = ["CATALOG", "FILE_OPTIONS", "STANDALONE", "load", "UnknownComponentError"]
 
 # name -> module under cosim.components (kept in build order: plant first).
 CATALOG: tuple[str, ...] = (
@@ -30,7 +33,12 @@ CATALOG: tuple[str, ...] = (
     "srv02",
     "voltage",
     "encoder",
+    "table",
 )
+
+# name -> its options that name data files (the component needs them: no default)
+FILE_OPTIONS: dict[str, tuple[str, ...]] = {"table": ("file",)}
+STANDALONE: tuple[str, ...] = tuple(n for n in CATALOG if n not in FILE_OPTIONS)
 
 
 class UnknownComponentError(CosimError, KeyError):
@@ -54,7 +62,25 @@ def load(name: str, **options):
         key = json.dumps(options, sort_keys=True)
     except (TypeError, ValueError):  # options that are not plain data: build afresh
         return _build(name, options)
-    return _cached(name, key)
+    content = _content_key(name, options)
+    if content is None:
+        return _build(name, options)  # a file that cannot be read: the build says why
+    return _cached(name, key, content)
+
+
+def _content_key(name: str, options: dict) -> str | None:
+    """A hash of the data files the options name (by path alone, a cached component would
+    go stale when its file changes); None when one cannot be read."""
+    digest = hashlib.sha256()
+    for key in FILE_OPTIONS.get(name, ()):
+        path = options.get(key)
+        if path is None:
+            continue
+        try:
+            digest.update(key.encode() + b"\0" + hashlib.sha256(Path(path).read_bytes()).digest())
+        except (OSError, TypeError, ValueError):
+            return None
+    return digest.hexdigest()
 
 
 def _build(name: str, options: dict):
@@ -80,13 +106,13 @@ def _source_key() -> str:
 
 
 @functools.lru_cache(maxsize=64)
-def _cached(name: str, options_json: str):
+def _cached(name: str, options_json: str, content: str = ""):
     """Built once per process, and kept between processes as a pickle in the user cache
     (``~/.cache/cosim/components``), keyed by the sources and the options: deriving the
     plant costs 0.4 s, loading its pickle 5 ms."""
     from cosim.cache import cache_dir
 
-    key = hashlib.sha256(f"{_source_key()}\0{name}\0{options_json}".encode()).hexdigest()[:24]
+    key = hashlib.sha256(f"{_source_key()}\0{name}\0{options_json}\0{content}".encode()).hexdigest()[:24]
     path = cache_dir("components") / f"{name}-{key}.pickle"
     try:
         return pickle.loads(path.read_bytes())

@@ -29,6 +29,7 @@ from cosim.errors import CosimError
 __all__ = [
     "Variable",
     "Component",
+    "ComponentData",
     "substep_count",
     "substep_times",
     "all_finite",
@@ -87,6 +88,28 @@ def all_finite(v):
 
 
 @dataclass(frozen=True)
+class ComponentData:
+    """A block of doubles a component carries as data (a log's samples), not as code.
+
+    ``functions`` are the component's ``initial_state``, ``step``, ``output`` and
+    ``status`` (and ``derivative``) taking ``p = [parameters; values]``; the component's
+    own functions are the same with ``values`` built in (in-process, fused engine). Its
+    FMU loads ``values`` from ``resources/RESOURCE`` at instantiation and evaluates
+    ``functions``, so the generated C holds no data."""
+
+    resource: str
+    values: tuple[float, ...]
+    functions: tuple[tuple[str, ca.Function], ...]
+
+    @property
+    def n(self) -> int:
+        return len(self.values)
+
+    def function(self, slot: str) -> ca.Function | None:
+        return dict(self.functions).get(slot)
+
+
+@dataclass(frozen=True)
 class Component:
     """A component defined by CasADi functions; see the module docstring for signatures.
 
@@ -111,6 +134,7 @@ class Component:
     max_step: float
     derivative: ca.Function | None = None
     sample_period: float | None = None
+    data: ComponentData | None = None
 
     def __post_init__(self) -> None:
         problems = self.problems()
@@ -176,4 +200,25 @@ class Component:
                 )
         if not self.max_step > 0:
             out.append(f"max_step must be positive, got {self.max_step!r}")
+        if self.data is not None:
+            out.extend(self._data_problems(expect))
+        return out
+
+    def _data_problems(self, expect) -> list[str]:
+        d, out = self.data, []
+        if not (d.resource and all(ch.isalnum() or ch in "._-" for ch in d.resource)):
+            out.append(f"data resource must be a plain file name, got {d.resource!r}")
+        full = self.np + d.n
+        for fname, (ins, outs) in expect.items():
+            f = d.function(fname)
+            if f is None:
+                out.append(f"data has no {fname} function")
+                continue
+            at = 0 if fname == "initial_state" else 3  # where p is in the signature
+            ins = [full if k == at else n for k, n in enumerate(ins)]
+            got_in = [f.numel_in(i) for i in range(f.n_in())]
+            got_out = [f.numel_out(i) for i in range(f.n_out())]
+            if got_in != ins or got_out != outs:
+                out.append(f"data {fname} has input sizes {got_in} and output sizes {got_out}, "
+                           f"expected {ins} and {outs}")
         return out

@@ -28,7 +28,7 @@ pytestmark = pytest.mark.needs_cc
 
 HERE = Path(__file__).resolve().parent
 FOREIGN = HERE.parent / "master" / "foreign_fmu"
-NAMES = (*components.CATALOG, "tally")
+NAMES = (*components.STANDALONE, "tally")
 
 
 class Server:
@@ -62,7 +62,7 @@ def fmus(tmp_path_factory):
     import fmpy
 
     out = tmp_path_factory.mktemp("seq")
-    paths = {n: build_fmu(components.load(n), out) for n in components.CATALOG}
+    paths = {n: build_fmu(components.load(n), out) for n in components.STANDALONE}
     so = out / "tally.so"
     subprocess.run([find_c_compiler(), "-std=c99", "-O2", "-fPIC", "-shared",
                     f"-I{Path(fmpy.__file__).parent / 'c-code'}", str(FOREIGN / "tally.c"), "-o", str(so)],
@@ -143,7 +143,7 @@ def test_any_call_order_never_crashes_and_every_refusal_is_logged(fmus, name, da
         assert v != ["non-finite"], "a NaN or infinity reached fmi2GetReal"
 
 
-@pytest.mark.parametrize("name", [n for n in components.CATALOG if n not in ("reference",)])
+@pytest.mark.parametrize("name", [n for n in components.STANDALONE if n not in ("reference",)])
 @settings(max_examples=max(2, settings().max_examples // 8))
 @given(data=st.data())
 def test_a_valid_sequence_reads_what_the_in_process_backend_computes(fmus, name, data):

@@ -18,6 +18,8 @@ def test_build_catalog_then_one_name(tmp_path, capsys):
     for name in CATALOG:
         if name in built:
             assert f"built {tmp_path / name}.fmu" in out
+        elif name == "table":  # needs its log: built by name with --option file=PATH
+            assert "skip table: needs option file (cosim build table --option file=PATH)" in out
         else:
             assert f"skip {name}: package cosim.components.{name} does not exist yet" in out
     for path in tmp_path.glob("*.fmu"):

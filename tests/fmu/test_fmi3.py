@@ -22,7 +22,7 @@ from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Model, FMU3Slave, fmi3Float64, fmi3ValueReference
 from fmpy.validation import validate_fmu
 
-from cosim.components import CATALOG, load
+from cosim.components import STANDALONE as CATALOG, load  # table needs a file: test_table_fmu.py
 from cosim.build import build_fmu
 from cosim.build.variables import fmi3_table, variable_table
 

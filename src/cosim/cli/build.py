@@ -5,8 +5,10 @@
 cross-compiled with MinGW-w64; see :mod:`cosim.build.builder`); the default is this one.
 
 Without names, every component of ``cosim.components.CATALOG`` whose package exists is
-built (the others are reported as skipped); a component that exists and fails to build
-is an error. Unchanged FMUs (same guid) are not rebuilt.
+built (the others are reported as skipped), but those that need a data file
+(``FILE_OPTIONS``: ``table``), which are built by name with ``--option file=PATH``; a
+component that exists and fails to build is an error. Unchanged FMUs (same guid) are not
+rebuilt.
 """
 
 from __future__ import annotations
@@ -41,6 +43,9 @@ def register(subparsers) -> None:
                              "x86_64-w64-mingw32-gcc or $CC_WIN64)")
     parser.add_argument("--fmi", default="2", metavar="2|3|2,3",
                         help="FMI versions to build, comma-separated (default: 2)")
+    parser.add_argument("--option", action="append", default=[], metavar="KEY=VALUE",
+                        help="an option of the named components (repeatable), e.g. "
+                             "`cosim build table --option file=log.csv --option outside=error`")
     parser.set_defaults(func=run)
 
 
@@ -65,8 +70,20 @@ def _exists(name: str) -> bool:
         return False
 
 
+def _options(items) -> dict:
+    """``--option KEY=VALUE`` items: values typed as in ``--set`` (numbers, true/false,
+    text); a later key wins."""
+    from cosim.assignments import parse_value, split_assignment
+
+    out = {}
+    for item in items:
+        key, text = split_assignment(item, "--option", "KEY=VALUE")
+        out[key] = parse_value(text, f"--option {key}")
+    return out
+
+
 def run(args) -> int:
-    from cosim.components import CATALOG, load
+    from cosim.components import CATALOG, FILE_OPTIONS, load
     from cosim.build import build_fmu, default_fmu_dir
     from cosim.build.builder import FmuBuildError, fmu_path, resolve_platforms
     from cosim.build.zipped import read_guid
@@ -76,10 +93,17 @@ def run(args) -> int:
     platforms = resolve_platforms(
         [p.strip() for p in args.platform.split(",")] if args.platform else None)
     names = list(args.names) or list(CATALOG)
+    options = _options(args.option)
+    if options and not args.names:
+        raise FmuBuildError("--option applies to the components named; name them")
     for name in names:
         if name not in CATALOG:
             load(name)  # raises UnknownComponentError naming the catalog
     for name in names:
+        if not args.names and name in FILE_OPTIONS:
+            print(f"skip {name}: needs option {', '.join(FILE_OPTIONS[name])} "
+                  f"(cosim build {name} --option {FILE_OPTIONS[name][0]}=PATH)")
+            continue
         if not _exists(name):
             if args.names:
                 raise FmuBuildError(f"component {name!r}: package cosim.components.{name} "
@@ -89,7 +113,7 @@ def run(args) -> int:
         for version in versions:
             start = time.perf_counter()
             try:
-                component = load(name)
+                component = load(name, **options)
                 before = read_guid(fmu_path(out_dir, name, version))
                 built = build_fmu(component, out_dir, force=args.force, platforms=platforms,
                                   fmi_version=version)

@@ -14,7 +14,8 @@ Format (every key except ``components`` is optional; ``start_time``, ``stop_time
     components:
       plant:
         component: fivebar          # catalog name, or "package.module:function"
-        options: {mode: 1}          # component(**options)
+        options: {mode: 1}          # component(**options); a data file (table's
+                                    # file) is relative to this file
         parameters: {q1_0: 1.2}     # set before initialisation (true/false: 1/0)
         inputs: {tau_d1: 0.0}       # constant value; such an input needs no connection
         start: {x: 2.0}             # start value of any variable FMI 2.0 lets an importer
@@ -201,7 +202,7 @@ def _unit(r: NodeReader, name: str, knode: yaml.Node, node: yaml.Node, key: str,
     if "options" in m and component is not None:
         opts = r.mapping(m["options"][1], f"{key}.options")
         if opts is not None:
-            options = tuple((k, r.value(v)) for k, (_, v) in opts.items())
+            options = tuple((k, _file_option(component, k, r.value(v), base)) for k, (_, v) in opts.items())
             wheres.append(("options", r.where(m["options"][0], f"{key}.options")))
     if "backend" in m and component is not None:
         backend = r.string(m["backend"][1], f"{key}.backend", BACKENDS)
@@ -215,6 +216,16 @@ def _unit(r: NodeReader, name: str, knode: yaml.Node, node: yaml.Node, key: str,
         name, component, fmu, options, params, inputs, backend, r.where(knode, key), tuple(wheres),
         start=start, isolate=isolate,
     )
+
+
+def _file_option(component: str | None, key: str, value, base: Path):
+    """``value`` of option ``key``, a data file's path relative to the scenario file made
+    absolute (the options ``cosim.components.FILE_OPTIONS`` names)."""
+    from cosim.components import FILE_OPTIONS
+
+    if isinstance(value, str) and value and key in FILE_OPTIONS.get(component or "", ()):
+        return str((base / value).resolve())
+    return value
 
 
 def _isolate(r: NodeReader, node: yaml.Node, key: str) -> float | None:

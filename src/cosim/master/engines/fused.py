@@ -312,9 +312,12 @@ class FusedSystem:
         Returns one :class:`Recording` per run, each stopping at its own first failing
         step. A run whose initialisation fails raises ``init_failure(b)`` (default: a
         :class:`UnitError` naming the unit)."""
-        P = np.asarray(P, dtype=float).reshape(len(self.parameters), -1)
-        B = P.shape[1]
-        UC = np.broadcast_to(np.asarray(UC, dtype=float).reshape(len(self.inputs), -1),
+        P = np.asarray(P, dtype=float)
+        # B from the columns given: with no parameters at all, -1 in a reshape is undefined
+        B = P.shape[1] if P.ndim == 2 else P.size // max(1, len(self.parameters))
+        P = P.reshape(len(self.parameters), B)
+        UC = np.asarray(UC, dtype=float)
+        UC = np.broadcast_to(UC.reshape(len(self.inputs), UC.shape[1] if UC.ndim == 2 else -1 if UC.size else 1),
                              (len(self.inputs), B)).copy()
         fns = self.functions()
         init, chunk, one = (fns[k] for k in ("fused_init", f"fused_chunk{CHUNK}", "fused_chunk1"))
