@@ -37,6 +37,7 @@ Format (every key except ``components`` is optional; ``start_time``, ``stop_time
         components: {controller: {component: cmac_sd}}   # replaces the unit
         parameter_files: [tuned/cmac_sd.yaml]            # this variant's values
     tune: ...                       # cosim tune: see cosim.scenario.tune_section
+    fit: ...                        # cosim fit: see cosim.scenario.fit_section
     metrics:                        # NAME: {REDUCER: expression, [from, to, unit, scale, label, group]}
       mse_A: {mean_square: reference.q1_ref - plant.q1, scale: 1e-3, label: mse_A}
       chattering_A: {total_variation_rate: controller.tau1, from: 4.0}
@@ -70,6 +71,7 @@ from cosim.master.schedule import ALGORITHMS, Endpoint, Link
 from cosim.scenario.located import NodeReader, Problem, ScenarioError, compose_file
 from cosim.scenario.parameter_files import read_parameter_file
 from cosim.scenario.timeline import timeline_problem
+from cosim.scenario.fit_section import parse_fit
 from cosim.scenario.tune_section import parse_tune
 from cosim.signals.expressions import ExpressionError, parse_expression
 from cosim.signals.reducers import REDUCERS
@@ -106,6 +108,7 @@ _TOP = (
     "metrics",
     "figures",
     "tune",
+    "fit",
     "parameter_files",
     "sweep",  # read by cosim.sweep.spec; a scenario run ignores it
 )
@@ -467,6 +470,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
             metrics = MetricsSpec(metrics.metrics + (MetricSpec(
                 "objective", "sum", None, unit="", label="tune objective", group="tune",
                 where=tune.where, terms=tune.objective),))
+    fit = parse_fit(r, m["fit"][1], base) if "fit" in m else None
     files = _parameter_files(r, m["parameter_files"][1], "parameter_files", base) if "parameter_files" in m else ()
     if None not in (start, stop, step) and (why := timeline_problem(start, stop, step)):
         key = why[0]
@@ -479,7 +483,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
         path, name, description, start, stop, step, algorithm, backend, units,
         connections, initial, record, variants, metrics, where, cwhere, engine,
         r.where(m["engine"][0], "engine") if "engine" in m else where, (), figures, tune,
-        files,
+        files, fit,
     )
     return scenario, r.problems
 

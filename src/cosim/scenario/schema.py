@@ -32,6 +32,9 @@ __all__ = [
     "TuneConstraint",
     "TuneCase",
     "TuneSpec",
+    "FitSignal",
+    "FitExperiment",
+    "FitSpec",
     "Scenario",
 ]
 
@@ -251,6 +254,65 @@ class TuneSpec:
 
 
 @dataclass(frozen=True)
+class FitSignal:
+    """A recorded ``signal`` compared with the log's ``column``: residual
+    (simulated - measured) / ``noise`` (the measurement's standard deviation, in the
+    signal's unit)."""
+
+    signal: str
+    column: str
+    noise: float = 1.0
+    where: Where = field(default=_NOWHERE, compare=False)
+
+
+@dataclass(frozen=True)
+class FitExperiment:
+    """One experiment of a ``fit:`` section: ``scenario`` (None: the file holding the
+    section) and ``variant`` run against the log ``log`` (time column ``time``);
+    ``drive`` (input ``unit.name`` <- column) replaces those inputs by the log,
+    ``compare`` the residuals; the window ``start``..``stop`` (s, None: unbounded);
+    ``initial`` free parameters of this experiment alone; ``validation``: held out."""
+
+    name: str
+    log: Path
+    scenario: Path | None = None
+    variant: str | None = None
+    time: str = "time"
+    drive: tuple[tuple[str, str], ...] = ()
+    compare: tuple[FitSignal, ...] = ()
+    start: float | None = None
+    stop: float | None = None
+    initial: tuple[TuneParameter, ...] = ()
+    validation: bool = False
+    where: Where = field(default=_NOWHERE, compare=False)
+
+
+@dataclass(frozen=True)
+class FitSpec:
+    """The ``fit:`` section (:mod:`cosim.scenario.fit_section`): free ``parameters``
+    shared by every experiment, least-squares options and identifiability bounds."""
+
+    parameters: tuple[TuneParameter, ...]
+    experiments: tuple[FitExperiment, ...]
+    loss: str = "linear"
+    f_scale: float = 1.0
+    starts: int = 1
+    seed: int = 0
+    max_evaluations: int = 100
+    max_relative_std_error: float = 0.5
+    max_correlation: float = 0.99
+    where: Where = field(default=_NOWHERE, compare=False)
+
+    @property
+    def fitted(self) -> tuple[FitExperiment, ...]:
+        return tuple(e for e in self.experiments if not e.validation)
+
+    @property
+    def held_out(self) -> tuple[FitExperiment, ...]:
+        return tuple(e for e in self.experiments if e.validation)
+
+
+@dataclass(frozen=True)
 class Scenario:
     """A validated scenario file (structure only; variables are checked on assembly)."""
 
@@ -276,6 +338,7 @@ class Scenario:
     figures: tuple[FigureSpec, ...] | None = None  # None: a figure per unit of what is recorded
     tune: TuneSpec | None = None
     parameter_overrides: tuple[Override, ...] = ()  # from the scenario's parameter_files
+    fit: FitSpec | None = None
 
     def variant_names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.comparison())

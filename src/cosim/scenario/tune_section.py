@@ -28,7 +28,7 @@ import yaml
 from cosim.scenario.located import NodeReader
 from cosim.scenario.schema import TuneCase, TuneConstraint, TuneParameter, TuneSpec, parse_endpoint
 
-__all__ = ["parse_tune", "COMBINE", "unit_parameter_name"]
+__all__ = ["parse_tune", "COMBINE", "unit_parameter_name", "parse_free_parameter"]
 
 COMBINE = ("sum", "worst")
 _KEYS = ("objective", "constraints", "cases", "combine", "evaluations", "starts", "seed", "parameters")
@@ -52,7 +52,9 @@ def unit_parameter_name(r: NodeReader, knode, key: str, name: str) -> bool:
     return True
 
 
-def _parameter(r: NodeReader, knode, vnode, key: str, name: str) -> TuneParameter | None:
+def parse_free_parameter(r: NodeReader, knode, vnode, key: str, name: str) -> TuneParameter | None:
+    """A free parameter ``{bounds: [lo, hi]} | {relative: r}`` with optional ``log``
+    (shared by ``tune:`` and ``fit:``); None with a problem filed when it is refused."""
     m = r.mapping(vnode, key, ("bounds", "relative", "log"))
     if m is None:
         return None
@@ -137,7 +139,7 @@ def parse_tune(r: NodeReader, node: yaml.Node, metric_names: tuple[str, ...]) ->
         for pname, (pk, pv) in (r.mapping(vn, f"tune.parameters.{variant}") or {}).items():
             key = f"tune.parameters.{variant}.{pname}"
             if unit_parameter_name(r, pk, key, pname):
-                p = _parameter(r, pk, pv, key, pname)
+                p = parse_free_parameter(r, pk, pv, key, pname)
                 if p is not None:
                     plist.append(p)
         params.append((variant, tuple(plist)))

@@ -1,0 +1,82 @@
+"""A small system with a known truth, for the fit tests and the fit benchmark.
+
+``oscillator``: a mass-spring-damper, RK4 over substeps of at most 1 ms::
+
+    m x'' = F - c x' - k x      x(0) = x0, x'(0) = v0     (m, N.s/m, N/m, m)
+
+``forcing``: F(t) = a b (sin(w1 t) + 0.5 sin(w2 t)) N, no state. ``a`` and ``b`` enter only
+as their product: fitted together they are unidentifiable, on purpose.
+
+Importable from any test below tests/ and from bench/ (``component: toy_fit_system:oscillator``).
+"""
+
+import casadi as ca
+
+from cosim.component import Component, Variable, all_finite
+
+__all__ = ["oscillator", "forcing", "TOY_SCENARIO"]
+
+
+def oscillator(**options) -> Component:
+    if options:
+        raise TypeError(f"oscillator takes no options, got {sorted(options)}")
+    t, h = ca.SX.sym("t"), ca.SX.sym("h")
+    x, u, p = ca.SX.sym("x", 2), ca.SX.sym("u", 1), ca.SX.sym("p", 5)
+    m, c, k = p[0], p[1], p[2]
+
+    def rhs(z):
+        return ca.vertcat(z[1], (u[0] - c * z[1] - k * z[0]) / m)
+
+    k1 = rhs(x)
+    k2 = rhs(x + h / 2 * k1)
+    k3 = rhs(x + h / 2 * k2)
+    k4 = rhs(x + h * k3)
+    xn = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    args = ["t", "x", "u", "p"]
+    return Component(
+        name="oscillator", description="mass-spring-damper",
+        inputs=(Variable("F", 0.0, "N"),),
+        outputs=(Variable("x", 0.0, "m"), Variable("v", 0.0, "m/s")),
+        parameters=(Variable("m", 1.0, "kg"), Variable("c", 0.8, "N.s/m"), Variable("k", 40.0, "N/m"),
+                    Variable("x0", 0.0, "m"), Variable("v0", 0.0, "m/s")),
+        states=(Variable("x", 0.0, "m"), Variable("v", 0.0, "m/s")),
+        initial_state=ca.Function("osc_x0", [p], [ca.vertcat(p[3], p[4])], ["p"], ["x0"]),
+        step=ca.Function("osc_step", [t, x, u, p, h], [xn], args + ["h"], ["x_next"]),
+        output=ca.Function("osc_output", [t, x, u, p], [x], args, ["y"]),
+        status=ca.Function("osc_status", [t, x, u, p], [ca.if_else(all_finite(x), 0, 1)], args, ["code"]),
+        status_messages=("non-finite state",), max_step=1e-3)
+
+
+def forcing(**options) -> Component:
+    if options:
+        raise TypeError(f"forcing takes no options, got {sorted(options)}")
+    t, h = ca.SX.sym("t"), ca.SX.sym("h")
+    x, u, p = ca.SX.sym("x", 0), ca.SX.sym("u", 0), ca.SX.sym("p", 4)
+    F = p[0] * p[1] * (ca.sin(p[2] * t) + 0.5 * ca.sin(p[3] * t))
+    args = ["t", "x", "u", "p"]
+    return Component(
+        name="forcing", description="two sines",
+        inputs=(), outputs=(Variable("F", 0.0, "N"),),
+        parameters=(Variable("a", 1.0), Variable("b", 1.0), Variable("w1", 5.0, "rad/s"),
+                    Variable("w2", 13.0, "rad/s")),
+        states=(),
+        initial_state=ca.Function("forcing_x0", [p], [ca.SX(0, 1)], ["p"], ["x0"]),
+        step=ca.Function("forcing_step", [t, x, u, p, h], [x], args + ["h"], ["x_next"]),
+        output=ca.Function("forcing_output", [t, x, u, p], [F], args, ["y"]),
+        status=ca.Function("forcing_status", [t, x, u, p], [ca.SX(0)], args, ["code"]),
+        status_messages=(), max_step=1.0)
+
+
+#: the system as a scenario file (no fit: section; tests append one)
+TOY_SCENARIO = """\
+name: toy
+start_time: 0.0
+stop_time: {stop}
+step_size: {step}
+engine: fused
+components:
+  forcing: {{component: "toy_fit_system:forcing"}}
+  plant: {{component: "toy_fit_system:oscillator", parameters: {{x0: 0.05}}}}
+connections: [forcing.F -> plant.F]
+record: [plant.x, plant.v, forcing.F]
+"""
