@@ -47,6 +47,7 @@ LAYERS: tuple[tuple[int, str, tuple[str, ...]], ...] = (
     (10, "report", ("cosim.report",)),
     (11, "sweep", ("cosim.sweep",)),
     (11, "tune", ("cosim.tune",)),
+    (11, "fit", ("cosim.fit",)),
     (11, "ssp", ("cosim.ssp",)),
     (11, "regression", ("cosim.regression",)),
     (12, "analysis", ("cosim.analysis",)),

@@ -25,6 +25,7 @@ SUBCOMMANDS = (
     "cosim.cli.linearize",
     "cosim.cli.ssp",
     "cosim.cli.tune",
+    "cosim.cli.fit",
     "cosim.cli.sweep",
 )
 
