@@ -14,7 +14,7 @@ import casadi as ca
 
 from cosim.component import Component, Variable, all_finite
 
-__all__ = ["oscillator", "forcing", "TOY_SCENARIO"]
+__all__ = ["oscillator", "forcing", "TOY_SCENARIO", "TRUTH", "FIT_SECTION", "write_toy_log", "toy_fit_folder"]
 
 
 def oscillator(**options) -> Component:
@@ -80,3 +80,69 @@ components:
 connections: [forcing.F -> plant.F]
 record: [plant.x, plant.v, forcing.F]
 """
+
+
+def write_toy_log(folder, name, truth, *, noise, seed, stop=3.0, step=0.001, nan_rows=()):
+    """Run the toy system at ``truth`` (``unit.parameter`` -> value) and write
+    ``folder/NAME.csv`` (time, x, v, F) with Gaussian noise of std ``noise`` (m, m/s) on x and
+    v drawn from ``seed``; ``nan_rows`` blanks x there. Returns the noiseless recording."""
+    from pathlib import Path
+
+    import numpy as np
+
+    from cosim.scenario import load_scenario
+    from cosim.scenario.batch import fused_variant
+
+    folder = Path(folder)
+    base = folder / f"{name}_truth.yaml"
+    base.write_text(TOY_SCENARIO.format(stop=stop, step=step))
+    s = load_scenario(base)
+    rec = fused_variant(s, s.variant_names()[0]).run_batch([dict(truth)])[0]
+    rng = np.random.default_rng(seed)
+    x = rec.column("plant.x") + noise * rng.standard_normal(rec.time.size)
+    v = rec.column("plant.v") + noise * rng.standard_normal(rec.time.size)
+    x[list(nan_rows)] = np.nan
+    np.savetxt(folder / f"{name}.csv", np.column_stack([rec.time, x, v, rec.column("forcing.F")]),
+               delimiter=",", header="time,x,v,F", comments="", fmt="%.17g")
+    return rec
+
+
+TRUTH = {"plant.c": 1.1, "plant.k": 35.0}
+
+FIT_SECTION = """
+fit:
+  parameters:
+    plant.c: {bounds: [0.1, 10], log: true}
+    plant.k: {relative: 3, log: true}
+  experiments:
+    sines:
+      log: sines.csv
+      compare:
+        plant.x: {column: x, noise: 1.0e-3}
+        plant.v: {column: v, noise: 1.0e-3}
+      estimate_initial: {plant.x0: {bounds: [-0.2, 0.2]}}
+    check:
+      scenario: check.yaml
+      log: check.csv
+      compare: {plant.x: {column: x, noise: 1.0e-3}}
+      validation: true
+  starts: 2
+  seed: 0
+"""
+
+
+def toy_fit_folder(folder, *, seed=0, section=FIT_SECTION, stop=3.0):
+    """``folder/fit.yaml`` (the toy system with ``section``), its logs ``sines.csv`` (truth
+    :data:`TRUTH` and x0 = 0.06) and ``check.csv`` (a held-out experiment on ``check.yaml``:
+    forcing w1 = 7 rad/s), noise 1e-3 from ``seed``. Returns the path of fit.yaml."""
+    from pathlib import Path
+
+    folder = Path(folder)
+    write_toy_log(folder, "sines", {**TRUTH, "plant.x0": 0.06}, noise=1e-3, seed=seed, stop=stop)
+    check = TOY_SCENARIO.format(stop=stop, step=0.001).replace(
+        '{component: "toy_fit_system:forcing"}', '{component: "toy_fit_system:forcing", parameters: {w1: 7.0}}')
+    (folder / "check.yaml").write_text(check)
+    write_toy_log(folder, "check", {**TRUTH, "forcing.w1": 7.0}, noise=1e-3, seed=seed + 1000, stop=stop)
+    path = folder / "fit.yaml"
+    path.write_text(TOY_SCENARIO.format(stop=stop, step=0.001) + section)
+    return path
