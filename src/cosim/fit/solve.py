@@ -6,7 +6,7 @@ several starts, then the Gauss-Newton covariance and what the data cannot identi
   with the compiled residuals and their exact Jacobian, from the nominal point and then
   from points drawn uniformly in the bounds of z (log-uniform for log parameters) with the
   section's seed; each start may use ``max_evaluations`` residual evaluations. A point
-  whose run fails (a unit status other than 0, or non-finite residuals) gets residuals of
+  whose run fails (a unit status other than 0, or residuals that are not finite or above it) gets residuals of
   :data:`FAILED_RESIDUAL` each and a zero Jacobian, so the trust region shrinks back; the
   start's record counts such points.
 * :func:`covariance`: ``cov_z = s^2 (J^T J)^-1`` with ``s^2 = sum r^2 / (N - n_p)`` at the
@@ -31,8 +31,9 @@ from cosim.fit.problem import FitProblem
 
 __all__ = ["FitResult", "fit", "covariance", "identifiability", "FAILED_RESIDUAL", "Evaluator"]
 
-#: each residual of a point whose run failed
-FAILED_RESIDUAL = 1e6
+#: each residual of a point whose run failed; a residual this large also counts as a
+#: failure (a diverging run: its squares would overflow inside scipy)
+FAILED_RESIDUAL = 1e100
 
 
 class Evaluator:
@@ -51,7 +52,7 @@ class Evaluator:
 
     def _check(self, r, failed) -> tuple[np.ndarray, bool]:
         r = np.asarray(r, dtype=float).ravel()
-        ok = not np.asarray(failed).any() and bool(np.all(np.isfinite(r)))
+        ok = not np.asarray(failed).any() and bool(np.all(np.abs(r) < FAILED_RESIDUAL))
         if not ok:
             self.failed += 1
             return np.full(self.n, FAILED_RESIDUAL), False
@@ -84,7 +85,7 @@ class Evaluator:
         """``(r, J, ok)`` at ``z`` (not counted)."""
         r, J, failed = self._j(z)
         r = np.asarray(r, dtype=float).ravel()
-        ok = not np.asarray(failed).any() and bool(np.all(np.isfinite(r)))
+        ok = not np.asarray(failed).any() and bool(np.all(np.abs(r) < FAILED_RESIDUAL))
         return r, np.asarray(J, dtype=float).reshape(self.n, len(z)), ok
 
 
@@ -192,7 +193,10 @@ def fit(problem: FitProblem, starts: int | None = None, max_evaluations: int | N
         message = str(res.message)
         if res.status <= 0:
             message = f"did not converge: {message}"
-        if ev.failed:
+        if not np.isfinite(ev.best[0]):
+            message = (f"no point tried runs: the start's run fails ({ev.failed} evaluations given residuals "
+                       f"of {FAILED_RESIDUAL:g})")
+        elif ev.failed:
             message += f" ({ev.failed} evaluations hit a failing run and were given residuals of {FAILED_RESIDUAL:g})"
         records.append({"start": dict(zip(problem.names, problem.p_of(z_start).tolist())),
                         "cost": ev.best[0], "residual_evaluations": ev.nfev, "jacobian_evaluations": ev.njev,
