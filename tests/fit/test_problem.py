@@ -85,3 +85,20 @@ def test_problems_name_file_line_and_key(toy_path, tmp_path, old, new, message):
         path.unlink()
     assert "\n" not in str(exc.value)
     assert re.search(message.replace("fit.yaml", "fit_bad.yaml"), str(exc.value)), str(exc.value)
+
+
+def test_set_gives_an_experiment_known_values(toy_path):
+    text = toy_path.read_text().replace("      log: sines.csv\n", "      log: sines.csv\n      set: {plant.m: 2.0}\n", 1)
+    path = toy_path.parent / "fit_set.yaml"
+    path.write_text(text)
+    try:
+        p = fit_problem(load_scenario(path))
+        e = p.experiments[0]
+        assert e.fv.P[e.fv.system.index("plant.m")] == 2.0
+        assert p.held_out[0].fv.P[p.held_out[0].fv.system.index("plant.m")] == 1.0  # that experiment only
+        path.write_text(text.replace("plant.m: 2.0", "plant.mass: 2.0"))
+        with pytest.raises(ScenarioError, match=r"fit_set.yaml:\d+: fit.experiments.sines.set.plant.mass: .*"
+                                                r"'plant' has no parameter 'mass'"):
+            fit_problem(load_scenario(path))
+    finally:
+        path.unlink()

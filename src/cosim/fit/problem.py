@@ -159,6 +159,12 @@ def _setup(scenario: Scenario, e: FitExperiment) -> Experiment:
     if e.drive:
         scenario = _with_drive(scenario, variant, e)
     fv = fused_variant(scenario, variant)
+    if e.values:  # checked as any value set on a parameter, named where written
+        P = fv.P.copy()
+        for name, value, w in e.values:
+            value = fv.check(name, value, str(w))
+            P[fv.system.index(name)] = value
+        fv = dataclasses.replace(fv, P=P)
     recorded = set(fv.system.schedule.record_names)
     for s in e.compare:
         if s.signal not in recorded:

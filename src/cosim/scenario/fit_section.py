@@ -21,6 +21,8 @@
           to: 10.0
           estimate_initial: [plant.q1_0]      # per-experiment parameters: a list
                                               # (unbounded) or a mapping like parameters
+          set: {encoder.quantised: 0}         # known values of this experiment (a quantiser's
+                                              # derivative is 0: fit through the exact angle)
         check: {log: logs/check.csv, compare: {plant.q1: q1}, validation: true}  # held out
       loss: linear                     # linear | soft_l1 | huber | cauchy | arctan
       f_scale: 1.0                     # residual scale of a robust loss
@@ -51,7 +53,7 @@ LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")  # scipy.optimize.le
 _KEYS = ("parameters", "experiments", "loss", "f_scale", "starts", "seed", "max_evaluations",
          "identifiability")
 _EXPERIMENT = ("scenario", "variant", "log", "time", "drive", "compare", "from", "to",
-               "estimate_initial", "validation")
+               "estimate_initial", "validation", "set")
 _IDENTIFIABILITY = ("max_relative_std_error", "max_correlation")
 
 
@@ -146,6 +148,12 @@ def _experiment(r: NodeReader, knode, vnode, name: str, base: Path) -> FitExperi
     if start is not None and stop is not None and not stop > start:
         r.problem(m["to"][1], f"{key}.to", f"the window must end after it starts (from {start!r}, to {stop!r})")
     initial = _initial(r, m["estimate_initial"][1], f"{key}.estimate_initial") if "estimate_initial" in m else ()
+    values = []
+    for pname, (pk, pv) in (r.mapping(m["set"][1], f"{key}.set") or {}).items() if "set" in m else ():
+        k = f"{key}.set.{pname}"
+        v = r.number(pv, k)
+        if unit_parameter_name(r, pk, k, pname) and v is not None:
+            values.append((pname, v, r.where(pk, k)))
     validation = False
     if "validation" in m:
         validation = r.value(m["validation"][1])
@@ -158,7 +166,7 @@ def _experiment(r: NodeReader, knode, vnode, name: str, base: Path) -> FitExperi
         return None
     return FitExperiment(name, base / log, None if scenario is None else base / scenario, variant, time,
                          tuple(drive), tuple(compare), start, stop, initial, validation,
-                         r.where(knode, key))
+                         r.where(knode, key), tuple(values))
 
 
 def parse_fit(r: NodeReader, node: yaml.Node, base: Path) -> FitSpec | None:

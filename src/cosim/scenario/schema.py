@@ -271,7 +271,8 @@ class FitExperiment:
     section) and ``variant`` run against the log ``log`` (time column ``time``);
     ``drive`` (input ``unit.name`` <- column) replaces those inputs by the log,
     ``compare`` the residuals; the window ``start``..``stop`` (s, None: unbounded);
-    ``initial`` free parameters of this experiment alone; ``validation``: held out."""
+    ``initial`` free parameters of this experiment alone; ``values`` known parameter values
+    over the scenario's (``set:``); ``validation``: held out."""
 
     name: str
     log: Path
@@ -285,6 +286,7 @@ class FitExperiment:
     initial: tuple[TuneParameter, ...] = ()
     validation: bool = False
     where: Where = field(default=_NOWHERE, compare=False)
+    values: tuple[tuple[str, float, Where], ...] = ()  # known parameter values of this experiment
 
 
 @dataclass(frozen=True)
