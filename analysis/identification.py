@@ -1,0 +1,302 @@
+"""Honest synthetic identification logs of the rig, and the coverage of ``cosim fit``'s intervals.
+
+    python -m cosim.analysis.identification logs [--out scenarios/logs]
+    python -m cosim.analysis.identification coverage [--logs 20] [--out FILE.json]
+                                                    [--scenario scenarios/identify_rig.yaml]
+
+There is no rig here, so the logs are simulated at a "true" rig (:data:`TRUE_FACTORS`
+times the scenario's defaults) and carry only what a rig measures:
+
+* the applied voltages (the excitation's outputs ``v1 v2``, exact: the DAQ writes them);
+* the encoder angles ``q1 q2`` (``encoder.q1_m``: 4096 counts a turn, already quantised by
+  the encoder component; no further noise: an encoder has none);
+* the armature currents ``i1 i2`` (``srv02.i1``) plus Gaussian sensor noise of std
+  :data:`CURRENT_NOISE` drawn from the log's seed.
+
+The open-loop experiments (``scenarios/rig_identification.yaml``, variants ``prbs`` and
+``chirp``) start at rest at the *true* rig's hanging equilibrium g(q) = 0 (the scenario's
+start is that of the default masses; with m3 + 10 % the arm hangs 3.5 mrad elsewhere),
+as a real rig would. The held-out closed-loop log is ``scenarios/rig_nominal.yaml``
+variant ``cmac_sd`` at the true rig (the controller and its voltage stage keep their
+design values: only the plant and motors are "true").
+
+``coverage`` refits the ``identify_rig.yaml`` problem on ``--logs`` logs whose current noise
+is drawn independently (seeds :data:`COVERAGE_SEED` + k) and counts, per parameter, how
+often the truth lies within 2 standard errors of the estimate (``estimate +- 2 std``).
+Only the noise changes between those logs (voltages and quantised angles are
+deterministic), and a residual is ``(y_sim - y_meas) / noise``, so log k's residuals are the
+committed log's plus the constant ``(y_meas,0 - y_meas,k) / noise``: each refit adds that
+shift to the one compiled problem instead of compiling one per log (exact; checked by a
+test against a problem built from a written log).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from cosim.analysis.study_output import StudyError, run_study
+from cosim.logs import Log, write_log
+
+__all__ = [
+    "TRUE_FACTORS", "CURRENT_NOISE", "ANGLE_RESOLUTION", "SEEDS", "COVERAGE_SEED", "LOGS",
+    "SCENARIOS", "true_values", "hanging_equilibrium", "simulate_truth", "make_log", "write_logs",
+    "ShiftedProblem", "coverage", "main",
+]
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = ROOT / "scenarios"
+
+#: the true rig: each parameter's default times this factor (the issue's offsets)
+TRUE_FACTORS: dict[str, float] = {
+    "plant.J1": 1.2, "plant.J2": 1.2,          # inertia incl. the reflected rotor, +20 %
+    "srv02.Beq": 1.3, "srv02.tau_c": 1.3,      # viscous and Coulomb friction, +30 %
+    "srv02.Rm": 1.1,                           # armature resistance, +10 %
+    "plant.m3": 1.1,                           # distal link mass, +10 %
+}
+#: std of the current sensors' Gaussian noise (A); currents are 0.1-0.8 A here
+CURRENT_NOISE = 0.005
+#: one encoder count (rad); the quantisation error is uniform in +-res/2, std res/sqrt(12)
+ANGLE_RESOLUTION = 2 * math.pi / 4096
+#: the committed logs: name -> (scenario file, variant, noise seed)
+LOGS: dict[str, tuple[str, str, int]] = {
+    "id_prbs": ("rig_identification.yaml", "prbs", 101),
+    "id_chirp": ("rig_identification.yaml", "chirp", 102),
+    "closed_cmac_sd": ("rig_nominal.yaml", "cmac_sd", 103),
+}
+SEEDS = {name: seed for name, (_, _, seed) in LOGS.items()}
+#: coverage log k draws its noise from seed COVERAGE_SEED + k (per experiment: + 1000 j)
+COVERAGE_SEED = 5000
+
+# log column <- recorded signal, unit
+_COLUMNS_OPEN = (("v1", "excitation.u1", "V"), ("v2", "excitation.u2", "V"),
+                 ("q1", "encoder.q1_m", "rad"), ("q2", "encoder.q2_m", "rad"),
+                 ("i1", "srv02.i1", "A"), ("i2", "srv02.i2", "A"))
+_COLUMNS_CLOSED = (("v1", "voltage.v1", "V"), ("v2", "voltage.v2", "V"),
+                   ("q1", "encoder.q1_m", "rad"), ("q2", "encoder.q2_m", "rad"),
+                   ("i1", "srv02.i1", "A"), ("i2", "srv02.i2", "A"))
+_NOISY = ("i1", "i2")
+
+
+def _fused(scenario_file: str, variant: str):
+    from cosim.scenario.batch import fused_variant
+    from cosim.scenario.loader import load_scenario
+
+    return fused_variant(load_scenario(SCENARIOS / scenario_file), variant)
+
+
+def hanging_equilibrium(fv, values: dict[str, float]) -> tuple[float, float]:
+    """The joint angles (q1, q2) where gravity's torque g(q) vanishes for the plant
+    parameters of ``fv`` with ``values`` set, by Newton from the scenario's start."""
+    import casadi as ca
+
+    from cosim.components.fivebar import dynamics
+    from cosim.components.fivebar.parameters import FiveBarParameters
+
+    names = [f.name for f in dataclasses.fields(FiveBarParameters)]
+    P = fv.parameters(values)
+    p = ca.DM([P[fv.system.index(f"plant.{n}")] for n in names])
+    q = ca.SX.sym("q", 2)
+    g = dynamics.gravity(q, p)
+    newton = ca.Function("newton", [q], [q - ca.solve(ca.jacobian(g, q), g)])
+    x = ca.DM([P[fv.system.index("plant.q1_0")], P[fv.system.index("plant.q2_0")]])
+    for _ in range(50):
+        x_new = newton(x)
+        if float(ca.norm_inf(x_new - x)) < 1e-15:
+            break
+        x = x_new
+    g_end = ca.Function("g", [q], [g])(x_new)
+    if float(ca.norm_inf(g_end)) > 1e-12:
+        raise StudyError(f"{fv.scenario.path.name}: no hanging equilibrium near the start (|g| = "
+                         f"{float(ca.norm_inf(g_end)):.3g} N.m)")
+    return float(x_new[0]), float(x_new[1])
+
+
+def true_values(fv, open_loop: bool) -> dict[str, float]:
+    """The true rig's parameter values for the variant ``fv``: the defaults times
+    :data:`TRUE_FACTORS`, and (open loop) the start at the true hanging equilibrium."""
+    values = {n: float(fv.P[fv.system.index(n)]) * f for n, f in TRUE_FACTORS.items()}
+    if open_loop:
+        values["plant.q1_0"], values["plant.q2_0"] = hanging_equilibrium(fv, values)
+    return values
+
+
+def simulate_truth(name: str):
+    """``(recording, true values)`` of the committed log ``name`` (:data:`LOGS`)."""
+    scenario_file, variant, _ = LOGS[name]
+    fv = _fused(scenario_file, variant)
+    values = true_values(fv, open_loop=scenario_file == "rig_identification.yaml")
+    rec = fv.run_batch([values], source=f"cosim.analysis.identification ({name})")[0]
+    if not rec.completed:
+        raise StudyError(f"{name}: the true rig's run failed: {rec.failure}")
+    return rec, values
+
+
+def _log_of(rec, columns, seed: int, source: str) -> Log:
+    rng = np.random.default_rng(seed)
+    data, units = {}, {"time": "s"}
+    for col, signal, unit in columns:
+        y = np.array(rec.column(signal), dtype=float)
+        if col in _NOISY:
+            y = y + rng.normal(0.0, CURRENT_NOISE, y.shape)
+        data[col], units[col] = y, unit
+    return Log(np.array(rec.time, dtype=float), data, units, source)
+
+
+def make_log(name: str, seed: int | None = None, recording=None) -> Log:
+    """The log ``name`` (:data:`LOGS`) with noise from ``seed`` (default: its own)."""
+    scenario_file = LOGS[name][0]
+    rec = recording if recording is not None else simulate_truth(name)[0]
+    columns = _COLUMNS_OPEN if scenario_file == "rig_identification.yaml" else _COLUMNS_CLOSED
+    return _log_of(rec, columns, SEEDS[name] if seed is None else seed, name)
+
+
+def write_logs(out: Path) -> list[Path]:
+    """Write every log of :data:`LOGS` as ``out/NAME.parquet`` (float64, units in the
+    field metadata); returns the paths."""
+    out = Path(out)
+    paths = []
+    for name in LOGS:
+        path = out / f"{name}.parquet"
+        write_log(path, make_log(name))
+        paths.append(path)
+    return paths
+
+
+# -- coverage -------------------------------------------------------------------------------
+
+class ShiftedProblem:
+    """A :class:`~cosim.fit.problem.FitProblem` whose residuals are moved by a constant
+    ``shift`` (one value per residual): the same problem on a log whose compared values
+    differ by ``-shift * noise``. Everything else is the wrapped problem's."""
+
+    def __init__(self, problem, shift: np.ndarray) -> None:
+        self._problem, self._shift = problem, np.asarray(shift, dtype=float)
+
+    def __getattr__(self, name):
+        return getattr(self._problem, name)
+
+    def residuals(self):
+        f, s = self._problem.residuals(), self._shift
+
+        def shifted(z):
+            r, failed = f(z)
+            return np.asarray(r, dtype=float).ravel() + s, failed
+        return shifted
+
+    def jacobian(self):
+        f, s = self._problem.jacobian(), self._shift
+
+        def shifted(z):
+            r, J, failed = f(z)
+            return np.asarray(r, dtype=float).ravel() + s, J, failed
+        return shifted
+
+
+def _log_name(path: Path) -> str | None:
+    return next((n for n in LOGS if path.name == f"{n}.parquet"), None)
+
+
+def _noise_shift(problem, recordings: dict, seed: int) -> np.ndarray:
+    """The residual shift of a log set whose noise comes from ``seed`` (module docstring)."""
+    shift = []
+    for j, e in enumerate(problem.experiments):
+        name = _log_name(e.spec.log)
+        if name is None:
+            raise StudyError(f"coverage: experiment {e.name!r} reads {e.spec.log.name}, not one of the "
+                             f"logs this module writes ({', '.join(LOGS)})")
+        committed = make_log(name, recording=recordings[name])
+        fresh = make_log(name, seed=seed + 1000 * j, recording=recordings[name])
+        for m in e.measured:
+            t = e.times[m.index]
+            old = committed.at(m.column, t)
+            new = fresh.at(m.column, t)
+            shift.append((old - new) / m.noise)
+    return np.concatenate(shift)
+
+
+def coverage(scenario: Path, n_logs: int, starts: int = 1) -> dict:
+    """Refit ``scenario``'s ``fit:`` problem on ``n_logs`` independent noise draws; the
+    fraction of ``estimate +- 2 std`` intervals holding the truth, per parameter and overall."""
+    from cosim.fit.problem import fit_problem
+    from cosim.fit.solve import fit
+    from cosim.scenario.loader import load_scenario
+
+    problem = fit_problem(load_scenario(scenario))
+    recordings, truth = {}, {}
+    for e in problem.experiments:
+        name = _log_name(e.spec.log)
+        if name is not None and name not in recordings:
+            recordings[name], values = simulate_truth(name)
+            truth.update({f"{e.name}:{k}": v for k, v in values.items()})
+            truth.update({k: v for k, v in values.items() if k in TRUE_FACTORS})
+    names = problem.names
+    missing = [n for n in names if n not in truth]
+    if missing:
+        raise StudyError(f"coverage: no true value of {missing[0]} (free parameters must be among "
+                         f"{', '.join(TRUE_FACTORS)} or an open-loop experiment's initial angles)")
+    t_true = np.array([truth[n] for n in names])
+    rows = []
+    for k in range(n_logs):
+        seed = COVERAGE_SEED + k
+        result = fit(ShiftedProblem(problem, _noise_shift(problem, recordings, seed)), starts)
+        inside = np.abs(result.estimates - t_true) <= 2 * result.std_errors
+        rows.append({"seed": seed, "estimates": result.estimates.tolist(),
+                     "std_errors": result.std_errors.tolist(), "inside": inside.tolist(),
+                     "z_scores": ((result.estimates - t_true) / result.std_errors).tolist(),
+                     "cost": result.cost, "s2": result.s2, "wall_s": result.wall_s,
+                     "evaluations": result.evaluations})
+        print(f"coverage: log {k + 1}/{n_logs}: {int(inside.sum())}/{len(names)} inside, "
+              f"s2 {result.s2:.4f}, {result.wall_s:.1f} s", file=sys.stderr)
+    inside = np.array([r["inside"] for r in rows])
+    z = np.array([r["z_scores"] for r in rows])
+    return {
+        "scenario": str(scenario), "logs": n_logs, "current_noise_A": CURRENT_NOISE,
+        "parameters": list(names), "truth": t_true.tolist(),
+        "coverage": dict(zip(names, inside.mean(axis=0).tolist())),
+        "overall": float(inside.mean()),
+        "z_mean": dict(zip(names, z.mean(axis=0).tolist())),
+        "z_std": dict(zip(names, z.std(axis=0, ddof=1).tolist())) if n_logs > 1 else {},
+        "runs": rows,
+    }
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m cosim.analysis.identification",
+                                 description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="command", required=True)
+    lg = sub.add_parser("logs", help="write the identification and closed-loop logs")
+    lg.add_argument("--out", default=str(SCENARIOS / "logs"), help="folder (default: scenarios/logs)")
+    cv = sub.add_parser("coverage", help="2-sigma coverage over independent noise draws")
+    cv.add_argument("--logs", type=int, default=20)
+    cv.add_argument("--starts", type=int, default=1)
+    cv.add_argument("--scenario", default=str(SCENARIOS / "identify_rig.yaml"))
+    cv.add_argument("--out", required=True, help="JSON file")
+    args = ap.parse_args(argv)
+    if args.command == "logs":
+        return run_study("identification", lambda: write_logs(Path(args.out)))
+
+    def run_coverage():
+        if args.logs < 2:
+            raise StudyError(f"--logs: expected a whole number >= 2, got {args.logs}")
+        doc = coverage(Path(args.scenario), args.logs, args.starts)
+        out = Path(args.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+        width = max(len(n) for n in doc["parameters"])
+        for n in doc["parameters"]:
+            print(f"  {n:<{width}}  inside {100 * doc['coverage'][n]:5.1f} %   z mean "
+                  f"{doc['z_mean'][n]:+.2f} std {doc['z_std'][n]:.2f}")
+        print(f"  {'overall':<{width}}  inside {100 * doc['overall']:5.1f} %")
+        return [out]
+    return run_study("identification", run_coverage)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
