@@ -21,10 +21,12 @@ variant ``cmac_sd`` at the true rig (the controller and its voltage stage keep t
 design values: only the plant and motors are "true").
 
 ``coverage`` refits the ``identify_rig.yaml`` problem on ``--logs`` logs whose current noise
-is drawn independently (seeds :data:`COVERAGE_SEED` + k) and counts, per parameter, how
-often the truth lies within 2 standard errors of the estimate (``estimate +- 2 std``).
-Only the noise changes between those logs (voltages and quantised angles are
-deterministic), and a residual is ``(y_sim - y_meas) / noise``, so log k's residuals are the
+and encoder phase (where the count boundaries sit relative to the start pose, uniform:
+a real rig starts anywhere in a count, and without it every log would carry the same
+quantisation error; angles are read at mid-count, so the error stays zero-mean) are drawn independently (seed :data:`COVERAGE_SEED` + k), and counts,
+per parameter, how often the truth lies within 2 standard errors of the estimate
+(``estimate +- 2 std``). Only the measurements change between those logs (the voltages
+are the same), and a residual is ``(y_sim - y_meas) / noise``, so log k's residuals are the
 committed log's plus the constant ``(y_meas,0 - y_meas,k) / noise``: each refit adds that
 shift to the one compiled problem instead of compiling one per log (exact; checked by a
 test against a problem built from a written log).
@@ -82,6 +84,7 @@ _COLUMNS_CLOSED = (("v1", "voltage.v1", "V"), ("v2", "voltage.v2", "V"),
                    ("q1", "encoder.q1_m", "rad"), ("q2", "encoder.q2_m", "rad"),
                    ("i1", "srv02.i1", "A"), ("i2", "srv02.i2", "A"))
 _NOISY = ("i1", "i2")
+_ANGLES = ("q1", "q2")
 
 
 def _fused(scenario_file: str, variant: str):
@@ -127,34 +130,46 @@ def true_values(fv, open_loop: bool) -> dict[str, float]:
     return values
 
 
-def simulate_truth(name: str):
-    """``(recording, true values)`` of the committed log ``name`` (:data:`LOGS`)."""
+def simulate_truth(name: str, phase: float | None = None):
+    """``(recording, true values)`` of the log ``name`` (:data:`LOGS`); ``phase`` (in
+    (0, 1]) is where the start pose sits inside its encoder count (default: the
+    encoder's 0.5, as the committed logs; see :func:`make_log` for the other phases)."""
     scenario_file, variant, _ = LOGS[name]
     fv = _fused(scenario_file, variant)
     values = true_values(fv, open_loop=scenario_file == "rig_identification.yaml")
-    rec = fv.run_batch([values], source=f"cosim.analysis.identification ({name})")[0]
+    run = dict(values) if phase is None else {**values, "encoder.phase": float(phase)}
+    rec = fv.run_batch([run], source=f"cosim.analysis.identification ({name})")[0]
     if not rec.completed:
         raise StudyError(f"{name}: the true rig's run failed: {rec.failure}")
     return rec, values
 
 
-def _log_of(rec, columns, seed: int, source: str) -> Log:
+def _log_of(rec, columns, seed: int, source: str, phase: float) -> Log:
     rng = np.random.default_rng(seed)
     data, units = {}, {"time": "s"}
     for col, signal, unit in columns:
         y = np.array(rec.column(signal), dtype=float)
         if col in _NOISY:
             y = y + rng.normal(0.0, CURRENT_NOISE, y.shape)
+        elif col in _ANGLES and phase != 0.5:
+            # reported at mid-count: counts floor((q - q0)/res + phase) read as the centre of
+            # their interval, so the error stays in [-res/2, res/2) whatever the phase
+            y = y + (0.5 - phase) * ANGLE_RESOLUTION
         data[col], units[col] = y, unit
     return Log(np.array(rec.time, dtype=float), data, units, source)
 
 
-def make_log(name: str, seed: int | None = None, recording=None) -> Log:
-    """The log ``name`` (:data:`LOGS`) with noise from ``seed`` (default: its own)."""
+def make_log(name: str, seed: int | None = None, recording=None, phase: float = 0.5) -> Log:
+    """The log ``name`` (:data:`LOGS`) with noise from ``seed`` (default: its own), from
+    ``recording`` (default: :func:`simulate_truth`) whose encoders started at ``phase``
+    inside their count: the angles are read at the middle of each count, so the start
+    pose's count is centred on it only at phase 0.5 (the committed logs); an open-loop
+    log at another phase has the same zero-mean quantisation error on a shifted grid."""
     scenario_file = LOGS[name][0]
-    rec = recording if recording is not None else simulate_truth(name)[0]
+    if recording is None:
+        recording = simulate_truth(name, None if phase == 0.5 else phase)[0]
     columns = _COLUMNS_OPEN if scenario_file == "rig_identification.yaml" else _COLUMNS_CLOSED
-    return _log_of(rec, columns, SEEDS[name] if seed is None else seed, name)
+    return _log_of(recording, columns, SEEDS[name] if seed is None else seed, name, phase)
 
 
 def write_logs(out: Path) -> list[Path]:
@@ -204,15 +219,16 @@ def _log_name(path: Path) -> str | None:
 
 
 def _noise_shift(problem, recordings: dict, seed: int) -> np.ndarray:
-    """The residual shift of a log set whose noise comes from ``seed`` (module docstring)."""
+    """The residual shift of a log set whose noise and encoder phases come from ``seed``
+    (module docstring)."""
     shift = []
+    rng = np.random.default_rng(seed)
     for j, e in enumerate(problem.experiments):
         name = _log_name(e.spec.log)
-        if name is None:
-            raise StudyError(f"coverage: experiment {e.name!r} reads {e.spec.log.name}, not one of the "
-                             f"logs this module writes ({', '.join(LOGS)})")
         committed = make_log(name, recording=recordings[name])
-        fresh = make_log(name, seed=seed + 1000 * j, recording=recordings[name])
+        phase = 1.0 - float(rng.random())  # in (0, 1]
+        rec, _ = simulate_truth(name, phase=phase)
+        fresh = make_log(name, seed=seed + 1000 * j, recording=rec, phase=phase)
         for m in e.measured:
             t = e.times[m.index]
             old = committed.at(m.column, t)
@@ -232,7 +248,10 @@ def coverage(scenario: Path, n_logs: int, starts: int = 1) -> dict:
     recordings, truth = {}, {}
     for e in problem.experiments:
         name = _log_name(e.spec.log)
-        if name is not None and name not in recordings:
+        if name is None:
+            raise StudyError(f"coverage: experiment {e.name!r} reads {e.spec.log.name}, not one of the "
+                             f"logs this module writes ({', '.join(LOGS)})")
+        if name not in recordings:
             recordings[name], values = simulate_truth(name)
             truth.update({f"{e.name}:{k}": v for k, v in values.items()})
             truth.update({k: v for k, v in values.items() if k in TRUE_FACTORS})
