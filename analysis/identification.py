@@ -3,6 +3,7 @@
     python -m cosim.analysis.identification logs [--out scenarios/logs]
     python -m cosim.analysis.identification coverage [--logs 20] [--out FILE.json]
                                                     [--scenario scenarios/identify_rig.yaml]
+    python -m cosim.analysis.identification check GAINS [--identified FILE] [--json FILE]
 
 There is no rig here, so the logs are simulated at a "true" rig (:data:`TRUE_FACTORS`
 times the scenario's defaults) and carry only what a rig measures:
@@ -30,6 +31,12 @@ are the same), and a residual is ``(y_sim - y_meas) / noise``, so log k's residu
 committed log's plus the constant ``(y_meas,0 - y_meas,k) / noise``: each refit adds that
 shift to the one compiled problem instead of compiling one per log (exact; checked by a
 test against a problem built from a written log).
+
+``check`` is the last step of the worked example (docs/identification.md): cmac_sd on
+``rig_nominal.yaml`` with its default gains and with the re-tuned ``GAINS`` (a parameter
+file of ``cosim tune``), each on the identified model (``--identified``, default
+``scenarios/identified/rig.yaml``: what the design predicts) and on the true rig (what
+the rig would do), scored by ``rig_nominal.yaml``'s metrics.
 """
 
 from __future__ import annotations
@@ -49,7 +56,7 @@ from cosim.logs import Log, write_log
 __all__ = [
     "TRUE_FACTORS", "CURRENT_NOISE", "ANGLE_RESOLUTION", "SEEDS", "COVERAGE_SEED", "LOGS",
     "SCENARIOS", "true_values", "hanging_equilibrium", "simulate_truth", "make_log", "write_logs",
-    "ShiftedProblem", "coverage", "main",
+    "ShiftedProblem", "coverage", "check", "main",
 ]
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -286,6 +293,46 @@ def coverage(scenario: Path, n_logs: int, starts: int = 1) -> dict:
     }
 
 
+# -- the tuned controller on the true rig -------------------------------------------------
+
+CHECK_METRICS = ("mse_A", "mse_B", "max_abs_e_A", "max_abs_e_B", "chattering_A", "chattering_B")
+
+
+def _parameter_values(path: Path) -> dict[str, float]:
+    from cosim.scenario.located import ScenarioError
+    from cosim.scenario.parameter_files import read_parameter_file
+
+    if not Path(path).is_file():
+        raise StudyError(f"{path}: parameter file not found")
+    overrides, problems = read_parameter_file(Path(path))
+    if problems:
+        raise ScenarioError(problems[:1])
+    return {str(o.target): float(o.value) for o in overrides}
+
+
+def check(gains: Path, identified: Path) -> dict:
+    """Metrics of cmac_sd (default and ``gains``) on the identified model and on the
+    true rig; ``{"model"|"truth": {"default"|"tuned": {metric: value}}}``."""
+    from cosim.report.metrics import metric_row
+
+    fv = _fused("rig_nominal.yaml", "cmac_sd")
+    plants = {"model": _parameter_values(identified), "truth": true_values(fv, open_loop=False)}
+    tuned = _parameter_values(gains)
+    out: dict = {"gains": {k: v for k, v in tuned.items()}, "identified": plants["model"],
+                 "truth_values": plants["truth"]}
+    sets, keys = [], []
+    for plant, values in plants.items():
+        for label, g in (("default", {}), ("tuned", tuned)):
+            sets.append({**values, **g})
+            keys.append((plant, label))
+    recs = fv.run_batch(sets, source="cosim.analysis.identification check")
+    for (plant, label), rec in zip(keys, recs):
+        row = metric_row(fv.scenario.metrics, rec)
+        out.setdefault(plant, {})[label] = {m: row[m] for m in CHECK_METRICS}
+        out[plant][label]["completed"] = rec.completed
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m cosim.analysis.identification",
                                  description=__doc__.split("\n\n")[0])
@@ -297,7 +344,24 @@ def main(argv=None) -> int:
     cv.add_argument("--starts", type=int, default=1)
     cv.add_argument("--scenario", default=str(SCENARIOS / "identify_rig.yaml"))
     cv.add_argument("--out", required=True, help="JSON file")
+    ck = sub.add_parser("check", help="default and re-tuned cmac_sd on the identified model and the true rig")
+    ck.add_argument("gains", help="parameter file of cosim tune (cmac_sd.yaml)")
+    ck.add_argument("--identified", default=str(SCENARIOS / "identified" / "rig.yaml"))
+    ck.add_argument("--json", help="write the table as JSON here")
     args = ap.parse_args(argv)
+    if args.command == "check":
+        def run_check():
+            doc = check(Path(args.gains), Path(args.identified))
+            print(f"{'plant':<6} {'gains':<8} " + " ".join(f"{m:>13}" for m in CHECK_METRICS))
+            for plant in ("model", "truth"):
+                for label in ("default", "tuned"):
+                    row = doc[plant][label]
+                    print(f"{plant:<6} {label:<8} " + " ".join(f"{row[m]:13.6g}" for m in CHECK_METRICS))
+            if not args.json:
+                return []
+            Path(args.json).write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+            return [Path(args.json)]
+        return run_study("identification", run_check)
     if args.command == "logs":
         return run_study("identification", lambda: write_logs(Path(args.out)))
 

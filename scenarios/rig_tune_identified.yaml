@@ -1,8 +1,8 @@
 # rig_nominal.yaml's cmac_sd on the IDENTIFIED rig (issue 20): the plant and motor values
 # of identified/rig.yaml (cosim fit scenarios/identify_rig.yaml), cmac_sd re-tuned on it.
 #   cosim tune scenarios/rig_tune_identified.yaml --out results/rig_tune_identified
-# Then copy results/rig_tune_identified/cmac_sd.yaml to identified/cmac_sd.yaml and check the
-# gains on the true rig: python -m cosim.analysis.identification check (docs/identification.md).
+# Then check the gains (results/rig_tune_identified/cmac_sd.yaml; a copy in identified/) on
+# the true rig: python -m cosim.analysis.identification check GAINS (docs/identification.md).
 name: rig_tune_identified
 description: "Rig, Table III case, identified plant: cmac_sd default and re-tuned gains"
 start_time: 0.0
@@ -91,12 +91,8 @@ parameter_files: [identified/rig.yaml]   # the identified J1 J2 Beq tau_c Rm m3,
 
 variants:
   cmac_sd:
-    label: CMAC-SD, default gains
+    label: CMAC-SD on the identified rig
     components: {controller: {component: cmac_sd}}
-  cmac_sd_tuned:
-    label: CMAC-SD, re-tuned on the identified rig
-    components: {controller: {component: cmac_sd}}
-    parameter_files: [identified/cmac_sd.yaml]
 
 tune:
   # tracking error (mrad^2) and torque chattering, as tuned.yaml
