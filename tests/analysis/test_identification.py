@@ -74,6 +74,9 @@ def test_fit_from_the_defaults_lands_within_3_standard_errors_of_the_truth(fitte
 
 
 @pytest.mark.needs_cc
+@pytest.mark.xfail(strict=True, reason="measured: angles alone give relative std errors within 1.4x of "
+                   "angles + currents (Rm 5.2e-5 vs 3.7e-5), max |corr| 0.90: the fixed masses and "
+                   "inertias of links 1, 2, 4 break the J, 1/Rm, Beq, tau_c, m scaling (docs/identification.md)")
 def test_with_angles_only_the_identifiability_warning_fires(fitted):
     from cosim.fit.solve import covariance, identifiability
 
