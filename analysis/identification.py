@@ -9,8 +9,11 @@ There is no rig here, so the logs are simulated at a "true" rig (:data:`TRUE_FAC
 times the scenario's defaults) and carry only what a rig measures:
 
 * the applied voltages (the excitation's outputs ``v1 v2``, exact: the DAQ writes them);
-* the encoder angles ``q1 q2`` (``encoder.q1_m``: 4096 counts a turn, already quantised by
-  the encoder component; no further noise: an encoder has none);
+* the encoder angles ``q1 q2``: the true angle plus Gaussian read-out noise of std
+  :data:`ANGLE_NOISE` (from the log's seed), then quantised to 4096 counts a turn as the
+  encoder component does, ``quantise(q + n)``; the fit's angle noise level is then
+  :func:`angle_noise_level` = sqrt(ANGLE_NOISE^2 + res^2/12). ``angle_noise=0`` gives the
+  quantisation-only logs (``logs --no-angle-noise``), the encoder component's own output;
 * the armature currents ``i1 i2`` (``srv02.i1``) plus Gaussian sensor noise of std
   :data:`CURRENT_NOISE` drawn from the log's seed.
 
@@ -21,8 +24,8 @@ as a real rig would. The held-out closed-loop log is ``scenarios/rig_nominal.yam
 variant ``cmac_sd`` at the true rig (the controller and its voltage stage keep their
 design values: only the plant and motors are "true").
 
-``coverage`` refits the ``identify_rig.yaml`` problem on ``--logs`` logs whose current noise
-and encoder phase (where the count boundaries sit relative to the start pose, uniform:
+``coverage`` refits the ``identify_rig.yaml`` problem on ``--logs`` logs whose current noise,
+angle noise and encoder phase (where the count boundaries sit relative to the start pose, uniform:
 a real rig starts anywhere in a count, and without it every log would carry the same
 quantisation error; angles are read at mid-count, so the error stays zero-mean) are drawn independently (seed :data:`COVERAGE_SEED` + k), and counts,
 per parameter, how often the truth lies within 2 standard errors of the estimate
@@ -54,7 +57,8 @@ from cosim.analysis.study_output import StudyError, run_study
 from cosim.logs import Log, write_log
 
 __all__ = [
-    "TRUE_FACTORS", "CURRENT_NOISE", "ANGLE_RESOLUTION", "SEEDS", "COVERAGE_SEED", "LOGS",
+    "TRUE_FACTORS", "CURRENT_NOISE", "ANGLE_RESOLUTION", "ANGLE_NOISE", "angle_noise_level",
+    "quantise", "SEEDS", "COVERAGE_SEED", "LOGS",
     "SCENARIOS", "true_values", "hanging_equilibrium", "simulate_truth", "make_log", "write_logs",
     "ShiftedProblem", "coverage", "check", "main",
 ]
@@ -73,6 +77,15 @@ TRUE_FACTORS: dict[str, float] = {
 CURRENT_NOISE = 0.005
 #: one encoder count (rad); the quantisation error is uniform in +-res/2, std res/sqrt(12)
 ANGLE_RESOLUTION = 2 * math.pi / 4096
+#: std of the angle read-out noise added BEFORE quantisation (rad): one count. Without it
+#: the quantisation error is a deterministic function of the angle, correlated over the
+#: many samples the arm spends in one count at low speed, and the white-noise covariance
+#: of the fit is optimistic (friction: tau_c at -3.5 std errors, 2-sigma coverage 25 %;
+#: docs/identification.md). Gaussian noise of std >= ~1 count dithers the quantiser: the
+#: error's mean and variance no longer depend on the angle (the characteristic function
+#: of N(0, s^2) at 2 pi/res is exp(-2 pi^2) = 3e-9 for s = res) and its samples are nearly
+#: independent (measured: tests/analysis/test_identification.py).
+ANGLE_NOISE = ANGLE_RESOLUTION
 #: the committed logs: name -> (scenario file, variant, noise seed)
 LOGS: dict[str, tuple[str, str, int]] = {
     "id_prbs": ("rig_identification.yaml", "prbs", 101),
@@ -92,6 +105,20 @@ _COLUMNS_CLOSED = (("v1", "voltage.v1", "V"), ("v2", "voltage.v2", "V"),
                    ("i1", "srv02.i1", "A"), ("i2", "srv02.i2", "A"))
 _NOISY = ("i1", "i2")
 _ANGLES = ("q1", "q2")
+
+
+def angle_noise_level(angle_noise: float = ANGLE_NOISE) -> float:
+    """Std of a logged angle's error quantise(q + n) - q (rad): n's variance plus the
+    uniform quantisation error's res^2/12 (independent of n once n dithers; exact for 0)."""
+    return math.sqrt(angle_noise ** 2 + ANGLE_RESOLUTION ** 2 / 12)
+
+
+def quantise(q: np.ndarray, q0: float, phase: float = 0.5) -> np.ndarray:
+    """The encoder component's count ``floor((q - q0)/res + phase)`` read as the middle of
+    its interval, ``q0 + (n + 0.5 - phase) res``: at phase 0.5 exactly ``encoder.q_m``; at
+    any phase the error stays in [-res/2, res/2), zero-mean."""
+    n = np.floor((np.asarray(q, dtype=float) - q0) / ANGLE_RESOLUTION + phase)
+    return q0 + (n + (0.5 - phase)) * ANGLE_RESOLUTION
 
 
 def _fused(scenario_file: str, variant: str):
@@ -151,42 +178,51 @@ def simulate_truth(name: str, phase: float | None = None):
     return rec, values
 
 
-def _log_of(rec, columns, seed: int, source: str, phase: float) -> Log:
+def _log_of(rec, columns, seed: int, source: str, phase: float, angle_noise: float) -> Log:
     rng = np.random.default_rng(seed)
     data, units = {}, {"time": "s"}
     for col, signal, unit in columns:
-        y = np.array(rec.column(signal), dtype=float)
         if col in _NOISY:
+            y = np.array(rec.column(signal), dtype=float)
             y = y + rng.normal(0.0, CURRENT_NOISE, y.shape)
-        elif col in _ANGLES and phase != 0.5:
-            # reported at mid-count: counts floor((q - q0)/res + phase) read as the centre of
-            # their interval, so the error stays in [-res/2, res/2) whatever the phase
-            y = y + (0.5 - phase) * ANGLE_RESOLUTION
+        elif col in _ANGLES:
+            # the true angle (the encoder counts from the start pose, as the encoder component)
+            q = np.array(rec.column(f"plant.{col}"), dtype=float)
+            y = quantise(q, float(q[0]), phase)
+        else:
+            y = np.array(rec.column(signal), dtype=float)
         data[col], units[col] = y, unit
+    if angle_noise > 0:   # drawn after the currents': the currents do not depend on it
+        for col in _ANGLES:
+            q = np.array(rec.column(f"plant.{col}"), dtype=float)
+            data[col] = quantise(q + rng.normal(0.0, angle_noise, q.shape), float(q[0]), phase)
     return Log(np.array(rec.time, dtype=float), data, units, source)
 
 
-def make_log(name: str, seed: int | None = None, recording=None, phase: float = 0.5) -> Log:
+def make_log(name: str, seed: int | None = None, recording=None, phase: float = 0.5,
+             angle_noise: float = ANGLE_NOISE) -> Log:
     """The log ``name`` (:data:`LOGS`) with noise from ``seed`` (default: its own), from
     ``recording`` (default: :func:`simulate_truth`) whose encoders started at ``phase``
     inside their count: the angles are read at the middle of each count, so the start
     pose's count is centred on it only at phase 0.5 (the committed logs); an open-loop
-    log at another phase has the same zero-mean quantisation error on a shifted grid."""
+    log at another phase has the same zero-mean quantisation error on a shifted grid.
+    ``angle_noise`` (rad) is the std of the read-out noise added before quantisation."""
     scenario_file = LOGS[name][0]
     if recording is None:
         recording = simulate_truth(name, None if phase == 0.5 else phase)[0]
     columns = _COLUMNS_OPEN if scenario_file == "rig_identification.yaml" else _COLUMNS_CLOSED
-    return _log_of(recording, columns, SEEDS[name] if seed is None else seed, name, phase)
+    return _log_of(recording, columns, SEEDS[name] if seed is None else seed, name, phase,
+                   angle_noise)
 
 
-def write_logs(out: Path) -> list[Path]:
+def write_logs(out: Path, angle_noise: float = ANGLE_NOISE) -> list[Path]:
     """Write every log of :data:`LOGS` as ``out/NAME.parquet`` (float64, units in the
     field metadata); returns the paths."""
     out = Path(out)
     paths = []
     for name in LOGS:
         path = out / f"{name}.parquet"
-        write_log(path, make_log(name))
+        write_log(path, make_log(name, angle_noise=angle_noise))
         paths.append(path)
     return paths
 

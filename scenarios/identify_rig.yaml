@@ -2,7 +2,8 @@
 # the identified model on a held-out closed-loop log. The logs in logs/ were simulated at a
 # "true" rig (J1 J2 +20 %, Beq tau_c +30 %, Rm +10 %, m3 +10 %) by
 #   python -m cosim.analysis.identification logs
-# and hold what a rig measures: voltages, 4096-count encoder angles, currents + 5 mA noise.
+# and hold what a rig measures: voltages, 4096-count encoder angles (read with one count of
+# noise before quantisation), currents + 5 mA noise.
 # Run: cosim fit scenarios/identify_rig.yaml --out results/identify_rig
 # Walk-through: docs/identification.md
 name: identify_rig
@@ -94,9 +95,11 @@ fit:
       log: logs/id_prbs.parquet
       drive: {srv02.v1: v1, srv02.v2: v2}     # the applied voltages replace the excitation
       compare:
-        # noise: an encoder count's uniform error has std res / sqrt(12) = 2 pi / 4096 / sqrt(12)
-        encoder.q1_m: {column: q1, noise: 4.428e-4}
-        encoder.q2_m: {column: q2, noise: 4.428e-4}
+        # noise: read-out noise of one count (res = 2 pi / 4096) added before quantisation, plus
+        # the count's uniform error: sqrt(res^2 + res^2/12) = 1.5966e-3 rad
+        # (cosim.analysis.identification.ANGLE_NOISE, angle_noise_level; docs/identification.md)
+        encoder.q1_m: {column: q1, noise: 1.5966e-3}
+        encoder.q2_m: {column: q2, noise: 1.5966e-3}
         srv02.i1: {column: i1, noise: 0.005}  # the current sensors' noise (A)
         srv02.i2: {column: i2, noise: 0.005}
       # the rig hangs at ITS equilibrium, not at the defaults' (scenario start): estimate it
@@ -108,8 +111,8 @@ fit:
       log: logs/id_chirp.parquet
       drive: {srv02.v1: v1, srv02.v2: v2}
       compare:
-        encoder.q1_m: {column: q1, noise: 4.428e-4}
-        encoder.q2_m: {column: q2, noise: 4.428e-4}
+        encoder.q1_m: {column: q1, noise: 1.5966e-3}
+        encoder.q2_m: {column: q2, noise: 1.5966e-3}
         srv02.i1: {column: i1, noise: 0.005}
         srv02.i2: {column: i2, noise: 0.005}
       estimate_initial: [plant.q1_0, plant.q2_0]
@@ -119,8 +122,8 @@ fit:
       variant: cmac_sd
       log: logs/closed_cmac_sd.parquet
       compare:
-        encoder.q1_m: {column: q1, noise: 4.428e-4}
-        encoder.q2_m: {column: q2, noise: 4.428e-4}
+        encoder.q1_m: {column: q1, noise: 1.5966e-3}
+        encoder.q2_m: {column: q2, noise: 1.5966e-3}
         srv02.i1: {column: i1, noise: 0.005}
         srv02.i2: {column: i2, noise: 0.005}
       validation: true
