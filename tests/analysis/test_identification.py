@@ -24,24 +24,71 @@ def test_committed_logs_regenerate_equal(name):
     for c in fresh.columns:
         assert np.array_equal(committed.columns[c], fresh.columns[c]), c
         assert committed.units[c] == fresh.units[c], c
-    # another seed changes the noisy currents and nothing else
+    # another seed changes the noisy angles and currents, not the applied voltages
     other = ide.make_log(name, seed=ide.SEEDS[name] + 1)
-    assert not np.array_equal(other.columns["i1"], fresh.columns["i1"])
-    assert np.array_equal(other.columns["q1"], fresh.columns["q1"])
+    for c in ("i1", "q1"):
+        assert not np.array_equal(other.columns[c], fresh.columns[c]), c
+    assert np.array_equal(other.columns["v1"], fresh.columns["v1"])
 
 
-def test_logs_carry_quantised_angles_and_current_noise_of_the_stated_std():
+def test_without_angle_noise_the_log_holds_the_encoder_components_output():
+    rec, _ = ide.simulate_truth("id_prbs")
+    log = ide.make_log("id_prbs", recording=rec, angle_noise=0.0)
+    for c in ("q1", "q2"):
+        assert np.array_equal(log.columns[c], np.asarray(rec.column(f"encoder.{c}_m"), dtype=float)), c
+    # the currents' noise does not depend on whether the angles carry noise
+    assert np.array_equal(log.columns["i1"], ide.make_log("id_prbs", recording=rec).columns["i1"])
+
+
+def test_logs_carry_quantised_noisy_angles_and_current_noise_of_the_stated_std():
     rec, values = ide.simulate_truth("id_prbs")
     log = ide.make_log("id_prbs", recording=rec)
     counts = (log.columns["q1"] - values["plant.q1_0"]) / ide.ANGLE_RESOLUTION
     assert np.allclose(counts, np.round(counts), atol=1e-6)          # whole counts from the start
     err = log.columns["q1"] - rec.column("plant.q1")
-    assert np.max(np.abs(err)) <= ide.ANGLE_RESOLUTION / 2 + 1e-12
+    # 10001 draws: the std's standard error is 0.7 %
+    assert abs(np.std(err) / ide.angle_noise_level() - 1) < 0.03
+    assert ide.angle_noise_level(0.0) == pytest.approx(ide.ANGLE_RESOLUTION / np.sqrt(12), rel=1e-15)
     noise = log.columns["i1"] - rec.column("srv02.i1")
-    assert abs(np.std(noise) / ide.CURRENT_NOISE - 1) < 0.03          # 10001 draws: 0.7 % std error
+    assert abs(np.std(noise) / ide.CURRENT_NOISE - 1) < 0.03
     # the true rig starts at ITS hanging equilibrium, not the defaults' (scenario) start
     assert abs(values["plant.q2_0"] - (-1.7023142637480242)) > 1e-3
     assert np.max(np.abs(rec.column("plant.dq1")[:1])) == 0.0
+
+
+@pytest.mark.parametrize("name", ["id_prbs", "id_chirp"])
+def test_read_out_noise_decorrelates_the_quantisation_error_at_low_speed(name):
+    """Where the arm is slow (|dq| < 0.1 rad/s = 2 dq_c, friction's regime) the angle stays
+    in one count for many samples: without read-out noise consecutive errors are nearly
+    equal (lag-1 correlation measured 0.91 prbs, 0.84-0.86 chirp); with one count of noise
+    they are uncorrelated, as the fit's covariance assumes (measured |r| <= 0.05 over
+    500-1300 pairs: std error <= 0.045)."""
+    rec, _ = ide.simulate_truth(name)
+
+    def lag1_slow(angle_noise):
+        log = ide.make_log(name, recording=rec, angle_noise=angle_noise)
+        out = []
+        for c in ("q1", "q2"):
+            e = log.columns[c] - np.asarray(rec.column(f"plant.{c}"), dtype=float)
+            slow = np.abs(np.asarray(rec.column(f"plant.d{c}"))) < 0.1
+            pair = slow[:-1] & slow[1:]
+            assert pair.sum() > 400, (c, pair.sum())
+            out.append(np.corrcoef(e[:-1][pair], e[1:][pair])[0, 1])
+        return np.array(out)
+
+    assert np.all(lag1_slow(0.0) > 0.8)
+    assert np.all(np.abs(lag1_slow(ide.ANGLE_NOISE)) < 0.15)
+
+
+def test_the_scenarios_angle_noise_is_the_logs():
+    from cosim.scenario.loader import load_scenario
+
+    spec = load_scenario(SCENARIO).fit
+    noises = {m.column: m.noise for e in spec.fitted + spec.held_out for m in e.compare}
+    assert noises, "no compared signals"
+    for c in ("q1", "q2"):
+        assert noises[c] == pytest.approx(ide.angle_noise_level(), rel=1e-4), c
+    assert noises["i1"] == ide.CURRENT_NOISE
 
 
 @pytest.fixture(scope="module")
@@ -74,10 +121,11 @@ def test_fit_from_the_defaults_lands_within_3_standard_errors_of_the_truth(fitte
 
 
 @pytest.mark.needs_cc
-@pytest.mark.xfail(strict=True, reason="measured: angles alone give relative std errors within 1.4x of "
-                   "angles + currents (Rm 5.2e-5 vs 3.7e-5), max |corr| 0.90: the fixed masses and "
-                   "inertias of links 1, 2, 4 break the J, 1/Rm, Beq, tau_c, m scaling (docs/identification.md)")
-def test_with_angles_only_the_identifiability_warning_fires(fitted):
+def test_angles_only_identify_every_parameter_less_precisely_than_with_the_currents(fitted):
+    """The information the currents add: from the angles' rows of the Jacobian alone every
+    standard error is larger, yet no parameter is unidentifiable (the fixed masses and
+    inertias of links 1, 2, 4 break the J, 1/Rm, Beq, tau_c, m scaling; see
+    docs/identification.md)."""
     from cosim.fit.solve import covariance, identifiability
 
     problem, result, _ = fitted
@@ -87,17 +135,16 @@ def test_with_angles_only_the_identifiability_warning_fires(fitted):
             rows.append(np.arange(off, off + m.index.size))
         off += m.index.size
     rows = np.concatenate(rows)
+    assert 0 < rows.size < result.residuals.size
     J, r = result.jacobian[rows], result.residuals[rows]
-    cov, _, _ = covariance(J, r, len(problem.free))
+    cov, s2, rank = covariance(J, r, len(problem.free))
+    assert rank == len(problem.free)
+    assert abs(s2 - 1) < 0.05                 # the angles' stated noise level is their scale
     d = np.array([p if f.log else 1.0 for f, p in zip(problem.free, result.estimates)])
-    std_z = np.sqrt(np.diag(cov))
-    corr = cov / np.outer(std_z, std_z)
+    std_angles = d * np.sqrt(np.diag(cov))
+    worse = std_angles / result.std_errors
+    assert np.all(worse > 1.0), dict(zip(problem.names, worse.round(3)))
+    corr = cov / np.outer(std_angles / d, std_angles / d)
     spec = problem.spec
-    warnings = identifiability(problem.names, result.estimates, d * std_z, corr, J,
+    assert not identifiability(problem.names, result.estimates, std_angles, corr, J,
                                spec.max_relative_std_error, spec.max_correlation)
-    assert warnings, "angles alone should not determine the scale of J, 1/Rm, Beq, tau_c, m"
-    named = " ".join(warnings)
-    assert "srv02.Rm" in named and "plant.J1" in named
-    # the whole Jacobian (currents too) identifies every parameter
-    assert not identifiability(problem.names, result.estimates, result.std_errors, result.correlation,
-                               result.jacobian, spec.max_relative_std_error, spec.max_correlation)
