@@ -32,8 +32,9 @@ per parameter, how often the truth lies within 2 standard errors of the estimate
 (``estimate +- 2 std``). Only the measurements change between those logs (the voltages
 are the same), and a residual is ``(y_sim - y_meas) / noise``, so log k's residuals are the
 committed log's plus the constant ``(y_meas,0 - y_meas,k) / noise``: each refit adds that
-shift to the one compiled problem instead of compiling one per log (exact; checked by a
-test against a problem built from a written log).
+shift to the one compiled problem instead of compiling one per log (exact; with
+``--no-angle-noise`` the angles' rows are also rescaled to the noise level res/sqrt(12);
+tested against the fresh logs' residuals).
 
 ``check`` is the last step of the worked example (docs/identification.md): cmac_sd on
 ``rig_nominal.yaml`` with its default gains and with the re-tuned ``GAINS`` (a parameter
@@ -230,30 +231,32 @@ def write_logs(out: Path, angle_noise: float = ANGLE_NOISE) -> list[Path]:
 # -- coverage -------------------------------------------------------------------------------
 
 class ShiftedProblem:
-    """A :class:`~cosim.fit.problem.FitProblem` whose residuals are moved by a constant
-    ``shift`` (one value per residual): the same problem on a log whose compared values
-    differ by ``-shift * noise``. Everything else is the wrapped problem's."""
+    """A :class:`~cosim.fit.problem.FitProblem` whose residuals are ``scale * r + shift``
+    (one value per residual each; ``scale`` default 1): the same problem on a log whose
+    compared values differ by ``-shift * noise``, with the noise levels divided by
+    ``scale``. Everything else is the wrapped problem's."""
 
-    def __init__(self, problem, shift: np.ndarray) -> None:
+    def __init__(self, problem, shift: np.ndarray, scale: np.ndarray | None = None) -> None:
         self._problem, self._shift = problem, np.asarray(shift, dtype=float)
+        self._scale = np.ones_like(self._shift) if scale is None else np.asarray(scale, dtype=float)
 
     def __getattr__(self, name):
         return getattr(self._problem, name)
 
     def residuals(self):
-        f, s = self._problem.residuals(), self._shift
+        f, s, c = self._problem.residuals(), self._shift, self._scale
 
         def shifted(z):
             r, failed = f(z)
-            return np.asarray(r, dtype=float).ravel() + s, failed
+            return c * np.asarray(r, dtype=float).ravel() + s, failed
         return shifted
 
     def jacobian(self):
-        f, s = self._problem.jacobian(), self._shift
+        f, s, c = self._problem.jacobian(), self._shift, self._scale
 
         def shifted(z):
             r, J, failed = f(z)
-            return np.asarray(r, dtype=float).ravel() + s, J, failed
+            return c * np.asarray(r, dtype=float).ravel() + s, c[:, None] * np.asarray(J, dtype=float), failed
         return shifted
 
 
@@ -261,28 +264,33 @@ def _log_name(path: Path) -> str | None:
     return next((n for n in LOGS if path.name == f"{n}.parquet"), None)
 
 
-def _noise_shift(problem, recordings: dict, seed: int) -> np.ndarray:
-    """The residual shift of a log set whose noise and encoder phases come from ``seed``
-    (module docstring)."""
-    shift = []
+def _noise_shift(problem, recordings: dict, seed: int,
+                 angle_noise: float = ANGLE_NOISE) -> tuple[np.ndarray, np.ndarray]:
+    """``(shift, scale)`` of a log set whose noise and encoder phases come from ``seed``
+    and whose angles carry read-out noise ``angle_noise`` (module docstring); the angles'
+    rows are rescaled to the noise level :func:`angle_noise_level` of ``angle_noise``."""
+    shift, scale = [], []
     rng = np.random.default_rng(seed)
     for j, e in enumerate(problem.experiments):
         name = _log_name(e.spec.log)
         committed = make_log(name, recording=recordings[name])
         phase = 1.0 - float(rng.random())  # in (0, 1]
-        rec, _ = simulate_truth(name, phase=phase)
-        fresh = make_log(name, seed=seed + 1000 * j, recording=rec, phase=phase)
+        # open loop the encoder feeds nothing back: the true trajectory is the same
+        rec = recordings[name] if LOGS[name][0] == "rig_identification.yaml" else \
+            simulate_truth(name, phase=phase)[0]
+        fresh = make_log(name, seed=seed + 1000 * j, recording=rec, phase=phase, angle_noise=angle_noise)
         for m in e.measured:
             t = e.times[m.index]
-            old = committed.at(m.column, t)
-            new = fresh.at(m.column, t)
-            shift.append((old - new) / m.noise)
-    return np.concatenate(shift)
+            noise = angle_noise_level(angle_noise) if m.column in _ANGLES else m.noise
+            shift.append((committed.at(m.column, t) - fresh.at(m.column, t)) / noise)
+            scale.append(np.full(t.size, m.noise / noise))
+    return np.concatenate(shift), np.concatenate(scale)
 
 
-def coverage(scenario: Path, n_logs: int, starts: int = 1) -> dict:
-    """Refit ``scenario``'s ``fit:`` problem on ``n_logs`` independent noise draws; the
-    fraction of ``estimate +- 2 std`` intervals holding the truth, per parameter and overall."""
+def coverage(scenario: Path, n_logs: int, starts: int = 1, angle_noise: float = ANGLE_NOISE) -> dict:
+    """Refit ``scenario``'s ``fit:`` problem on ``n_logs`` independent noise draws (angle
+    read-out noise ``angle_noise``, 0: quantisation only); the fraction of ``estimate +-
+    2 std`` intervals holding the truth, per parameter and overall."""
     from cosim.fit.problem import fit_problem
     from cosim.fit.solve import fit
     from cosim.scenario.loader import load_scenario
@@ -307,7 +315,8 @@ def coverage(scenario: Path, n_logs: int, starts: int = 1) -> dict:
     rows = []
     for k in range(n_logs):
         seed = COVERAGE_SEED + k
-        result = fit(ShiftedProblem(problem, _noise_shift(problem, recordings, seed)), starts)
+        shift, scale = _noise_shift(problem, recordings, seed, angle_noise)
+        result = fit(ShiftedProblem(problem, shift, scale), starts)
         inside = np.abs(result.estimates - t_true) <= 2 * result.std_errors
         rows.append({"seed": seed, "estimates": result.estimates.tolist(),
                      "std_errors": result.std_errors.tolist(), "inside": inside.tolist(),
@@ -320,6 +329,7 @@ def coverage(scenario: Path, n_logs: int, starts: int = 1) -> dict:
     z = np.array([r["z_scores"] for r in rows])
     return {
         "scenario": str(scenario), "logs": n_logs, "current_noise_A": CURRENT_NOISE,
+        "angle_noise_rad": angle_noise, "angle_noise_level_rad": angle_noise_level(angle_noise),
         "parameters": list(names), "truth": t_true.tolist(),
         "coverage": dict(zip(names, inside.mean(axis=0).tolist())),
         "overall": float(inside.mean()),
@@ -375,11 +385,15 @@ def main(argv=None) -> int:
     sub = ap.add_subparsers(dest="command", required=True)
     lg = sub.add_parser("logs", help="write the identification and closed-loop logs")
     lg.add_argument("--out", default=str(SCENARIOS / "logs"), help="folder (default: scenarios/logs)")
+    noise_help = "angles quantised only, no read-out noise (the finding of docs/identification.md)"
+    lg.add_argument("--no-angle-noise", action="store_true", help=noise_help)
     cv = sub.add_parser("coverage", help="2-sigma coverage over independent noise draws")
     cv.add_argument("--logs", type=int, default=20)
     cv.add_argument("--starts", type=int, default=1)
     cv.add_argument("--scenario", default=str(SCENARIOS / "identify_rig.yaml"))
     cv.add_argument("--out", required=True, help="JSON file")
+    cv.add_argument("--no-angle-noise", action="store_true", help=noise_help + "; the angles' noise "
+                    "level becomes res/sqrt(12)")
     ck = sub.add_parser("check", help="default and re-tuned cmac_sd on the identified model and the true rig")
     ck.add_argument("gains", help="parameter file of cosim tune (cmac_sd.yaml)")
     ck.add_argument("--identified", default=str(SCENARIOS / "identified" / "rig.yaml"))
@@ -399,12 +413,14 @@ def main(argv=None) -> int:
             return [Path(args.json)]
         return run_study("identification", run_check)
     if args.command == "logs":
-        return run_study("identification", lambda: write_logs(Path(args.out)))
+        return run_study("identification", lambda: write_logs(
+            Path(args.out), 0.0 if args.no_angle_noise else ANGLE_NOISE))
 
     def run_coverage():
         if args.logs < 2:
             raise StudyError(f"--logs: expected a whole number >= 2, got {args.logs}")
-        doc = coverage(Path(args.scenario), args.logs, args.starts)
+        doc = coverage(Path(args.scenario), args.logs, args.starts,
+                       0.0 if args.no_angle_noise else ANGLE_NOISE)
         out = Path(args.out)
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")

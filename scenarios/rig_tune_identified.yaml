@@ -105,8 +105,12 @@ tune:
   seed: 1
   parameters:
     cmac_sd:
-      controller.zeta1: {relative: 10, log: true}
-      controller.zeta2: {relative: 10, log: true}
+      # zeta >= 0.05: through the exact encoder the objective cannot see count flips, and
+      # smaller zeta (Kp ~ 1/(2 zeta^2), Kd = Kp Y) turns them into torque chattering on the
+      # rig (components/cmac_sd/readme.md: 0.05 smooth, 0.03 limit-cycles; left free, the
+      # tune went to 0.027 and chattered 6x: docs/identification.md)
+      controller.zeta1: {bounds: [0.05, 0.7], log: true}
+      controller.zeta2: {bounds: [0.05, 0.7], log: true}
       controller.lambda: {relative: 10, log: true}
       controller.beta_w: {relative: 1.0e4, log: true}
       controller.beta_m: {relative: 1.0e4, log: true}
