@@ -12,7 +12,8 @@
  *   derivative(t, x, u, p) -> xdot    (continuous components only, else all NULL)
  *   directional(t, x, u, p, dx, du, dp) -> (dy, dxdot)   forward-mode AD
  *   adjoint(t, x, u, p, by, bxdot) -> b(x, u, p)          reverse-mode AD (J^T seed)
- * All inputs and outputs are dense columns.
+ * All inputs and outputs are dense columns. With a data block, p is [parameters; data]
+ * (np + n_data values) in every function; dp and b cover the np parameters only.
  */
 #ifndef COSIM_COMPONENT_H
 #define COSIM_COMPONENT_H
@@ -70,7 +71,16 @@ typedef struct {
     int n_status_messages;
     const char *const *status_messages;
     cosim_function initial_state, step, output, status, derivative, directional, adjoint;
+    /* A data block (a log's samples): n_data doubles after the np visible parameters in p,
+     * read at instantiation from resources/<data_resource>: the magic "COSIMDAT", the
+     * count as a little-endian uint64, the doubles little-endian; data_hash is the
+     * FNV-1a hash of those doubles' bytes. n_data 0: no resource is read. */
+    int n_data;
+    const char *data_resource;
+    unsigned long long data_hash;
 } cosim_config;
+
+#define COSIM_DATA_MAGIC "COSIMDAT"
 
 extern COSIM_HIDDEN const cosim_config cosim_component_config;
 

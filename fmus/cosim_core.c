@@ -422,7 +422,8 @@ static int blank(const char *s) {
 /* The layer has checked that host->emit and host->logger exist (else nothing could be
  * reported and it returns NULL itself). */
 Instance *cosim_instantiate(const cosim_host *host, const char *fn, const char *name,
-                            const char *token, int type, int log_calls) {
+                            const char *token, int type, int log_calls,
+                            const char *resources, int resources_is_uri) {
     Instance tmp, *c;
     cosim_int sz_arg = 7, sz_res = 2, sz_iw = 1, sz_w = 1, a, r, i, w;
     size_t nx = (size_t)CFG->nx, nu = (size_t)CFG->nu, ny = (size_t)CFG->ny,
@@ -467,7 +468,7 @@ Instance *cosim_instantiate(const cosim_host *host, const char *fn, const char *
     c->name = (char *)cosim_allocate(c, strlen(name) + 1, 1);
     c->x = (double *)cosim_allocate(c, nx, sizeof(double));
     c->u = (double *)cosim_allocate(c, nu, sizeof(double));
-    c->p = (double *)cosim_allocate(c, np, sizeof(double));
+    c->p = (double *)cosim_allocate(c, np + (size_t)CFG->n_data, sizeof(double));
     c->y = (double *)cosim_allocate(c, ny, sizeof(double));
     c->xdot = (double *)cosim_allocate(c, nx, sizeof(double));
     c->x_start = (double *)cosim_allocate(c, nx, sizeof(double));
@@ -486,6 +487,10 @@ Instance *cosim_instantiate(const cosim_host *host, const char *fn, const char *
     }
     strcpy(c->name, name);
     reset_instance(c);
+    if (cosim_load_data(c, fn, resources, resources_is_uri)) { /* logged why */
+        cosim_free(c);
+        return NULL;
+    }
     cosim_trace(c, fn);
     return c;
 }

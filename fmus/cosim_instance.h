@@ -106,9 +106,12 @@ COSIM_HIDDEN unsigned long long cosim_hash(unsigned long long h, const void *byt
 #define COSIM_HASH_START 1469598103934665603ULL /* FNV-1a offset basis */
 
 /* Lifetime. Returns NULL (after logging why, through host) when the arguments are bad. */
+/* `resources`: the FMU's resources folder, a file URI (FMI 2.0 resourceLocation,
+ * resources_is_uri 1) or a path (FMI 3.0 resourcePath); read only for a data block. */
 COSIM_HIDDEN Instance *cosim_instantiate(const cosim_host *host, const char *fn,
                                          const char *name, const char *token, int type,
-                                         int log_calls);
+                                         int log_calls, const char *resources,
+                                         int resources_is_uri);
 COSIM_HIDDEN void cosim_free(Instance *c);
 COSIM_HIDDEN int cosim_set_debug_logging(Instance *c, const char *fn, int on, size_t n,
                                          const char *const categories[]);
@@ -140,6 +143,11 @@ COSIM_HIDDEN int cosim_adjoint(Instance *c, const char *fn, const cosim_vr unkno
                                const double seed[], size_t n_seed, double sens[],
                                size_t n_sens);
 COSIM_HIDDEN int cosim_do_step(Instance *c, const char *fn, double t0, double h);
+
+/* -- cosim_data.c ----------------------------------------------------------------------- */
+/* The data block into p[np..np+n_data) (nothing without one); an error after logging. */
+COSIM_HIDDEN int cosim_load_data(Instance *c, const char *fn, const char *resources,
+                                 int is_uri);
 
 /* -- cosim_fmu_state.c ------------------------------------------------------------------ */
 COSIM_HIDDEN int cosim_get_state(Instance *c, const char *fn, void **state);

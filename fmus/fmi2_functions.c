@@ -38,7 +38,6 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
                               const fmi2CallbackFunctions *callbacks, fmi2Boolean visible,
                               fmi2Boolean loggingOn) {
     cosim_host host;
-    (void)resourceLocation; /* no resources: NULL or any URI is fine */
     (void)visible;
     if (!callbacks || !callbacks->logger) return NULL;
     host.emit = emit2;
@@ -48,8 +47,9 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     host.release = callbacks->freeMemory;
     host.version = "fmi2";
     /* fmi2ModelExchange, fmi2CoSimulation are COSIM_ME, COSIM_CS; others are refused */
+    /* resourceLocation: read only by a component with a data block */
     return cosim_instantiate(&host, "fmi2Instantiate", instanceName, guid, (int)fmuType,
-                             loggingOn);
+                             loggingOn, resourceLocation, 1);
 }
 
 void fmi2FreeInstance(fmi2Component component) { cosim_free((Instance *)component); }

@@ -31,8 +31,8 @@ static void emit3(const Instance *c, int status, const char *category, const cha
 static void *zeroed(size_t n, size_t size) { return calloc(n, size); }
 
 static Instance *instantiate(const char *fn, fmi3String name, fmi3String token, int type,
-                             fmi3Boolean loggingOn, fmi3InstanceEnvironment env,
-                             fmi3LogMessageCallback logMessage) {
+                             fmi3String resourcePath, fmi3Boolean loggingOn,
+                             fmi3InstanceEnvironment env, fmi3LogMessageCallback logMessage) {
     cosim_host host;
     host.emit = emit3;
     host.logger = (void (*)(void))logMessage;
@@ -40,7 +40,8 @@ static Instance *instantiate(const char *fn, fmi3String name, fmi3String token, 
     host.allocate = zeroed;
     host.release = free;
     host.version = "fmi3";
-    return cosim_instantiate(&host, fn, name, token, type, loggingOn);
+    /* resourcePath: read only by a component with a data block */
+    return cosim_instantiate(&host, fn, name, token, type, loggingOn, resourcePath, 0);
 }
 
 /* -- lifetime ------------------------------------------------------------------------- */
@@ -60,10 +61,9 @@ fmi3Instance fmi3InstantiateModelExchange(fmi3String instanceName,
                                           fmi3Boolean loggingOn,
                                           fmi3InstanceEnvironment instanceEnvironment,
                                           fmi3LogMessageCallback logMessage) {
-    (void)resourcePath; /* no resources */
     (void)visible;
     return instantiate("fmi3InstantiateModelExchange", instanceName, instantiationToken,
-                       COSIM_ME, loggingOn, instanceEnvironment, logMessage);
+                       COSIM_ME, resourcePath, loggingOn, instanceEnvironment, logMessage);
 }
 
 fmi3Instance fmi3InstantiateCoSimulation(
@@ -73,9 +73,8 @@ fmi3Instance fmi3InstantiateCoSimulation(
     size_t nRequiredIntermediateVariables, fmi3InstanceEnvironment instanceEnvironment,
     fmi3LogMessageCallback logMessage, fmi3IntermediateUpdateCallback intermediateUpdate) {
     const char *fn = "fmi3InstantiateCoSimulation";
-    Instance *c = instantiate(fn, instanceName, instantiationToken, COSIM_CS, loggingOn,
-                              instanceEnvironment, logMessage);
-    (void)resourcePath;
+    Instance *c = instantiate(fn, instanceName, instantiationToken, COSIM_CS, resourcePath,
+                              loggingOn, instanceEnvironment, logMessage);
     (void)visible;
     (void)earlyReturnAllowed; /* steps never return early */
     (void)requiredIntermediateVariables;

@@ -33,7 +33,7 @@ def test_model_exchange_only_for_continuous_components(tmp_path):
     acc = {o.variable.name: sorted(v.name for v in o.dependencies) for o in md.outputs}
     assert acc["acc"] == ["F", "pos", "vel"] and acc["energy"] == ["pos", "vel"]
     files = md.buildConfigurations[0].sourceFileSets[0].sourceFiles
-    assert files == ["cosim_core.c", "cosim_fmu_state.c", "cosim_model_exchange.c",
+    assert files == ["cosim_core.c", "cosim_data.c", "cosim_fmu_state.c", "cosim_model_exchange.c",
                      "fmi2_functions.c", "oscillator_config.c", "oscillator_casadi.c"]
 
 

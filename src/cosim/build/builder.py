@@ -6,6 +6,9 @@ version's entry points (``fmi2_functions.c`` or ``fmi3_functions.c``). An FMI 3.
 ``out_dir/fmi3/NAME.fmu`` (the 2.0 one ``out_dir/NAME.fmu``), with binaries under the
 FMI 3.0 platform names and ``sources/buildDescription.xml``.
 
+A component with a data block (the table's samples) gets it as ``resources/NAME``, read
+by the wrapper at instantiation (see :mod:`cosim.build.codegen`).
+
 ``build_fmu(component, out_dir)`` generates the sources (variable table ->
 modelDescription.xml and ``NAME_config.c``; CasADi -> ``NAME_casadi.c``), derives the
 instantiation token from a hash of all of them, of the compiler flags and of the
@@ -37,7 +40,7 @@ from cosim.errors import CosimError
 from cosim.build.zipped import read_guid, write_fmu
 from cosim.build.binaries import CROSS_COMPILERS, HOST_PLATFORM, PLATFORM_SUFFIX, binary_path
 from cosim.toolchain import ToolchainError, compiler_identity, require_compiler
-from cosim.build.codegen import casadi_source, config_source
+from cosim.build.codegen import casadi_source, config_source, data_file
 from cosim.build.model_description import GUID_PLACEHOLDER, model_description
 from cosim.build.model_description3 import build_description3, model_description3
 from cosim.build.variables import VariableTable, fmi3_table, variable_table
@@ -59,7 +62,7 @@ FMI_HEADERS = {"2.0": ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatf
 # The generic wrapper, kept in fmus/ of the checkout and shipped as the package data of
 # cosim.build.wrapper_sources (setup.py): compiled unchanged into every FMU, the core and
 # the entry points of the FMU's FMI version.
-WRAPPER_CORE = ("cosim_core.c", "cosim_fmu_state.c", "cosim_model_exchange.c")
+WRAPPER_CORE = ("cosim_core.c", "cosim_data.c", "cosim_fmu_state.c", "cosim_model_exchange.c")
 WRAPPER_ENTRY_POINTS = {"2.0": "fmi2_functions.c", "3.0": "fmi3_functions.c"}
 WRAPPER_SOURCES = WRAPPER_CORE + tuple(WRAPPER_ENTRY_POINTS.values())
 WRAPPER_HEADERS = ("cosim_component.h", "cosim_instance.h")
@@ -132,6 +135,7 @@ class FmuSources:
     guid: str
     model_description: str
     files: tuple[tuple[str, str], ...]  # (file name, text) in sources/
+    resources: tuple[tuple[str, bytes], ...] = ()  # (file name, content) in resources/
 
     @property
     def name(self) -> str:
@@ -194,11 +198,14 @@ def generate_sources(component: Component, fmi_version: str = "2.0") -> FmuSourc
     digest.update(md.encode() + b"\0")
     for fname in sorted(files):
         digest.update(fname.encode() + b"\0" + files[fname].encode() + b"\0")
+    resources = ((component.data.resource, data_file(component)),) if component.data is not None else ()
+    for fname, content in resources:  # the config names their checksum too: belt and braces
+        digest.update(b"resources/" + fname.encode() + b"\0" + content + b"\0")
     h = digest.hexdigest()
     guid = f"{{{h[:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:32]}}}"
     files[f"{name}_config.c"] = config_source(table, guid)
     md = md.replace(GUID_PLACEHOLDER, guid, 1)
-    return FmuSources(table, guid, md, tuple(sorted(files.items())))
+    return FmuSources(table, guid, md, tuple(sorted(files.items())), resources)
 
 
 def fmu_path(out_dir: Path, name: str, fmi_version: str = "2.0") -> Path:
@@ -273,4 +280,6 @@ def build_fmu(component: Component, out_dir: Path | str | None = None, *,
                 sources, Path(tmp), platform)
     for fname, text in sources.files:
         entries[f"sources/{fname}"] = text.encode()
+    for fname, content in sources.resources:
+        entries[f"resources/{fname}"] = content
     return write_fmu(path, entries)

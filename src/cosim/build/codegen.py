@@ -11,18 +11,27 @@ Two generated files per component ``NAME``:
   build of the sources (ours or ``fmpy compile``) rounds like CasADi's virtual machine;
 * ``NAME_config.c``: the ``cosim_component_config`` struct read by the wrapper's core
   (``cosim_core.c``), from the FMI 2.0 or the FMI 3.0 variable table (3.0: arrays).
+
+A component with a data block (:class:`~cosim.component.ComponentData`, the table's
+samples) is generated from its data functions (``p = [parameters; data]``) and its data
+goes to ``resources/`` (:func:`data_file`), named with its size and checksum in the
+config: the C holds no data.
 """
 
 from __future__ import annotations
 
+import struct
 import tempfile
 from pathlib import Path
 
 import casadi as ca
+import numpy as np
 
 from cosim.build.variables import VariableTable
 
-__all__ = ["casadi_source", "config_source", "function_names"]
+__all__ = ["casadi_source", "config_source", "function_names", "data_file", "DATA_MAGIC"]
+
+DATA_MAGIC = b"COSIMDAT"  # COSIM_DATA_MAGIC of cosim_component.h
 
 _KIND = {"time": "COSIM_TIME", "parameter": "COSIM_PARAMETER", "input": "COSIM_INPUT",
          "output": "COSIM_OUTPUT", "state": "COSIM_STATE", "derivative": "COSIM_DERIVATIVE"}
@@ -64,14 +73,33 @@ def _dense(name: str, fn: ca.Function) -> ca.Function:
     return ca.Function(name, args, outs, fn.name_in(), fn.name_out())
 
 
+def _slot_function(c, slot: str) -> ca.Function | None:
+    """The function the FMU evaluates in ``slot``: with a data block, the one taking
+    ``p = [parameters; data]`` (the data is read from resources/, not compiled in)."""
+    if c.data is not None:
+        return c.data.function(slot)
+    return getattr(c, slot)
+
+
+def _n_data(c) -> int:
+    return c.data.n if c.data is not None else 0
+
+
+def _evaluated(c) -> list[ca.Function]:
+    """output[, derivative] as the FMU evaluates them."""
+    return [_slot_function(c, "output")] + ([_slot_function(c, "derivative")] if c.derivative is not None else [])
+
+
 def _directional(name: str, table: VariableTable) -> ca.Function:
-    """(t, x, u, p, dx, du, dp) -> (dy[, dxdot]): forward-mode AD seeds."""
+    """(t, x, u, p, dx, du, dp) -> (dy[, dxdot]): forward-mode AD seeds (dp: the visible
+    parameters; the data block, after them in p, is never seeded)."""
     c = table.component
-    fns = [c.output] + ([c.derivative] if c.derivative is not None else [])
+    fns = _evaluated(c)
     sym = _symbols(fns)
-    t, x, u, p = sym.sym("t"), sym.sym("x", c.nx), sym.sym("u", c.nu), sym.sym("p", c.np)
+    nd = _n_data(c)
+    t, x, u, p = sym.sym("t"), sym.sym("x", c.nx), sym.sym("u", c.nu), sym.sym("p", c.np + nd)
     dx, du, dp = sym.sym("dx", c.nx), sym.sym("du", c.nu), sym.sym("dp", c.np)
-    known, seed = ca.vertcat(x, u, p), ca.vertcat(dx, du, dp)
+    known, seed = ca.vertcat(x, u, p), ca.vertcat(dx, du, dp, sym.zeros(nd))
     outs = [ca.densify(ca.jtimes(ca.vec(f(t, x, u, p)), known, seed)) for f in fns]
     out_names = ["dy", "dxdot"][: len(outs)]
     return ca.Function(name, [t, x, u, p, dx, du, dp], outs,
@@ -82,14 +110,14 @@ def _adjoint(name: str, table: VariableTable) -> ca.Function:
     """(t, x, u, p, by, bxdot) -> b: reverse-mode AD, b = J^T (by; bxdot) over (x, u, p)
     (bxdot is empty for a discrete component)."""
     c = table.component
-    fns = [c.output] + ([c.derivative] if c.derivative is not None else [])
+    fns = _evaluated(c)
     sym = _symbols(fns)
-    t, x, u, p = sym.sym("t"), sym.sym("x", c.nx), sym.sym("u", c.nu), sym.sym("p", c.np)
+    t, x, u, p = sym.sym("t"), sym.sym("x", c.nx), sym.sym("u", c.nu), sym.sym("p", c.np + _n_data(c))
     by = sym.sym("by", c.ny)
     bxdot = sym.sym("bxdot", c.nx if c.derivative is not None else 0)
     known = ca.vertcat(x, u, p)
     out = ca.vertcat(*[ca.vec(f(t, x, u, p)) for f in fns])
-    b = ca.densify(ca.jtimes(out, known, ca.vertcat(by, bxdot), True))
+    b = ca.densify(ca.jtimes(out, known, ca.vertcat(by, bxdot), True)[: c.nx + c.nu + c.np])
     return ca.Function(name, [t, x, u, p, by, bxdot], [b],
                        ["t", "x", "u", "p", "by", "bxdot"], ["b"])
 
@@ -101,7 +129,7 @@ def casadi_source(table: VariableTable) -> str:
     fns = []
     for slot in ("initial_state", "step", "output", "status", "derivative"):
         if names[slot]:
-            fns.append(_dense(names[slot], getattr(c, slot)))
+            fns.append(_dense(names[slot], _slot_function(c, slot)))
     fns.append(_directional(names["directional"], table))
     fns.append(_adjoint(names["adjoint"], table))
     base = f"{c.name}_casadi"
@@ -137,6 +165,23 @@ def _c_double(x: float) -> str:
     if x != x or x in (float("inf"), float("-inf")):
         raise ValueError(f"non-finite value {x!r} cannot be a start value")
     return repr(float(x))
+
+
+def data_file(component) -> bytes:
+    """The data block of ``component`` as the wrapper reads it (cosim_component.h): the
+    magic, the count (little-endian uint64), the little-endian doubles; b"" without one."""
+    if component.data is None:
+        return b""
+    values = np.asarray(component.data.values, dtype="<f8")
+    return DATA_MAGIC + struct.pack("<Q", values.size) + values.tobytes()
+
+
+def _fnv1a(data: bytes) -> int:
+    """The wrapper's cosim_hash (FNV-1a, 64 bits) of ``data``."""
+    h = 1469598103934665603
+    for b in data:
+        h = ((h ^ b) * 1099511628211) & 0xFFFFFFFFFFFFFFFF
+    return h
 
 
 def config_source(table: VariableTable, guid: str) -> str:
@@ -189,7 +234,16 @@ def config_source(table: VariableTable, guid: str) -> str:
         f"    {len(c.status_messages)},",
         "    status_messages,",
         *[slot(s) for s in _SLOTS],
+        *_data_config(c),
         "};",
         "",
     ]
     return "\n".join(out)
+
+
+def _data_config(c) -> list[str]:
+    """The n_data, data_resource, data_hash fields of cosim_config."""
+    if c.data is None:
+        return ["    0, 0, 0ULL,"]
+    values = data_file(c)[len(DATA_MAGIC) + 8:]
+    return [f"    {c.data.n}, {_c_string(c.data.resource)}, {_fnv1a(values)}ULL,"]
