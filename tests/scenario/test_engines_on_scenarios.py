@@ -39,7 +39,8 @@ def test_fused_and_c_equal_the_python_loop(path, variant):
     fused = _run(sc, variant, "fused")
     c = _run(sc, variant, "c")
     assert fused.engine == "fused (compiled C)" and c.engine == "c"
-    assert py_inprocess.completed and len(py_inprocess.time) == 5001
+    steps = round(min(sc.stop_time - sc.start_time, 5.0) / sc.step_size)  # replay.yaml: 2 s
+    assert py_inprocess.completed and len(py_inprocess.time) == steps + 1 and steps >= 2000
     assert np.array_equal(fused.values, py_inprocess.values)
     assert np.array_equal(c.values, py_fmu.values)
     assert np.array_equal(py_fmu.values, py_inprocess.values)
