@@ -257,3 +257,15 @@ def test_every_problem_is_found_at_once(tmp_path):
     with pytest.raises(ScenarioError) as exc:
         d.check()
     assert exc.value.problems == list(d.problems)
+
+
+@pytest.mark.parametrize("options", ["{signal: nope}", "{file: missing.csv}"])
+def test_a_components_option_error_names_it_once(tmp_path, capsys, options):
+    component = "excitation" if "signal" in options else "table"
+    path = tmp_path / "s.yaml"
+    path.write_text(f"name: s\nstart_time: 0\nstop_time: 1\nstep_size: 0.1\n"
+                    f"components:\n  u: {{component: {component}, options: {options}}}\n")
+    assert main(["run", str(path), "--out", str(tmp_path / "out")]) != 0
+    err = capsys.readouterr().err.strip()
+    assert err.count(f"component '{component}':") == 1, err
+    assert err.startswith("cosim: error: ") and f"{path}:6" in err and "\n" not in err

@@ -215,7 +215,9 @@ def load_component(spec: UnitSpec) -> "Component":
         raise ScenarioError(Problem(spec.where, f"cannot load {spec.component!r}: {exc}")) from None
     except (CosimError, TypeError, ValueError) as exc:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise ScenarioError(Problem(where, f"component {spec.component!r}: {msg}")) from None
+        prefix = f"component {spec.component!r}: "
+        # a component's own option errors may already name it (excitation, table)
+        raise ScenarioError(Problem(where, msg if msg.startswith(prefix) else prefix + msg)) from None
 
 
 def place_overrides(spec: UnitSpec, overrides: Sequence[Override],
