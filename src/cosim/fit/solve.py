@@ -48,7 +48,7 @@ class Evaluator:
         self.nfev = self.njev = self.failed = 0
         self.budget = budget
         self.best = (np.inf, None)
-        self.trace: list[tuple[int, float]] = []  # (evaluations so far, best cost)
+        self.trace: list[tuple[int, float, float]] = []  # (evaluations so far, best cost, perf_counter)
 
     def _check(self, r, failed) -> tuple[np.ndarray, bool]:
         r = np.asarray(r, dtype=float).ravel()
@@ -62,7 +62,7 @@ class Evaluator:
         cost = 0.5 * float(r @ r)
         if cost < self.best[0]:
             self.best = (cost, np.array(z, dtype=float))
-        self.trace.append((self.nfev + self.njev, self.best[0]))
+        self.trace.append((self.nfev + self.njev, self.best[0], time.perf_counter()))
 
     def fun(self, z) -> np.ndarray:
         self.nfev += 1
