@@ -1,16 +1,17 @@
 """`cosim fit` costs: 6 rig parameters from two 10 s experiments at 1 kHz.
 
-    python bench/bench_fit.py [--system rig|toy] [--repeats 3] [--no-baselines] [--stop-time T]
+    python bench/bench_fit.py [--system rig|rig_pd|toy] [--repeats 3] [--no-baselines] [--stop-time T]
 
-The logs are made honestly: each experiment (``rig``: the PD loop of
+The logs are made honestly: each experiment (``rig``: the PRBS and the chirp variants of
+scenarios/rig_identification.yaml, the rig open loop in volts; ``rig_pd``: the PD loop of
 scenarios/rig_nominal.yaml and of scenarios/rig_uncertain.yaml, disturbance from 4 s) is
 run at "true" parameters away from the defaults (plant J1, J2 +20 %, srv02 Beq, tau_c
 +30 %, Rm +10 %, link mass m3 +10 %) with the quantised encoders, and Gaussian noise of
 1e-4 rad from a seed is added to the encoder angles. The fit compares the model's exact
-joint angles (``plant.q1``, ``plant.q2``, noise 5e-4 rad: quantisation + noise) with those
-columns, starting from the defaults; the encoders are set unquantised in the fitted model
-(``set: {encoder.quantised: 0}``: a quantiser's derivative is 0, it would cut the
-controller's feedback out of the Jacobian).
+joint angles (``plant.q1``, ``plant.q2``, noise 4.5e-4 rad: quantisation + noise) with
+those columns, starting from the defaults; in the closed loop the encoders are set
+unquantised in the fitted model (``set: {encoder.quantised: 0}``: a quantiser's
+derivative is 0, it would cut the controller's feedback out of the Jacobian).
 
 Measured, medians of ``--repeats``: setup with the first compile (a fresh cache, once),
 setup on a warm cache, the fit (least_squares, exact forward-mode Jacobian); one
@@ -37,6 +38,28 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))  # the toy system
 
 TRUTH = {"plant.J1": 1.2, "plant.J2": 1.2, "srv02.Beq": 1.3, "srv02.tau_c": 1.3, "srv02.Rm": 1.1, "plant.m3": 1.1}
+
+IDENT_FIT = """
+fit:
+  parameters:
+    plant.J1: {relative: 3, log: true}
+    plant.J2: {relative: 3, log: true}
+    srv02.Beq: {relative: 3, log: true}
+    srv02.tau_c: {relative: 3, log: true}
+    srv02.Rm: {relative: 2, log: true}
+    plant.m3: {relative: 2, log: true}
+  experiments:
+    prbs:
+      variant: prbs
+      log: prbs.csv
+      compare: {plant.q1: {column: q1_m, noise: 4.5e-4}, plant.q2: {column: q2_m, noise: 4.5e-4}}
+    chirp:
+      variant: chirp
+      log: chirp.csv
+      compare: {plant.q1: {column: q1_m, noise: 4.5e-4}, plant.q2: {column: q2_m, noise: 4.5e-4}}
+  starts: 1
+  max_evaluations: 50
+"""
 
 RIG_FIT = """
 fit:
@@ -82,7 +105,25 @@ def _stop(text: str, stop: float | None) -> str:
     return text if stop is None else text.replace("stop_time: 10.0", f"stop_time: {stop}")
 
 
+def ident_folder(folder: Path, stop: float | None = None) -> Path:
+    """scenarios/rig_identification.yaml: PRBS and chirp voltages open loop."""
+    from cosim.scenario import load_scenario
+    from cosim.scenario.batch import fused_variant
+
+    (folder / "rig_identification.yaml").write_text(
+        _stop((ROOT / "scenarios" / "rig_identification.yaml").read_text(), stop))
+    nominal = fused_variant(load_scenario(folder / "rig_identification.yaml"), "prbs")
+    truth = {k: f * float(nominal.P[nominal.system.index(k)]) for k, f in TRUTH.items()}
+    cols = {"q1_m": "encoder.q1_m", "q2_m": "encoder.q2_m"}
+    for seed, variant in enumerate(("prbs", "chirp"), 1):
+        _log(folder, folder / "rig_identification.yaml", variant, truth, cols, variant, seed, 1e-4)
+    path = folder / "fit.yaml"
+    path.write_text((folder / "rig_identification.yaml").read_text() + IDENT_FIT)
+    return path, truth
+
+
 def rig_folder(folder: Path, stop: float | None = None) -> Path:
+    """The PD loops of scenarios/rig_nominal.yaml and rig_uncertain.yaml (closed loop)."""
     from cosim.scenario import load_scenario
     from cosim.scenario.batch import fused_variant
 
@@ -123,7 +164,7 @@ def _reached(trace, target, t0):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--system", choices=("rig", "toy"), default="rig")
+    ap.add_argument("--system", choices=("rig", "rig_pd", "toy"), default="rig")
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--stop-time", type=float, help="shorter experiments (s), for a quick look")
     ap.add_argument("--no-baselines", action="store_true")
@@ -135,7 +176,7 @@ def main(argv=None) -> int:
     from cosim.fit.solve import Evaluator, fit
     from cosim.scenario import load_scenario
 
-    path, truth = (rig_folder if args.system == "rig" else toy_folder)(work, args.stop_time)
+    path, truth = {"rig": ident_folder, "rig_pd": rig_folder, "toy": toy_folder}[args.system](work, args.stop_time)
     rows = []
 
     def setup():
