@@ -29,15 +29,16 @@ parameters alone (:meth:`FitProblem.validation`).
 from __future__ import annotations
 
 import dataclasses
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 
 from cosim.errors import CosimError
 from cosim.fit.measured import Measured, aligned, read_columns
-from cosim.master.engines.compiled import compiled_functions
+from cosim.master.engines.sensitivity import Sensitivity
+from cosim.master.unit import StepError, UnitError
 from cosim.master.schedule import Endpoint, Link
 from cosim.scenario.batch import FusedVariant, fused_variant
 from cosim.scenario.located import Problem, ScenarioError
@@ -48,6 +49,12 @@ __all__ = ["FitProblem", "FitError", "Free", "Experiment", "fit_problem", "DRIVE
 
 #: the unit that plays an experiment's log into the driven inputs
 DRIVE_UNIT = "fit_log"
+
+
+def _cores() -> int:
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
 
 
 class FitError(CosimError, ValueError):
@@ -184,7 +191,7 @@ class FitProblem:
     """See the module docstring."""
 
     def __init__(self, scenario: Scenario, experiments: tuple[Experiment, ...],
-                 held_out: tuple[Experiment, ...]) -> None:
+                 held_out: tuple[Experiment, ...], threads: int | None = None) -> None:
         spec = scenario.fit
         self.scenario, self.spec = scenario, spec
         self.experiments, self.held_out = experiments, held_out
@@ -204,6 +211,8 @@ class FitProblem:
         assert len(set(labels)) == len(labels)
         self.n_shared = len(shared)
         self._fns: dict = {}
+        # CasADi's thread map over groups of directions: the cores this process may use
+        self.threads = threads if threads is not None else min(2, _cores())
 
     # -- spaces -----------------------------------------------------------------------
     @property
@@ -234,53 +243,100 @@ class FitProblem:
         return [(e.name, m) for e in (self.experiments if experiments is None else experiments)
                 for m in e.measured]
 
-    # -- the symbolic residuals --------------------------------------------------------
-    def _residuals(self, experiments, free, z: ca.MX) -> tuple[ca.MX, ca.MX]:
-        r, failed = [], []
-        for e in experiments:
-            system = e.fv.system
-            P0 = ca.MX(ca.DM(e.fv.P))
-            entries = [P0[i] for i in range(P0.numel())]
-            for k, f in enumerate(free):
-                if f.experiment is None or f.experiment == e.name:
-                    entries[system.index(f.name)] = ca.exp(z[k]) if f.log else z[k]
-            V, codes = system.rollout_function()(ca.vertcat(*entries), ca.DM(e.fv.UC))
-            signals = system.signals(V)
-            for m in e.measured:
-                row = signals[m.signal][0, [int(i) for i in m.index]]
-                r.append((row.T - ca.DM(m.values)) / m.noise)
-            failed.append(ca.sum1(ca.sum2(codes != 0)))
-        return ca.vertcat(*r), ca.vertcat(*failed)
-
-    def _functions(self, key: str, experiments, free) -> dict:
+    # -- evaluation -------------------------------------------------------------------
+    def _evaluation(self, key: str, experiments, free) -> "_Evaluation":
         if key not in self._fns:
-            n_z = len(free)
-            z = ca.MX.sym("z", n_z)
-            r, failed = self._residuals(experiments, free, z)
-            # forward mode: one directional derivative per free parameter (the identity's columns)
-            J = ca.jtimes(r, z, ca.MX.eye(n_z))
-            fns = [ca.Function(f"{key}_jacobian", [z], [r, J, failed], ["z"], ["r", "J", "failed"]),
-                   ca.Function(f"{key}_residuals", [z], [r, failed], ["z"], ["r", "failed"])]
-            self._fns[key] = compiled_functions(key, fns)
+            self._fns[key] = _Evaluation(experiments, free, self.threads)
         return self._fns[key]
 
-    def jacobian(self) -> ca.Function:
-        """``z -> (r, dr/dz, failed per experiment)``, compiled and cached."""
-        return self._functions("fit", self.experiments, self.free)["fit_jacobian"]
+    def jacobian(self):
+        """``z -> (r, dr/dz, failed per experiment)`` (numpy), compiled and cached."""
+        return self._evaluation("fit", self.experiments, self.free).jacobian
 
-    def residuals(self) -> ca.Function:
+    def residuals(self):
         """``z -> (r, failed per experiment)``."""
-        return self._functions("fit", self.experiments, self.free)["fit_residuals"]
+        return self._evaluation("fit", self.experiments, self.free).residuals
 
-    def validation(self) -> ca.Function:
+    def validation(self):
         """``z_shared -> (r, failed)`` of the held-out experiments at their nominal initial
         values."""
-        shared = self.free[:self.n_shared]
-        return self._functions("fit_validation", self.held_out, shared)["fit_validation_residuals"]
+        return self._evaluation("fit_validation", self.held_out, self.free[:self.n_shared]).residuals
 
     def compile_mode(self) -> str:
-        self.jacobian()
-        return self._fns["fit"].mode
+        return self._evaluation("fit", self.experiments, self.free).mode
+
+
+class _Evaluation:
+    """Residuals and their Jacobian for ``experiments`` at the free parameters ``free``:
+    each experiment's rollout with forward sensitivities in the directions of the free
+    parameters it depends on (:class:`~cosim.master.engines.sensitivity.Sensitivity`,
+    compiled once per system, no measured data in it), residuals and columns of dr/dz
+    read from the recorded slots in numpy; residuals alone by the fused rollout
+    (:meth:`~cosim.master.engines.fused.FusedSystem.run_batch`)."""
+
+    def __init__(self, experiments, free, threads: int) -> None:
+        self.experiments, self.free = tuple(experiments), tuple(free)
+        self.n = sum(m.index.size for e in self.experiments for m in e.measured)
+        self._plans = []
+        for e in self.experiments:
+            cols = [k for k, f in enumerate(self.free) if f.experiment in (None, e.name)]
+            system = e.fv.system
+            slot = dict(zip(system.schedule.record_names, (int(s) for s in system.schedule.record_slots)))
+            sens = Sensitivity(system, len(cols), threads) if cols else None
+            self._plans.append((e, cols, [slot[m.signal] for m in e.measured], sens))
+
+    @property
+    def mode(self) -> str:
+        modes = {sens.mode for _, _, _, sens in self._plans if sens is not None}
+        modes |= {e.fv.system.mode for e, _, _, sens in self._plans if sens is None}
+        return ", ".join(sorted(modes))
+
+    def _P(self, e: Experiment, z) -> np.ndarray:
+        P = e.fv.P.copy()
+        for f, x in zip(self.free, z):
+            if f.experiment in (None, e.name):
+                P[e.fv.system.index(f.name)] = f.to_p(float(x))
+        return P
+
+    def residuals(self, z) -> tuple[np.ndarray, np.ndarray]:
+        z = np.asarray(z, dtype=float).ravel()
+        r, failed = [], []
+        for e, _, _, _ in self._plans:
+            try:
+                rec = e.fv.system.run_batch(self._P(e, z)[:, None], e.fv.UC[:, None])[0]
+            except (UnitError, StepError):  # the initialisation failed
+                rec = None
+            bad = rec is None or rec.failure is not None
+            failed.append(1.0 if bad else 0.0)
+            for m in e.measured:
+                r.append(np.zeros(m.index.size) if bad else (rec.column(m.signal)[m.index] - m.values) / m.noise)
+        return (np.concatenate(r) if r else np.zeros(0)), np.array(failed)
+
+    def jacobian(self, z) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        z = np.asarray(z, dtype=float).ravel()
+        J = np.zeros((self.n, len(self.free)))
+        r, failed, row = [], [], 0
+        for e, cols, slots, sens in self._plans:
+            P = self._P(e, z)
+            dP = np.zeros((P.size, len(cols)))
+            for j, k in enumerate(cols):
+                f = self.free[k]
+                # the chain rule of the log scale: dp/dz = p
+                dP[e.fv.system.index(f.name), j] = np.exp(z[k]) if f.log else 1.0
+            run = sens.rollout(P, e.fv.UC, dP)
+            bad = run.failed is not None
+            failed.append(1.0 if bad else 0.0)
+            for m, slot in zip(e.measured, slots):
+                size = m.index.size
+                if bad:
+                    r.append(np.zeros(size))
+                else:
+                    r.append((run.V[m.index, slot] - m.values) / m.noise)
+                    J[row:row + size, cols] = run.dV[m.index, slot, :] / m.noise
+                row += size
+        if any(failed):
+            J[:] = 0.0
+        return (np.concatenate(r) if r else np.zeros(0)), J, np.array(failed)
 
 
 def fit_problem(scenario: Scenario) -> FitProblem:

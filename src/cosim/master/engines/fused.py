@@ -31,7 +31,8 @@ unit, the time and the component's message, as the Python loop does.
 :meth:`FusedSystem.run_batch` rolls out many parameter sets in one call per chunk
 (CasADi ``map`` over runs); :meth:`FusedSystem.gradient` differentiates any scalar of
 the recorded signals with respect to chosen parameters in reverse mode through the
-whole rollout.
+whole rollout; :mod:`cosim.master.engines.sensitivity` rolls out forward sensitivities
+of the recorded signals in a few parameter directions (for least squares).
 """
 
 from __future__ import annotations
@@ -158,6 +159,14 @@ class FusedSystem:
             return self.parameters.index(name)
         except ValueError:
             raise UnitError(f"no parameter {name!r} in the fused system") from None
+
+    def init_function(self) -> ca.Function:
+        """``(P, UC) -> (P_eff, X0, V0, codes)``: the initialisation (module docstring)."""
+        return self._init
+
+    def step_function(self) -> ca.Function:
+        """``(t, X, V, P, UC) -> (X_next, V_next, codes)``: one communication step."""
+        return self._step
 
     # -- the symbolic pieces ----------------------------------------------------------
     def _unit_inputs(self, u: int, uc, v):
