@@ -181,7 +181,7 @@ def main(argv=None) -> int:
 
     def setup():
         p = fit_problem(load_scenario(path))
-        p.jacobian(), p.residuals()
+        p.compile_mode()  # generates and compiles (or loads) every function
         return p
 
     t0 = time.perf_counter()

@@ -29,13 +29,15 @@ parameters alone (:meth:`FitProblem.validation`).
 from __future__ import annotations
 
 import dataclasses
-import os
+import functools
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from cosim.errors import CosimError
+from cosim.fit.parallel import Workers, cores
 from cosim.fit.measured import Measured, aligned, read_columns
 from cosim.master.engines.sensitivity import Sensitivity
 from cosim.master.unit import StepError, UnitError
@@ -49,12 +51,6 @@ __all__ = ["FitProblem", "FitError", "Free", "Experiment", "fit_problem", "DRIVE
 
 #: the unit that plays an experiment's log into the driven inputs
 DRIVE_UNIT = "fit_log"
-
-
-def _cores() -> int:
-    if hasattr(os, "sched_getaffinity"):
-        return len(os.sched_getaffinity(0))
-    return os.cpu_count() or 1
 
 
 class FitError(CosimError, ValueError):
@@ -212,7 +208,7 @@ class FitProblem:
         self.n_shared = len(shared)
         self._fns: dict = {}
         # CasADi's thread map over groups of directions: the cores this process may use
-        self.threads = threads if threads is not None else min(2, _cores())
+        self.threads = threads if threads is not None else 1  # CasADi's thread map: serial here
 
     # -- spaces -----------------------------------------------------------------------
     @property
@@ -263,7 +259,10 @@ class FitProblem:
         return self._evaluation("fit_validation", self.held_out, self.free[:self.n_shared]).residuals
 
     def compile_mode(self) -> str:
-        return self._evaluation("fit", self.experiments, self.free).mode
+        """Generate and compile (or load) every function; how they run."""
+        fit = self._evaluation("fit", self.experiments, self.free)
+        held = self._evaluation("fit_validation", self.held_out, self.free[:self.n_shared])
+        return ", ".join(sorted({fit.prepare(), held.prepare(derivatives=False)} - {""}))
 
 
 class _Evaluation:
@@ -282,13 +281,26 @@ class _Evaluation:
             cols = [k for k, f in enumerate(self.free) if f.experiment in (None, e.name)]
             system = e.fv.system
             slot = dict(zip(system.schedule.record_names, (int(s) for s in system.schedule.record_slots)))
-            sens = Sensitivity(system, len(cols), threads) if cols else None
-            self._plans.append((e, cols, [slot[m.signal] for m in e.measured], sens))
+            self._plans.append((e, cols, [slot[m.signal] for m in e.measured]))
+        self.threads = threads
+        self._sens: dict[int, Sensitivity] = {}
+        self._workers: Workers | None = None
 
-    @property
-    def mode(self) -> str:
-        modes = {sens.mode for _, _, _, sens in self._plans if sens is not None}
-        modes |= {e.fv.system.mode for e, _, _, sens in self._plans if sens is None}
+    def _sensitivity(self, i: int) -> Sensitivity:
+        if i not in self._sens:
+            e, cols, _ = self._plans[i]
+            self._sens[i] = Sensitivity(e.fv.system, max(len(cols), 1), self.threads)
+        return self._sens[i]
+
+    def prepare(self, derivatives: bool = True) -> str:
+        """Compile (or load) every experiment's functions, the compilers running in
+        parallel (a compiler is a subprocess: Python threads wait for it together); how
+        they run."""
+        jobs = [e.fv.system.functions for e, _, _ in self._plans]
+        if derivatives:
+            jobs += [self._sensitivity(i).functions for i in range(len(self._plans))]
+        with ThreadPoolExecutor(max(1, min(len(jobs), cores()))) as pool:
+            modes = {c.mode for c in pool.map(lambda job: job(), jobs)}
         return ", ".join(sorted(modes))
 
     def _P(self, e: Experiment, z) -> np.ndarray:
@@ -298,45 +310,61 @@ class _Evaluation:
                 P[e.fv.system.index(f.name)] = f.to_p(float(x))
         return P
 
-    def residuals(self, z) -> tuple[np.ndarray, np.ndarray]:
+    def _one(self, i: int, kind: str, z) -> tuple[np.ndarray, np.ndarray | None, bool]:
+        """Experiment ``i`` at ``z``: its residuals, their columns of dr/dz (``kind``
+        "jacobian"; None for "residuals") and whether its run failed."""
+        e, cols, slots = self._plans[i]
         z = np.asarray(z, dtype=float).ravel()
-        r, failed = [], []
-        for e, _, _, _ in self._plans:
+        P = self._P(e, z)
+        size = sum(m.index.size for m in e.measured)
+        if kind == "residuals":
             try:
-                rec = e.fv.system.run_batch(self._P(e, z)[:, None], e.fv.UC[:, None])[0]
+                rec = e.fv.system.run_batch(P[:, None], e.fv.UC[:, None])[0]
             except (UnitError, StepError):  # the initialisation failed
-                rec = None
-            bad = rec is None or rec.failure is not None
-            failed.append(1.0 if bad else 0.0)
-            for m in e.measured:
-                r.append(np.zeros(m.index.size) if bad else (rec.column(m.signal)[m.index] - m.values) / m.noise)
-        return (np.concatenate(r) if r else np.zeros(0)), np.array(failed)
+                return np.zeros(size), None, True
+            if rec.failure is not None:
+                return np.zeros(size), None, True
+            return np.concatenate([(rec.column(m.signal)[m.index] - m.values) / m.noise
+                                   for m in e.measured]), None, False
+        dP = np.zeros((P.size, max(len(cols), 1)))
+        for j, k in enumerate(cols):
+            f = self.free[k]
+            dP[e.fv.system.index(f.name), j] = np.exp(z[k]) if f.log else 1.0  # log scale: dp/dz = p
+        run = self._sensitivity(i).rollout(P, e.fv.UC, dP)
+        if run.failed is not None:
+            return np.zeros(size), np.zeros((size, len(cols))), True
+        r = [(run.V[m.index, slot] - m.values) / m.noise for m, slot in zip(e.measured, slots)]
+        J = [run.dV[m.index, slot, :len(cols)] / m.noise for m, slot in zip(e.measured, slots)]
+        return np.concatenate(r), np.concatenate(J), False
+
+    def _map(self, kind: str, z) -> list:
+        if self._workers is None:
+            self.prepare()  # compiled before the fork: the workers inherit the libraries
+            self._workers = Workers([functools.partial(self._one, i) for i in range(len(self._plans))])
+        return self._workers.map(kind, np.asarray(z, dtype=float).ravel())
+
+    def residuals(self, z) -> tuple[np.ndarray, np.ndarray]:
+        parts = self._map("residuals", z)
+        r = np.concatenate([p[0] for p in parts]) if parts else np.zeros(0)
+        return r, np.array([1.0 if p[2] else 0.0 for p in parts])
 
     def jacobian(self, z) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        z = np.asarray(z, dtype=float).ravel()
+        parts = self._map("jacobian", z)
         J = np.zeros((self.n, len(self.free)))
-        r, failed, row = [], [], 0
-        for e, cols, slots, sens in self._plans:
-            P = self._P(e, z)
-            dP = np.zeros((P.size, len(cols)))
-            for j, k in enumerate(cols):
-                f = self.free[k]
-                # the chain rule of the log scale: dp/dz = p
-                dP[e.fv.system.index(f.name), j] = np.exp(z[k]) if f.log else 1.0
-            run = sens.rollout(P, e.fv.UC, dP)
-            bad = run.failed is not None
-            failed.append(1.0 if bad else 0.0)
-            for m, slot in zip(e.measured, slots):
-                size = m.index.size
-                if bad:
-                    r.append(np.zeros(size))
-                else:
-                    r.append((run.V[m.index, slot] - m.values) / m.noise)
-                    J[row:row + size, cols] = run.dV[m.index, slot, :] / m.noise
-                row += size
-        if any(failed):
+        row = 0
+        for (_, cols, _), (r_i, J_i, _) in zip(self._plans, parts):
+            J[row:row + r_i.size, cols] = J_i
+            row += r_i.size
+        failed = np.array([1.0 if p[2] else 0.0 for p in parts])
+        if failed.any():
             J[:] = 0.0
-        return (np.concatenate(r) if r else np.zeros(0)), J, np.array(failed)
+        r = np.concatenate([p[0] for p in parts]) if parts else np.zeros(0)
+        return r, J, failed
+
+    def close(self) -> None:
+        if self._workers is not None:
+            self._workers.close()
+            self._workers = None
 
 
 def fit_problem(scenario: Scenario) -> FitProblem:

@@ -49,6 +49,7 @@ class Evaluator:
         self.budget = budget
         self.best = (np.inf, None)
         self.trace: list[tuple[int, float, float]] = []  # (evaluations so far, best cost, perf_counter)
+        self.last: tuple | None = None  # (z, r, J, ok) of the last Jacobian
 
     def _check(self, r, failed) -> tuple[np.ndarray, bool]:
         r = np.asarray(r, dtype=float).ravel()
@@ -76,17 +77,28 @@ class Evaluator:
         self.njev += 1
         r, J, failed = self._j(z)
         r, ok = self._check(r, failed)
+        J = np.asarray(J, dtype=float).reshape(self.n, len(z))
+        self.last = (np.array(z, dtype=float), r, J, ok)  # the covariance at the optimum reuses it
         if not ok:
             return np.zeros((self.n, len(z)))
         self._keep(z, r)
-        return np.asarray(J, dtype=float).reshape(self.n, len(z))
+        return J
 
     def at(self, z) -> tuple[np.ndarray, np.ndarray, bool]:
-        """``(r, J, ok)`` at ``z`` (not counted)."""
+        """``(r, J, ok)`` at ``z`` (not counted; the last Jacobian's if it was at ``z``)."""
+        if self.last is not None and np.array_equal(self.last[0], z):
+            return self.last[1], self.last[2], self.last[3]
         r, J, failed = self._j(z)
         r = np.asarray(r, dtype=float).ravel()
         ok = not np.asarray(failed).any() and bool(np.all(np.abs(r) < FAILED_RESIDUAL))
         return r, np.asarray(J, dtype=float).reshape(self.n, len(z)), ok
+
+    def cost_at(self, z) -> float:
+        """``0.5 |r|^2`` at ``z`` by the residuals alone (not counted); inf if the run fails."""
+        r, failed = self._r(z)
+        r = np.asarray(r, dtype=float).ravel()
+        ok = not np.asarray(failed).any() and bool(np.all(np.abs(r) < FAILED_RESIDUAL))
+        return 0.5 * float(r @ r) if ok else np.inf
 
 
 @dataclass
@@ -179,8 +191,7 @@ def fit(problem: FitProblem, starts: int | None = None, max_evaluations: int | N
     z_nominal = _inside(problem.nominal_z(), lo, hi)
     total = {"residuals": 0, "jacobians": 0, "failed": 0}
     records, best = [], (np.inf, z_nominal)
-    r0, _, ok0 = Evaluator(problem).at(z_nominal)
-    cost_initial = 0.5 * float(r0 @ r0) if ok0 else np.inf
+    cost_initial = Evaluator(problem).cost_at(z_nominal)
     for k, z_start in enumerate(_starts(problem, starts, spec.seed)):
         ev = Evaluator(problem)
         z_start = _inside(z_start, lo, hi)
@@ -202,8 +213,9 @@ def fit(problem: FitProblem, starts: int | None = None, max_evaluations: int | N
                         "cost": ev.best[0], "residual_evaluations": ev.nfev, "jacobian_evaluations": ev.njev,
                         "failed_evaluations": ev.failed, "status": int(res.status), "message": message})
         if ev.best[0] < best[0]:
-            best = ev.best
-    final = Evaluator(problem)
+            best, final = ev.best, ev
+    if not np.isfinite(best[0]):
+        final = Evaluator(problem)
     r, J, ok = final.at(best[1])
     n_p = len(problem.free)
     cov_z, s2, rank = covariance(J, r, n_p)

@@ -58,10 +58,14 @@ def compiled_cache_dir() -> Path:
     return cache_dir("compiled")
 
 
-def _key(prefix: str, fns: Sequence[ca.Function], cc_identity: str) -> str:
+def _flags(optimise: str) -> tuple[str, ...]:
+    return (optimise,) + COMPILE_FLAGS[1:]
+
+
+def _key(prefix: str, fns: Sequence[ca.Function], cc_identity: str, optimise: str = "-O2") -> str:
     digest = hashlib.sha256()
     digest.update(f"cosim-compiled/1\0{prefix}\0{ca.__version__}\0{cc_identity}\0".encode())
-    digest.update(" ".join(COMPILE_FLAGS).encode() + b"\0")
+    digest.update(" ".join(_flags(optimise)).encode() + b"\0")
     for f in fns:
         digest.update(f.name().encode() + b"\0" + f.serialize().encode() + b"\0")
     return digest.hexdigest()[:24]
@@ -77,15 +81,16 @@ _PREAMBLE = """\
 """
 
 
-def compile_library(name: str, source: str, cc: str, target: Path) -> Path:
+def compile_library(name: str, source: str, cc: str, target: Path, optimise: str = "-O2") -> Path:
     """Compile the C text ``source`` into the shared library ``target`` (atomically: a
-    concurrent run sees the old file or the new one, never half of it)."""
+    concurrent run sees the old file or the new one, never half of it); ``optimise``
+    replaces ``-O2``."""
     target.parent.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(prefix=f"cosim-{name}-", dir=target.parent) as tmp:
         src = Path(tmp) / f"{name}.c"
         src.write_text(source)
         out = Path(tmp) / target.name
-        proc = subprocess.run([cc, *COMPILE_FLAGS, src.name, "-o", out.name, "-lm"], cwd=tmp,
+        proc = subprocess.run([cc, *_flags(optimise), src.name, "-o", out.name, "-lm"], cwd=tmp,
                               capture_output=True, text=True)
         if proc.returncode != 0:
             head = "\n".join(proc.stderr.strip().splitlines()[:5])
@@ -117,15 +122,18 @@ def _generate(prefix: str, fns: Sequence[ca.Function]) -> str:
         return _PREAMBLE + (Path(tmp) / f"{prefix}.c").read_text()
 
 
-def compiled_functions(prefix: str, fns: Sequence[ca.Function], *, compile: bool = True) -> Compiled:
+def compiled_functions(prefix: str, fns: Sequence[ca.Function], *, compile: bool = True,
+                       optimise: str = "-O2") -> Compiled:
     """``fns`` compiled into one cached library (see the module docstring); ``prefix``
-    names the library. ``compile=False``, or no C compiler, returns them for the VM."""
+    names the library. ``compile=False``, or no C compiler, returns them for the VM.
+    ``optimise`` replaces ``-O2`` (``-O0`` for very long straight-line functions, whose
+    register allocation at ``-O2`` takes minutes); it is part of the cache key."""
     from cosim.toolchain import compiler_identity, find_c_compiler
 
     cc = find_c_compiler() if compile else None
     if cc is None:
         return Compiled({f.name(): f for f in fns}, False)
-    target = compiled_cache_dir() / f"{prefix}-{_key(prefix, fns, compiler_identity())}.so"
+    target = compiled_cache_dir() / f"{prefix}-{_key(prefix, fns, compiler_identity(), optimise)}.so"
     if not target.is_file():  # keyed by the functions: no C generated on a cache hit
-        compile_library(prefix, _generate(prefix, fns), cc, target)
+        compile_library(prefix, _generate(prefix, fns), cc, target, optimise)
     return Compiled({f.name(): ca.external(f.name(), str(target)) for f in fns}, True)

@@ -19,14 +19,14 @@ them):
 :meth:`~cosim.master.engines.fused.FusedSystem.run_batch` does, and returns every slot
 value and its derivatives at every communication point, stopping at the first step
 whose status is not 0. The nominal values are the same SX operations as the fused
-rollout's, so they equal ``run_batch`` (to rounding; bit for bit in practice). The
-cost is about ``1 + n_dir`` rollouts, whatever the length of the run; only the graph
-of one step is generated.
+rollout's, so they equal ``run_batch`` (to rounding; bit for bit in practice). Only
+the graph of one step is generated; its C is compiled at :data:`OPTIMISE` (seconds,
+where ``-O2`` takes minutes on a step of the rig with a few directions).
 
-``threads`` > 1 splits the directions into that many groups evaluated in parallel by
-CasADi's thread map (CasADi's Python calls hold the GIL: Python threads would not run
-together); each group recomputes the nominal run, so ``threads`` groups cost
-``threads + n_dir`` rollouts spread over ``threads`` cores.
+``threads`` > 1 splits the directions into that many equal groups (the last padded with
+zero directions) evaluated in parallel by CasADi's thread map (CasADi's Python calls hold
+the GIL: Python threads would not run together); each group recomputes the nominal run,
+so a Jacobian costs about ``1 + ceil(n_dir / threads)`` rollouts of wall time.
 """
 
 from __future__ import annotations
@@ -39,7 +39,10 @@ import numpy as np
 from cosim.master.engines.compiled import Compiled, compiled_functions
 from cosim.master.engines.fused import CHUNK, FusedSystem
 
-__all__ = ["Sensitivity", "SensitivityRun"]
+__all__ = ["Sensitivity", "SensitivityRun", "OPTIMISE"]
+
+#: the C compiler's optimisation level for the sensitivity library
+OPTIMISE = "-O0"
 
 
 @dataclass(frozen=True)
@@ -62,11 +65,10 @@ class Sensitivity:
         self.system = system
         self.n_dir = n_dir
         self.threads = max(1, min(int(threads), n_dir))
-        # directions of each thread's group: as even as possible (the first groups one more)
-        base, extra = divmod(n_dir, self.threads)
-        self.groups = [base + (1 if g < extra else 0) for g in range(self.threads)]
+        # equal groups (CasADi's map calls one function): the last padded with zero directions
+        self.group = -(-n_dir // self.threads)
         self._fns: Compiled | None = None
-        self._calls = None
+        self._bound = None
 
     # -- the symbolic pieces ----------------------------------------------------------
     def _init_function(self) -> ca.Function:
@@ -112,30 +114,48 @@ class Sensitivity:
     def functions(self, compile: bool = True) -> Compiled:
         """The compiled functions (the VM without a C compiler or with ``compile=False``)."""
         if self._fns is None:
-            fns = [self._init_function()]
-            for n in sorted(set(self.groups)):
-                fns += [self._chunk_function(n, CHUNK), self._chunk_function(n, 1)]
-            self._fns = compiled_functions("sensitivity", fns, compile=compile)
+            fns = [self._init_function(), self._chunk_function(self.group, CHUNK),
+                   self._chunk_function(self.group, 1)]
+            # -O0: gcc's register allocation over one step's thousands of live values takes
+            # minutes at -O1/-O2 (100 s for the rig, 3 directions) for a 2x faster step
+            self._fns = compiled_functions("sensitivity", fns, compile=compile, optimise=OPTIMISE)
         return self._fns
 
     @property
     def mode(self) -> str:
         return self.functions().mode
 
-    def _chunk_calls(self):
-        """``m -> function`` over every group at once (a thread map where the groups are
-        of one size, else the groups one after the other)."""
-        if self._calls is None:
-            fns = self.functions()
-            calls = {}
-            for m in (CHUNK, 1):
-                if self.threads > 1 and len(set(self.groups)) == 1:
-                    f = fns[f"sens_chunk{self.groups[0]}_{m}"]
-                    calls[m] = ("map", f.map(self.threads, "thread", self.threads))
-                else:
-                    calls[m] = ("each", [fns[f"sens_chunk{n}_{m}"] for n in self.groups])
-            self._calls = calls
-        return self._calls
+    def _bind(self):
+        """The chunk functions (a thread map over the groups) bound once to numpy buffers.
+        A CasADi (rows x cols) matrix is a C-ordered numpy (cols, rows) array; the mapped
+        arguments are horizontal concatenations, so the group is the leading axis."""
+        if self._bound is not None:
+            return self._bound
+        fns = self.functions()
+        f1 = fns[f"sens_chunk{self.group}_{CHUNK}"]
+        g, nd = self.threads, self.group
+        nx, ns, n_p, nu = f1.numel_in(0), f1.numel_in(1), f1.numel_in(5), f1.numel_in(6)
+        nc = f1.size_out(6)[0]
+        state = {"X": np.zeros((g, nx)), "V": np.zeros((g, ns)), "dX": np.zeros((g, nd, nx)),
+                 "dV": np.zeros((g, nd, ns)), "P": np.zeros((g, n_p)), "UC": np.zeros((g, nu)),
+                 "dP": np.zeros((g, nd, n_p))}
+        bound = {"state": state, "calls": {}}
+        for m in (CHUNK, 1):
+            f = fns[f"sens_chunk{nd}_{m}"]
+            if g > 1:
+                f = f.map(g, "thread", g)
+            T = np.zeros((g, m))
+            outs = (np.zeros((g, nx)), np.zeros((g, ns)), np.zeros((g, nd, nx)), np.zeros((g, nd, ns)),
+                    np.zeros((g, m, ns)), np.zeros((g, m, nd, ns)), np.zeros((g, m, nc)))
+            args = (state["X"], state["V"], state["dX"], state["dV"], T, state["P"], state["UC"], state["dP"])
+            buf, trigger = f.buffer()
+            for i, a in enumerate(args):
+                buf.set_arg(i, memoryview(a))
+            for i, r in enumerate(outs):
+                buf.set_res(i, memoryview(r))
+            bound["calls"][m] = (buf, trigger, T, outs)  # buf holds raw pointers: keep all alive
+        self._bound = bound
+        return bound
 
     def rollout(self, P: np.ndarray, UC: np.ndarray, dP: np.ndarray) -> SensitivityRun:
         """Roll out from parameters ``P`` and inputs ``UC`` with ``dP`` (``n_p x n_dir``:
@@ -149,48 +169,38 @@ class Sensitivity:
         jp, jx, jv = (np.asarray(ca.DM(a).full(), dtype=float) for a in out[4:])
         exp = s.experiment
         n = exp.n_steps
-        ns = v0.size
+        ns, nd, g = v0.size, self.n_dir, self.threads
         V = np.empty((n + 1, ns))
-        dV = np.empty((n + 1, ns, self.n_dir))
+        dV = np.empty((n + 1, ns, nd))
         V[0] = v0
         dV[0] = jv @ dP
         if codes0.any():
             return SensitivityRun(V[:1], dV[:1], 0)
-        dPe = jp @ dP                     # d P_eff in every direction: constant along the run
-        cuts = np.cumsum([0] + self.groups)
-        parts = [slice(int(a), int(b)) for a, b in zip(cuts[:-1], cuts[1:])]
-        X = [x0] * self.threads
-        Vs = [v0] * self.threads
-        dX = [(jx @ dP)[:, g] for g in parts]
-        dVs = [dV[0][:, g] for g in parts]
-        dPs = [dPe[:, g] for g in parts]
+        pad = np.zeros((P.size, g * self.group))
+        pad[:, :nd] = dP
+        b = self._bind()
+        st = b["state"]
+        st["X"][:] = x0
+        st["V"][:] = v0
+        # directions d = group * self.group + j; a C-ordered (g, group, rows) array
+        st["dX"][:] = (jx @ pad).T.reshape(g, self.group, -1)
+        st["dV"][:] = (jv @ pad).T.reshape(g, self.group, -1)
+        st["dP"][:] = (jp @ pad).T.reshape(g, self.group, -1)  # d P_eff: constant along the run
+        st["P"][:] = p_eff
+        st["UC"][:] = UC
         times = exp.start_time + np.arange(n) * exp.step_size  # as Experiment.time(k)
-        calls = self._chunk_calls()
         k = 0
         while k < n:
             m = CHUNK if n - k >= CHUNK else 1
-            kind, fn = calls[m]
-            T = times[k:k + m].reshape(1, m)
-            if kind == "map":
-                g = self.threads
-                res = fn(np.column_stack(X), np.column_stack(Vs), np.hstack(dX), np.hstack(dVs),
-                         np.tile(T, (1, g)), p_eff, UC, np.hstack(dPs))
-                res = [np.asarray(r, dtype=float) for r in res]
-                w = [r.shape[1] // g for r in res]
-                res = [[r[:, i * wi:(i + 1) * wi] for r, wi in zip(res, w)] for i in range(g)]
-            else:
-                res = [[np.asarray(r, dtype=float) for r in f(X[i], Vs[i], dX[i], dVs[i], T, p_eff, UC, dPs[i])]
-                       for i, f in enumerate(fn)]
-            for i, (x_end, v_end, dx_end, dv_end, _, _, _) in enumerate(res):
-                X[i], Vs[i], dX[i], dVs[i] = x_end.ravel(), v_end.ravel(), dx_end, dv_end
-            v_all, codes = res[0][4], res[0][6]
-            V[k + 1:k + m + 1] = v_all.T
-            for i, g in enumerate(parts):
-                nd = self.groups[i]
-                # columns of dV_all: step j, direction d at j * nd + d
-                dV[k + 1:k + m + 1, :, g] = res[i][5].reshape(ns, m, nd).transpose(1, 0, 2)
-            if codes.any():
-                j = int(np.flatnonzero(codes.any(axis=0))[0])
+            _, trigger, T, (x_end, v_end, dx_end, dv_end, v_all, dv_all, codes) = b["calls"][m]
+            T[:] = times[k:k + m]
+            trigger()
+            st["X"][:], st["V"][:], st["dX"][:], st["dV"][:] = x_end, v_end, dx_end, dv_end
+            V[k + 1:k + m + 1] = v_all[0]
+            # (g, m, group, ns) -> (m, ns, directions)
+            dV[k + 1:k + m + 1] = dv_all.transpose(1, 3, 0, 2).reshape(m, ns, g * self.group)[:, :, :nd]
+            if codes[0].any():
+                j = int(np.flatnonzero(codes[0].any(axis=1))[0])
                 return SensitivityRun(V[:k + j + 2], dV[:k + j + 2], k + j)
             k += m
         return SensitivityRun(V, dV, None)
