@@ -187,7 +187,7 @@ class FitProblem:
     """See the module docstring."""
 
     def __init__(self, scenario: Scenario, experiments: tuple[Experiment, ...],
-                 held_out: tuple[Experiment, ...], threads: int | None = None) -> None:
+                 held_out: tuple[Experiment, ...]) -> None:
         spec = scenario.fit
         self.scenario, self.spec = scenario, spec
         self.experiments, self.held_out = experiments, held_out
@@ -208,7 +208,6 @@ class FitProblem:
         self.n_shared = len(shared)
         self._fns: dict = {}
         # CasADi's thread map over groups of directions: the cores this process may use
-        self.threads = threads if threads is not None else 1  # CasADi's thread map: serial here
 
     # -- spaces -----------------------------------------------------------------------
     @property
@@ -242,7 +241,7 @@ class FitProblem:
     # -- evaluation -------------------------------------------------------------------
     def _evaluation(self, key: str, experiments, free) -> "_Evaluation":
         if key not in self._fns:
-            self._fns[key] = _Evaluation(experiments, free, self.threads)
+            self._fns[key] = _Evaluation(experiments, free)
         return self._fns[key]
 
     def jacobian(self):
@@ -273,7 +272,7 @@ class _Evaluation:
     read from the recorded slots in numpy; residuals alone by the fused rollout
     (:meth:`~cosim.master.engines.fused.FusedSystem.run_batch`)."""
 
-    def __init__(self, experiments, free, threads: int) -> None:
+    def __init__(self, experiments, free) -> None:
         self.experiments, self.free = tuple(experiments), tuple(free)
         self.n = sum(m.index.size for e in self.experiments for m in e.measured)
         self._plans = []
@@ -282,14 +281,13 @@ class _Evaluation:
             system = e.fv.system
             slot = dict(zip(system.schedule.record_names, (int(s) for s in system.schedule.record_slots)))
             self._plans.append((e, cols, [slot[m.signal] for m in e.measured]))
-        self.threads = threads
         self._sens: dict[int, Sensitivity] = {}
         self._workers: Workers | None = None
 
     def _sensitivity(self, i: int) -> Sensitivity:
         if i not in self._sens:
             e, cols, _ = self._plans[i]
-            self._sens[i] = Sensitivity(e.fv.system, max(len(cols), 1), self.threads)
+            self._sens[i] = Sensitivity(e.fv.system, max(len(cols), 1))
         return self._sens[i]
 
     def prepare(self, derivatives: bool = True) -> str:

@@ -23,10 +23,11 @@ rollout's, so they equal ``run_batch`` (to rounding; bit for bit in practice). O
 the graph of one step is generated; its C is compiled at :data:`OPTIMISE` (seconds,
 where ``-O2`` takes minutes on a step of the rig with a few directions).
 
-``threads`` > 1 splits the directions into that many equal groups (the last padded with
-zero directions) evaluated in parallel by CasADi's thread map (CasADi's Python calls hold
-the GIL: Python threads would not run together); each group recomputes the nominal run,
-so a Jacobian costs about ``1 + ceil(n_dir / threads)`` rollouts of wall time.
+The directions are split into equal groups of at most ``group`` (the last padded with
+zero directions), one compiled function of ``group`` directions mapped over the groups:
+the C of a step with many directions is one long function whose compile time grows
+faster than its length (6 directions of the rig: about 20 s at -O0, 3 directions 4.5 s),
+while each group only recomputes the nominal step once more.
 """
 
 from __future__ import annotations
@@ -39,10 +40,12 @@ import numpy as np
 from cosim.master.engines.compiled import Compiled, compiled_functions
 from cosim.master.engines.fused import CHUNK, FusedSystem
 
-__all__ = ["Sensitivity", "SensitivityRun", "OPTIMISE"]
+__all__ = ["Sensitivity", "SensitivityRun", "OPTIMISE", "GROUP"]
 
 #: the C compiler's optimisation level for the sensitivity library
 OPTIMISE = "-O0"
+#: directions per compiled step function at most
+GROUP = 3
 
 
 @dataclass(frozen=True)
@@ -59,14 +62,14 @@ class SensitivityRun:
 class Sensitivity:
     """See the module docstring."""
 
-    def __init__(self, system: FusedSystem, n_dir: int, threads: int = 1) -> None:
-        if n_dir < 1:
+    def __init__(self, system: FusedSystem, n_dir: int, group: int = GROUP) -> None:
+        if n_dir < 1 or group < 1:
             raise ValueError("a sensitivity needs at least one direction")
         self.system = system
         self.n_dir = n_dir
-        self.threads = max(1, min(int(threads), n_dir))
+        self.groups = -(-n_dir // group)  # the number of groups
         # equal groups (CasADi's map calls one function): the last padded with zero directions
-        self.group = -(-n_dir // self.threads)
+        self.group = -(-n_dir // self.groups)
         self._fns: Compiled | None = None
         self._bound = None
 
@@ -126,14 +129,14 @@ class Sensitivity:
         return self.functions().mode
 
     def _bind(self):
-        """The chunk functions (a thread map over the groups) bound once to numpy buffers.
+        """The chunk functions (mapped over the groups) bound once to numpy buffers.
         A CasADi (rows x cols) matrix is a C-ordered numpy (cols, rows) array; the mapped
         arguments are horizontal concatenations, so the group is the leading axis."""
         if self._bound is not None:
             return self._bound
         fns = self.functions()
         f1 = fns[f"sens_chunk{self.group}_{CHUNK}"]
-        g, nd = self.threads, self.group
+        g, nd = self.groups, self.group
         nx, ns, n_p, nu = f1.numel_in(0), f1.numel_in(1), f1.numel_in(5), f1.numel_in(6)
         nc = f1.size_out(6)[0]
         state = {"X": np.zeros((g, nx)), "V": np.zeros((g, ns)), "dX": np.zeros((g, nd, nx)),
@@ -143,7 +146,7 @@ class Sensitivity:
         for m in (CHUNK, 1):
             f = fns[f"sens_chunk{nd}_{m}"]
             if g > 1:
-                f = f.map(g, "thread", g)
+                f = f.map(g)
             T = np.zeros((g, m))
             outs = (np.zeros((g, nx)), np.zeros((g, ns)), np.zeros((g, nd, nx)), np.zeros((g, nd, ns)),
                     np.zeros((g, m, ns)), np.zeros((g, m, nd, ns)), np.zeros((g, m, nc)))
@@ -169,7 +172,7 @@ class Sensitivity:
         jp, jx, jv = (np.asarray(ca.DM(a).full(), dtype=float) for a in out[4:])
         exp = s.experiment
         n = exp.n_steps
-        ns, nd, g = v0.size, self.n_dir, self.threads
+        ns, nd, g = v0.size, self.n_dir, self.groups
         V = np.empty((n + 1, ns))
         dV = np.empty((n + 1, ns, nd))
         V[0] = v0
