@@ -68,7 +68,7 @@ def test_nan_samples_and_the_window_are_dropped():
 @pytest.mark.parametrize("old, new, message", [
     ("plant.k: {relative: 3", "plant.kk: {relative: 3", r"fit.yaml:\d+: fit.parameters.plant.kk: experiment 'sines' "
                                                         r"\(variant 'toy'\) has no parameter 'plant.kk'"),
-    ("{column: v, noise", "{column: w, noise", r"fit.yaml:\d+: fit.experiments.sines: log sines.csv: no column 'w'"),
+    ("{column: v, noise", "{column: w, noise", r"fit.yaml:\d+: fit.experiments.sines: \S*sines.csv: no column 'w'; it has x, v, F$"),
     ("log: sines.csv", "log: missing.csv", r"fit.yaml:\d+: fit.experiments.sines: log .*missing.csv not found"),
     ("plant.v: {column", "plant.a: {column", r"fit.yaml:\d+: fit.experiments.sines.compare.plant.a: 'plant' "
                                              r"has no output 'a' \(outputs: x, v\)"),

@@ -1,9 +1,8 @@
 """Measured data of one experiment: the log's compared columns at the communication points.
 
 :func:`read_columns` reads the time column and the named columns of a log
-(:func:`cosim.logs.read_log`: CSV, Parquet, MAT; before that module exists, a CSV with a
-header row). :func:`aligned` samples a column at the communication points ``t_k`` inside
-the experiment's window and the log's time range, linearly interpolated; points whose
+(:func:`cosim.logs.read_log`: CSV, Parquet, MAT). :func:`aligned` samples a column at
+the communication points ``t_k`` inside the experiment's window and the log's time range, linearly interpolated; points whose
 value is NaN (a gap in the log, or next to one) are dropped, not an error, since a
 compared signal is only read, never fed to the model.
 """
@@ -16,7 +15,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from cosim.errors import CosimError
+from cosim.logs import LogError, read_log
 from cosim.scenario.located import Problem, ScenarioError, Where
 
 __all__ = ["Measured", "read_columns", "aligned"]
@@ -34,21 +33,6 @@ class Measured:
     noise: float
 
 
-def _read_csv(path: Path, names: Sequence[str]) -> dict[str, np.ndarray]:
-    """The named columns of a CSV with a header row (the fallback without cosim.logs)."""
-    with path.open(encoding="utf-8") as f:
-        header = [h.strip() for h in f.readline().strip().split(",")]
-        data = np.genfromtxt(f, delimiter=",", dtype=float, ndmin=2)
-    if data.size and data.shape[1] != len(header):
-        raise ValueError(f"{data.shape[1]} values a row, {len(header)} names in the header")
-    out = {}
-    for n in names:
-        if n not in header:
-            raise ValueError(f"no column {n!r} (columns: {', '.join(header)})")
-        out[n] = data[:, header.index(n)] if data.size else np.zeros(0)
-    return out
-
-
 def read_columns(path: Path, time: str, columns: Sequence[str], where: Where) -> tuple[np.ndarray, dict]:
     """``(time, {column: values})`` of the log at ``path``; one-line :class:`ScenarioError`
     at ``where`` (the experiment's ``log:`` key) when it cannot be read or lacks a column."""
@@ -56,17 +40,11 @@ def read_columns(path: Path, time: str, columns: Sequence[str], where: Where) ->
     if not path.is_file():
         raise ScenarioError(Problem(where, f"log {path} not found"))
     try:
-        try:
-            from cosim.logs import read_log
-        except ImportError:  # cosim.logs not in this build: CSV only
-            cols = _read_csv(path, names)
-        else:
-            log = read_log(path, time=time, columns=[c for c in names if c != time])
-            cols = {time: np.asarray(log.time, dtype=float)}
-            cols.update({c: np.asarray(log.columns[c], dtype=float) for c in names if c != time})
-    except (CosimError, ValueError, OSError, KeyError) as exc:
-        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
-        raise ScenarioError(Problem(where, f"log {path.name}: {msg}")) from None
+        log = read_log(path, time=time, columns=[c for c in names if c != time])
+    except LogError as exc:  # names the file, the column and what the file has
+        raise ScenarioError(Problem(where, str(exc).splitlines()[0])) from None
+    cols = {time: np.asarray(log.time, dtype=float)}
+    cols.update({c: np.asarray(log.columns[c], dtype=float) for c in names if c != time})
     t = cols[time]
     if t.size < 2 or not np.all(np.isfinite(t)) or not np.all(np.diff(t) > 0):
         raise ScenarioError(Problem(where, f"log {path.name}: the time column {time!r} must hold at least "
