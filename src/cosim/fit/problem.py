@@ -29,15 +29,18 @@ parameters alone (:meth:`FitProblem.validation`).
 from __future__ import annotations
 
 import dataclasses
+import functools
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 
 from cosim.errors import CosimError
+from cosim.fit.parallel import Workers, cores
 from cosim.fit.measured import Measured, aligned, read_columns
-from cosim.master.engines.compiled import compiled_functions
+from cosim.master.engines.sensitivity import Sensitivity
+from cosim.master.unit import StepError, UnitError
 from cosim.master.schedule import Endpoint, Link
 from cosim.scenario.batch import FusedVariant, fused_variant
 from cosim.scenario.located import Problem, ScenarioError
@@ -204,6 +207,7 @@ class FitProblem:
         assert len(set(labels)) == len(labels)
         self.n_shared = len(shared)
         self._fns: dict = {}
+        # CasADi's thread map over groups of directions: the cores this process may use
 
     # -- spaces -----------------------------------------------------------------------
     @property
@@ -234,53 +238,131 @@ class FitProblem:
         return [(e.name, m) for e in (self.experiments if experiments is None else experiments)
                 for m in e.measured]
 
-    # -- the symbolic residuals --------------------------------------------------------
-    def _residuals(self, experiments, free, z: ca.MX) -> tuple[ca.MX, ca.MX]:
-        r, failed = [], []
-        for e in experiments:
-            system = e.fv.system
-            P0 = ca.MX(ca.DM(e.fv.P))
-            entries = [P0[i] for i in range(P0.numel())]
-            for k, f in enumerate(free):
-                if f.experiment is None or f.experiment == e.name:
-                    entries[system.index(f.name)] = ca.exp(z[k]) if f.log else z[k]
-            V, codes = system.rollout_function()(ca.vertcat(*entries), ca.DM(e.fv.UC))
-            signals = system.signals(V)
-            for m in e.measured:
-                row = signals[m.signal][0, [int(i) for i in m.index]]
-                r.append((row.T - ca.DM(m.values)) / m.noise)
-            failed.append(ca.sum1(ca.sum2(codes != 0)))
-        return ca.vertcat(*r), ca.vertcat(*failed)
-
-    def _functions(self, key: str, experiments, free) -> dict:
+    # -- evaluation -------------------------------------------------------------------
+    def _evaluation(self, key: str, experiments, free) -> "_Evaluation":
         if key not in self._fns:
-            n_z = len(free)
-            z = ca.MX.sym("z", n_z)
-            r, failed = self._residuals(experiments, free, z)
-            # forward mode: one directional derivative per free parameter (the identity's columns)
-            J = ca.jtimes(r, z, ca.MX.eye(n_z))
-            fns = [ca.Function(f"{key}_jacobian", [z], [r, J, failed], ["z"], ["r", "J", "failed"]),
-                   ca.Function(f"{key}_residuals", [z], [r, failed], ["z"], ["r", "failed"])]
-            self._fns[key] = compiled_functions(key, fns)
+            self._fns[key] = _Evaluation(experiments, free)
         return self._fns[key]
 
-    def jacobian(self) -> ca.Function:
-        """``z -> (r, dr/dz, failed per experiment)``, compiled and cached."""
-        return self._functions("fit", self.experiments, self.free)["fit_jacobian"]
+    def jacobian(self):
+        """``z -> (r, dr/dz, failed per experiment)`` (numpy), compiled and cached."""
+        return self._evaluation("fit", self.experiments, self.free).jacobian
 
-    def residuals(self) -> ca.Function:
+    def residuals(self):
         """``z -> (r, failed per experiment)``."""
-        return self._functions("fit", self.experiments, self.free)["fit_residuals"]
+        return self._evaluation("fit", self.experiments, self.free).residuals
 
-    def validation(self) -> ca.Function:
+    def validation(self):
         """``z_shared -> (r, failed)`` of the held-out experiments at their nominal initial
         values."""
-        shared = self.free[:self.n_shared]
-        return self._functions("fit_validation", self.held_out, shared)["fit_validation_residuals"]
+        return self._evaluation("fit_validation", self.held_out, self.free[:self.n_shared]).residuals
 
     def compile_mode(self) -> str:
-        self.jacobian()
-        return self._fns["fit"].mode
+        """Generate and compile (or load) every function; how they run."""
+        fit = self._evaluation("fit", self.experiments, self.free)
+        held = self._evaluation("fit_validation", self.held_out, self.free[:self.n_shared])
+        return ", ".join(sorted({fit.prepare(), held.prepare(derivatives=False)} - {""}))
+
+
+class _Evaluation:
+    """Residuals and their Jacobian for ``experiments`` at the free parameters ``free``:
+    each experiment's rollout with forward sensitivities in the directions of the free
+    parameters it depends on (:class:`~cosim.master.engines.sensitivity.Sensitivity`,
+    compiled once per system, no measured data in it), residuals and columns of dr/dz
+    read from the recorded slots in numpy; residuals alone by the fused rollout
+    (:meth:`~cosim.master.engines.fused.FusedSystem.run_batch`)."""
+
+    def __init__(self, experiments, free) -> None:
+        self.experiments, self.free = tuple(experiments), tuple(free)
+        self.n = sum(m.index.size for e in self.experiments for m in e.measured)
+        self._plans = []
+        for e in self.experiments:
+            cols = [k for k, f in enumerate(self.free) if f.experiment in (None, e.name)]
+            system = e.fv.system
+            slot = dict(zip(system.schedule.record_names, (int(s) for s in system.schedule.record_slots)))
+            self._plans.append((e, cols, [slot[m.signal] for m in e.measured]))
+        self._sens: dict[int, Sensitivity] = {}
+        self._workers: Workers | None = None
+
+    def _sensitivity(self, i: int) -> Sensitivity:
+        if i not in self._sens:
+            e, cols, _ = self._plans[i]
+            self._sens[i] = Sensitivity(e.fv.system, max(len(cols), 1))
+        return self._sens[i]
+
+    def prepare(self, derivatives: bool = True) -> str:
+        """Compile (or load) every experiment's functions, the compilers running in
+        parallel (a compiler is a subprocess: Python threads wait for it together); how
+        they run."""
+        jobs = [e.fv.system.functions for e, _, _ in self._plans]
+        if derivatives:
+            jobs += [self._sensitivity(i).functions for i in range(len(self._plans))]
+        with ThreadPoolExecutor(max(1, min(len(jobs), cores()))) as pool:
+            modes = {c.mode for c in pool.map(lambda job: job(), jobs)}
+        return ", ".join(sorted(modes))
+
+    def _P(self, e: Experiment, z) -> np.ndarray:
+        P = e.fv.P.copy()
+        for f, x in zip(self.free, z):
+            if f.experiment in (None, e.name):
+                P[e.fv.system.index(f.name)] = f.to_p(float(x))
+        return P
+
+    def _one(self, i: int, kind: str, z) -> tuple[np.ndarray, np.ndarray | None, bool]:
+        """Experiment ``i`` at ``z``: its residuals, their columns of dr/dz (``kind``
+        "jacobian"; None for "residuals") and whether its run failed."""
+        e, cols, slots = self._plans[i]
+        z = np.asarray(z, dtype=float).ravel()
+        P = self._P(e, z)
+        size = sum(m.index.size for m in e.measured)
+        if kind == "residuals":
+            try:
+                rec = e.fv.system.run_batch(P[:, None], e.fv.UC[:, None])[0]
+            except (UnitError, StepError):  # the initialisation failed
+                return np.zeros(size), None, True
+            if rec.failure is not None:
+                return np.zeros(size), None, True
+            return np.concatenate([(rec.column(m.signal)[m.index] - m.values) / m.noise
+                                   for m in e.measured]), None, False
+        dP = np.zeros((P.size, max(len(cols), 1)))
+        for j, k in enumerate(cols):
+            f = self.free[k]
+            dP[e.fv.system.index(f.name), j] = np.exp(z[k]) if f.log else 1.0  # log scale: dp/dz = p
+        run = self._sensitivity(i).rollout(P, e.fv.UC, dP)
+        if run.failed is not None:
+            return np.zeros(size), np.zeros((size, len(cols))), True
+        r = [(run.V[m.index, slot] - m.values) / m.noise for m, slot in zip(e.measured, slots)]
+        J = [run.dV[m.index, slot, :len(cols)] / m.noise for m, slot in zip(e.measured, slots)]
+        return np.concatenate(r), np.concatenate(J), False
+
+    def _map(self, kind: str, z) -> list:
+        if self._workers is None:
+            self.prepare()  # compiled before the fork: the workers inherit the libraries
+            self._workers = Workers([functools.partial(self._one, i) for i in range(len(self._plans))])
+        return self._workers.map(kind, np.asarray(z, dtype=float).ravel())
+
+    def residuals(self, z) -> tuple[np.ndarray, np.ndarray]:
+        parts = self._map("residuals", z)
+        r = np.concatenate([p[0] for p in parts]) if parts else np.zeros(0)
+        return r, np.array([1.0 if p[2] else 0.0 for p in parts])
+
+    def jacobian(self, z) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        parts = self._map("jacobian", z)
+        J = np.zeros((self.n, len(self.free)))
+        row = 0
+        for (_, cols, _), (r_i, J_i, _) in zip(self._plans, parts):
+            J[row:row + r_i.size, cols] = J_i
+            row += r_i.size
+        failed = np.array([1.0 if p[2] else 0.0 for p in parts])
+        if failed.any():
+            J[:] = 0.0
+        r = np.concatenate([p[0] for p in parts]) if parts else np.zeros(0)
+        return r, J, failed
+
+    def close(self) -> None:
+        if self._workers is not None:
+            self._workers.close()
+            self._workers = None
 
 
 def fit_problem(scenario: Scenario) -> FitProblem:
