@@ -29,12 +29,9 @@ angle noise and encoder phase (where the count boundaries sit relative to the st
 a real rig starts anywhere in a count, and without it every log would carry the same
 quantisation error; angles are read at mid-count, so the error stays zero-mean) are drawn independently (seed :data:`COVERAGE_SEED` + k), and counts,
 per parameter, how often the truth lies within 2 standard errors of the estimate
-(``estimate +- 2 std``). Only the measurements change between those logs (the voltages
-are the same), and a residual is ``(y_sim - y_meas) / noise``, so log k's residuals are the
-committed log's plus the constant ``(y_meas,0 - y_meas,k) / noise``: each refit adds that
-shift to the one compiled problem instead of compiling one per log (exact; with
-``--no-angle-noise`` the angles' rows are also rescaled to the noise level res/sqrt(12);
-tested against the fresh logs' residuals).
+(``estimate +- 2 std``). Each log is written to a temporary folder and fitted as the
+scenario's problem with its experiments reading it (:func:`fresh_scenario`); with
+``--no-angle-noise`` the angles' noise level becomes res/sqrt(12).
 
 ``check`` is the last step of the worked example (docs/identification.md): cmac_sd on
 ``rig_nominal.yaml`` with its default gains and with the re-tuned ``GAINS`` (a parameter
@@ -61,7 +58,7 @@ __all__ = [
     "TRUE_FACTORS", "CURRENT_NOISE", "ANGLE_RESOLUTION", "ANGLE_NOISE", "angle_noise_level",
     "quantise", "SEEDS", "COVERAGE_SEED", "LOGS",
     "SCENARIOS", "true_values", "hanging_equilibrium", "simulate_truth", "make_log", "write_logs",
-    "ShiftedProblem", "coverage", "check", "main",
+    "fresh_scenario", "coverage", "check", "main",
 ]
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -230,72 +227,49 @@ def write_logs(out: Path, angle_noise: float = ANGLE_NOISE) -> list[Path]:
 
 # -- coverage -------------------------------------------------------------------------------
 
-class ShiftedProblem:
-    """A :class:`~cosim.fit.problem.FitProblem` whose residuals are ``scale * r + shift``
-    (one value per residual each; ``scale`` default 1): the same problem on a log whose
-    compared values differ by ``-shift * noise``, with the noise levels divided by
-    ``scale``. Everything else is the wrapped problem's."""
-
-    def __init__(self, problem, shift: np.ndarray, scale: np.ndarray | None = None) -> None:
-        self._problem, self._shift = problem, np.asarray(shift, dtype=float)
-        self._scale = np.ones_like(self._shift) if scale is None else np.asarray(scale, dtype=float)
-
-    def __getattr__(self, name):
-        return getattr(self._problem, name)
-
-    def residuals(self):
-        f, s, c = self._problem.residuals(), self._shift, self._scale
-
-        def shifted(z):
-            r, failed = f(z)
-            return c * np.asarray(r, dtype=float).ravel() + s, failed
-        return shifted
-
-    def jacobian(self):
-        f, s, c = self._problem.jacobian(), self._shift, self._scale
-
-        def shifted(z):
-            r, J, failed = f(z)
-            return c * np.asarray(r, dtype=float).ravel() + s, c[:, None] * np.asarray(J, dtype=float), failed
-        return shifted
-
-
 def _log_name(path: Path) -> str | None:
     return next((n for n in LOGS if path.name == f"{n}.parquet"), None)
 
 
-def _noise_shift(problem, recordings: dict, seed: int,
-                 angle_noise: float = ANGLE_NOISE) -> tuple[np.ndarray, np.ndarray]:
-    """``(shift, scale)`` of a log set whose noise and encoder phases come from ``seed``
-    and whose angles carry read-out noise ``angle_noise`` (module docstring); the angles'
-    rows are rescaled to the noise level :func:`angle_noise_level` of ``angle_noise``."""
-    shift, scale = [], []
+def fresh_scenario(scenario, recordings: dict, seed: int, folder: Path,
+                   angle_noise: float = ANGLE_NOISE):
+    """``scenario`` with each fitted experiment reading a fresh log written to ``folder``:
+    noise and encoder phase from ``seed`` (module docstring), angle read-out noise
+    ``angle_noise`` and the angles' noise level :func:`angle_noise_level` of it; held-out
+    experiments unchanged."""
+    spec = scenario.fit
     rng = np.random.default_rng(seed)
-    for j, e in enumerate(problem.experiments):
-        name = _log_name(e.spec.log)
-        committed = make_log(name, recording=recordings[name])
+    experiments = []
+    for j, e in enumerate(x for x in spec.experiments if not x.validation):
+        name = _log_name(e.log)
         phase = 1.0 - float(rng.random())  # in (0, 1]
         # open loop the encoder feeds nothing back: the true trajectory is the same
         rec = recordings[name] if LOGS[name][0] == "rig_identification.yaml" else \
             simulate_truth(name, phase=phase)[0]
-        fresh = make_log(name, seed=seed + 1000 * j, recording=rec, phase=phase, angle_noise=angle_noise)
-        for m in e.measured:
-            t = e.times[m.index]
-            noise = angle_noise_level(angle_noise) if m.column in _ANGLES else m.noise
-            shift.append((committed.at(m.column, t) - fresh.at(m.column, t)) / noise)
-            scale.append(np.full(t.size, m.noise / noise))
-    return np.concatenate(shift), np.concatenate(scale)
+        path = Path(folder) / f"{name}_{seed}.parquet"
+        write_log(path, make_log(name, seed=seed + 1000 * j, recording=rec, phase=phase,
+                                 angle_noise=angle_noise))
+        level = angle_noise_level(angle_noise)
+        compare = tuple(dataclasses.replace(c, noise=level) if c.column in _ANGLES else c for c in e.compare)
+        experiments.append(dataclasses.replace(e, log=path, compare=compare))
+    fresh = iter(experiments)
+    spec = dataclasses.replace(spec, experiments=tuple(e if e.validation else next(fresh)
+                                                      for e in spec.experiments))
+    return dataclasses.replace(scenario, fit=spec)
 
 
 def coverage(scenario: Path, n_logs: int, starts: int = 1, angle_noise: float = ANGLE_NOISE) -> dict:
     """Refit ``scenario``'s ``fit:`` problem on ``n_logs`` independent noise draws (angle
     read-out noise ``angle_noise``, 0: quantisation only); the fraction of ``estimate +-
     2 std`` intervals holding the truth, per parameter and overall."""
+    import tempfile
+
     from cosim.fit.problem import fit_problem
     from cosim.fit.solve import fit
     from cosim.scenario.loader import load_scenario
 
-    problem = fit_problem(load_scenario(scenario))
+    base = load_scenario(scenario)
+    problem = fit_problem(base)
     recordings, truth = {}, {}
     for e in problem.experiments:
         name = _log_name(e.spec.log)
@@ -315,8 +289,11 @@ def coverage(scenario: Path, n_logs: int, starts: int = 1, angle_noise: float = 
     rows = []
     for k in range(n_logs):
         seed = COVERAGE_SEED + k
-        shift, scale = _noise_shift(problem, recordings, seed, angle_noise)
-        result = fit(ShiftedProblem(problem, shift, scale), starts)
+        # the fit's compiled functions hold no measured data: one problem per log costs a
+        # load from the cache, not a compile
+        with tempfile.TemporaryDirectory(prefix="cosim-coverage-") as folder:
+            result = fit(fit_problem(fresh_scenario(base, recordings, seed, Path(folder), angle_noise)),
+                         starts)
         inside = np.abs(result.estimates - t_true) <= 2 * result.std_errors
         rows.append({"seed": seed, "estimates": result.estimates.tolist(),
                      "std_errors": result.std_errors.tolist(), "inside": inside.tolist(),

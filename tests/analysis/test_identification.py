@@ -151,36 +151,25 @@ def test_angles_only_identify_every_parameter_less_precisely_than_with_the_curre
 
 
 @pytest.mark.parametrize("angle_noise", [ide.ANGLE_NOISE, 0.0])
-def test_coverage_shift_turns_the_committed_problem_into_a_fresh_logs(angle_noise):
-    """Coverage refits the one compiled problem moved by ``scale * r + shift``: for any
-    simulated signals its residuals must be those of the fresh log (seed, phase) at the
-    fresh noise level. A stub stands for the compiled residuals (same blocks and values)."""
+def test_coverage_refits_a_fresh_log_at_its_noise_level(angle_noise, tmp_path):
+    """Coverage's log k is a problem whose fitted experiments compare with a fresh log
+    (seed, phase, angle noise) at the matching noise levels; the held-out one is unchanged."""
     from cosim.fit.problem import fit_problem
     from cosim.scenario.loader import load_scenario
 
-    problem = fit_problem(load_scenario(SCENARIO))
+    base = load_scenario(SCENARIO)
     recs = {n: ide.simulate_truth(n)[0] for n in ("id_prbs", "id_chirp")}
-    names = {e.name: f"id_{e.name}" for e in problem.experiments}
-    rng = np.random.default_rng(7)
-    y_sim = [rng.normal(size=m.index.size) for _, m in problem.blocks()]   # any simulated values
-
-    class Stub:
-        def residuals(self):
-            return lambda z: (np.concatenate([(y - m.values) / m.noise
-                                              for y, (_, m) in zip(y_sim, problem.blocks())]), 0)
-
     seed = 4242
-    shift, scale = ide._noise_shift(problem, recs, seed, angle_noise)
-    r, _ = ide.ShiftedProblem(Stub(), shift, scale).residuals()(None)
+    problem = fit_problem(ide.fresh_scenario(base, recs, seed, tmp_path, angle_noise))
+    committed = fit_problem(base)
     phases = np.random.default_rng(seed)
-    expected = []
-    for j, e in enumerate(problem.experiments):
-        phase = 1.0 - float(phases.random())
-        fresh = ide.make_log(names[e.name], seed=seed + 1000 * j, recording=recs[names[e.name]],
-                             phase=phase, angle_noise=angle_noise)
-        for m in e.measured:
-            noise = ide.angle_noise_level(angle_noise) if m.column in ("q1", "q2") else m.noise
-            y = y_sim[len(expected)]
-            expected.append((y - fresh.at(m.column, e.times[m.index])) / noise)
-    assert np.allclose(r, np.concatenate(expected), rtol=1e-9, atol=1e-9)
-    assert not np.allclose(shift, 0)
+    for j, (e, e0) in enumerate(zip(problem.experiments, committed.experiments)):
+        name = f"id_{e.name}"
+        fresh = ide.make_log(name, seed=seed + 1000 * j, recording=recs[name],
+                             phase=1.0 - float(phases.random()), angle_noise=angle_noise)
+        for m, m0 in zip(e.measured, e0.measured):
+            assert np.array_equal(m.values, fresh.at(m.column, e.times[m.index])), (e.name, m.column)
+            assert not np.array_equal(m.values, m0.values), (e.name, m.column)
+            expected = ide.angle_noise_level(angle_noise) if m.column in ("q1", "q2") else ide.CURRENT_NOISE
+            assert m.noise == pytest.approx(expected, rel=1e-12), (e.name, m.column)
+    assert [e.spec for e in problem.held_out] == [e.spec for e in committed.held_out]
