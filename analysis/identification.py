@@ -1,8 +1,8 @@
 """Honest synthetic identification logs of the rig, and the coverage of ``cosim fit``'s intervals.
 
-    python -m cosim.analysis.identification logs [--out scenarios/logs]
-    python -m cosim.analysis.identification coverage [--logs 20] [--out FILE.json]
-                                                    [--scenario scenarios/identify_rig.yaml]
+    python -m cosim.analysis.identification logs [--out scenarios/logs] [--no-angle-noise]
+    python -m cosim.analysis.identification coverage [--logs 20] --out FILE.json
+                                   [--scenario scenarios/identify_rig.yaml] [--no-angle-noise]
     python -m cosim.analysis.identification check GAINS [--identified FILE] [--json FILE]
 
 There is no rig here, so the logs are simulated at a "true" rig (:data:`TRUE_FACTORS`
@@ -25,9 +25,9 @@ variant ``cmac_sd`` at the true rig (the controller and its voltage stage keep t
 design values: only the plant and motors are "true").
 
 ``coverage`` refits the ``identify_rig.yaml`` problem on ``--logs`` logs whose current noise,
-angle noise and encoder phase (where the count boundaries sit relative to the start pose, uniform:
-a real rig starts anywhere in a count, and without it every log would carry the same
-quantisation error; angles are read at mid-count, so the error stays zero-mean) are drawn independently (seed :data:`COVERAGE_SEED` + k), and counts,
+angle noise and encoder phase (where the count boundaries sit relative to the start pose,
+uniform: a real rig starts anywhere in a count; angles are read at mid-count, so the error
+stays zero-mean) are drawn independently (seed :data:`COVERAGE_SEED` + k), and counts,
 per parameter, how often the truth lies within 2 standard errors of the estimate
 (``estimate +- 2 std``). Each log is written to a temporary folder and fitted as the
 scenario's problem with its experiments reading it (:func:`fresh_scenario`); with
