@@ -77,3 +77,26 @@ def test_no_section_and_bad_options(folder, capsys):
     assert "--starts: expected a whole number >= 1" in capsys.readouterr().err
     assert main(["fit", str(folder / "fit.yaml"), "--variant", "nope"]) == 1
     assert "no variant 'nope'" in capsys.readouterr().err
+
+
+def test_finite_difference_iterations_reach_the_exact_fits_optimum(folder, capsys):
+    """--jacobian 2-point: scipy's differences drive the iterations; the same optimum, and
+    the standard errors still from the exact Jacobian at it."""
+    docs = {}
+    for jac in ("exact", "2-point"):
+        js = folder / f"{jac}.json"
+        assert main(["fit", str(folder / "fit.yaml"), "--out", str(folder / jac), "--json", str(js),
+                     "--starts", "1", "--no-figures", "--quiet", "--jacobian", jac]) == 0
+        docs[jac] = json.loads(js.read_text())
+    capsys.readouterr()
+    assert docs["2-point"]["jacobian"] == "2-point"
+    # the iterations took no exact Jacobian, and the differences cost residual evaluations
+    assert docs["2-point"]["evaluations"]["jacobians"] == 0 < docs["exact"]["evaluations"]["jacobians"]
+    assert docs["2-point"]["evaluations"]["residuals"] > docs["exact"]["evaluations"]["residuals"]
+    for name, value in docs["exact"]["estimates"].items():
+        std = docs["exact"]["std_errors"][name]
+        assert abs(docs["2-point"]["estimates"][name] - value) < 0.01 * std, name
+        assert docs["2-point"]["std_errors"][name] == pytest.approx(std, rel=1e-3), name
+    with pytest.raises(SystemExit) as exc:  # argparse's usage error
+        main(["fit", str(folder / "fit.yaml"), "--jacobian", "complex"])
+    assert exc.value.code == 2 and "--jacobian" in capsys.readouterr().err

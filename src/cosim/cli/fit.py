@@ -1,14 +1,17 @@
 """`cosim fit SCENARIO.yaml`: parameters from measured logs by least squares with exact Jacobians.
 
     cosim fit FILE [--variant V] [--json FILE] [--out DIR] [--starts N]
-              [--max-evaluations N] [--no-figures] [--quiet]
+              [--max-evaluations N] [--jacobian exact|2-point|3-point] [--no-figures] [--quiet]
 
 Reads the scenario's ``fit:`` section (:mod:`cosim.scenario.fit_section`), fits the free
 parameters to every experiment's log (:mod:`cosim.fit`) and writes ``DIR/fit.json``
 (estimates, std_errors, correlation, fit_percent, validation, evaluations, wall_s, cost,
 starts, warnings), ``DIR/parameters.yaml`` (a parameter file for ``parameter_files:``)
 and ``DIR/figures/EXPERIMENT.png``; ``--json FILE`` writes the JSON there too.
-``--variant V`` is the variant of every experiment on this file that names none. Each
+``--jacobian 2-point`` (or ``3-point``) lets the iterations use scipy's finite
+differences instead of the exact forward-mode Jacobian (cheaper per iteration on smooth
+problems whose nominal step is cheap; see bench/bench_fit.py); the standard errors come
+from the exact Jacobian at the estimates either way. ``--variant V`` is the variant of every experiment on this file that names none. Each
 parameter the data cannot identify is named in a warning on stderr (and in the JSON).
 """
 
@@ -20,7 +23,10 @@ import sys
 import time
 from pathlib import Path
 
-__all__ = ["register"]
+__all__ = ["register", "JACOBIANS"]
+
+#: the Jacobians the iterations may use (scipy least_squares names for the differences)
+JACOBIANS = ("exact", "2-point", "3-point")
 
 
 def _fit(args) -> int:
@@ -51,11 +57,12 @@ def _fit(args) -> int:
     if problem.held_out:
         problem.validation()
     setup_s = time.perf_counter() - t0
-    result = fit(problem, args.starts, args.max_evaluations)
+    result = fit(problem, args.starts, args.max_evaluations, args.jacobian)
     fits = signal_fits(problem, result.residuals)
     held, held_ok = validation_fits(problem, result)
     doc = result_document(problem, result, fits, held, held_ok, setup_s)
     doc["mode"] = mode
+    doc["jacobian"] = args.jacobian
     out = Path(args.out) if args.out else Path("results") / f"{scenario.name}-fit"
     write_results(out, problem, result, doc, fits, held, not args.no_figures)
     if args.json:
@@ -92,6 +99,9 @@ def register(subparsers) -> None:
     p.add_argument("--out", metavar="DIR", help="results folder (default results/<name>-fit)")
     p.add_argument("--starts", type=int, metavar="N", help="starts (default: the section's)")
     p.add_argument("--max-evaluations", type=int, metavar="N", help="residual evaluations per start")
+    p.add_argument("--jacobian", choices=JACOBIANS, default="exact",
+                   help="the iterations' Jacobian: exact (forward mode, default) or scipy's finite "
+                        "differences; the standard errors use the exact one")
     p.add_argument("--no-figures", action="store_true", help="write no figures")
     p.add_argument("--quiet", action="store_true", help="print warnings and errors only")
     p.set_defaults(func=_fit)
