@@ -22,7 +22,7 @@ import numpy as np
 
 from cosim.fit.problem import FitProblem
 from cosim.fit.solve import FitResult
-from cosim.report.figures import display_points
+from cosim.report.figures import display_points, draw_in_two
 from cosim.scenario.parameter_files import write_parameter_file
 
 __all__ = ["fit_percent", "signal_fits", "validation_fits", "result_document", "write_results"]
@@ -152,9 +152,10 @@ def write_results(out: Path, problem: FitProblem, result: FitResult, doc: dict, 
     written.append(write_parameter_file(out / "parameters.yaml", shared, comment))
     if figures:
         (out / "figures").mkdir(exist_ok=True)
-        for group, label in ((fits, ""), (held, " (validation, held out)")):
-            for name in dict.fromkeys(f["experiment"] for f in group):
-                path = out / "figures" / f"{name}.png"
-                _figure([f for f in group if f["experiment"] == name], f"experiment {name}{label}", path)
-                written.append(path)
+        jobs = [([f for f in group if f["experiment"] == name], f"experiment {name}{label}",
+                 out / "figures" / f"{name}.png")
+                for group, label in ((fits, ""), (held, " (validation, held out)"))
+                for name in dict.fromkeys(f["experiment"] for f in group)]
+        draw_in_two(jobs, lambda job: _figure(*job))
+        written += [path for _, _, path in jobs]
     return written

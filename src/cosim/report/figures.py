@@ -25,7 +25,7 @@ import numpy as np
 from cosim.scenario.schema import FigureSpec, PanelSpec
 from cosim.signals import signal_expression
 
-__all__ = ["write_figures", "display_points", "default_figures", "DISPLAY_BINS", "MAX_PANELS"]
+__all__ = ["write_figures", "draw_in_two", "display_points", "default_figures", "DISPLAY_BINS", "MAX_PANELS"]
 
 DISPLAY_BINS = 1000
 MAX_PANELS = 8  # per default figure; a unit with more signals gets more figures
@@ -74,21 +74,29 @@ def write_figures(runs: Sequence, figures: Sequence[FigureSpec] | None, out_dir:
     if figures is None:
         figures = default_figures(runs[0].recording.names, getattr(runs[0], "signal_units", {}))
     jobs = list(figures)
+    draw_in_two(jobs, lambda f: _draw(runs, f, title, out_dir))
+    return [out_dir / f"{f.name}.png" for f in jobs]
+
+
+def draw_in_two(jobs: Sequence, draw) -> None:
+    """``draw(job)`` for every job, every other one in a forked child where there is
+    ``fork`` and a second core (figures are drawn by matplotlib in pure Python); a child
+    that fails (its error printed) has its jobs drawn here."""
+    jobs = list(jobs)
     from matplotlib.backends import backend_agg  # noqa: F401  (imported once, before the fork)
     from matplotlib import figure  # noqa: F401
 
     mine, theirs = jobs[::2], jobs[1::2]
-    child = _fork(lambda: [_draw(runs, f, title, out_dir) for f in theirs]) if len(jobs) > 1 else None
+    child = _fork(lambda: [draw(j) for j in theirs]) if len(jobs) > 1 else None
     if child is None:
         mine = jobs
-    for f in mine:
-        _draw(runs, f, title, out_dir)
+    for j in mine:
+        draw(j)
     if child is not None:
         child.join()
-        if child.exitcode != 0:  # the child's error was printed; draw its figures here
-            for f in theirs:
-                _draw(runs, f, title, out_dir)
-    return [out_dir / f"{f.name}.png" for f in jobs]
+        if child.exitcode != 0:
+            for j in theirs:
+                draw(j)
 
 
 def _fork(work):
