@@ -62,3 +62,24 @@ def test_build_platform_option(tmp_path, capsys):
     import zipfile
     names = zipfile.ZipFile(tmp_path / "pd.fmu").namelist()
     assert "binaries/win64/pd.dll" in names and "binaries/linux64/pd.so" in names
+
+
+def test_options_are_read_as_yaml_and_errors_name_the_component_once(tmp_path, capsys, monkeypatch):
+    import cosim.components as components
+
+    seen = {}
+
+    def recording(name, **options):  # what the build would construct
+        seen.update(options)
+        raise components.UnknownComponentError("component 'excitation': stop here")
+
+    monkeypatch.setattr(components, "load", recording)
+    argv = ["build", "excitation", "--out", str(tmp_path), "--option", "channels=2",
+            "--option", "levels=[1, -0.5]", "--option", "unit=V"]
+    assert main(argv) == 1
+    assert seen == {"channels": 2, "levels": [1, -0.5], "unit": "V"}
+    assert type(seen["channels"]) is int
+    err = capsys.readouterr().err
+    assert err.count("component 'excitation':") == 1, err
+    assert main(["build", "excitation", "--out", str(tmp_path), "--option", "levels=[1,"]) == 1
+    assert "--option levels: '[1,' is no YAML value" in capsys.readouterr().err

@@ -71,15 +71,29 @@ def _exists(name: str) -> bool:
 
 
 def _options(items) -> dict:
-    """``--option KEY=VALUE`` items: values typed as in ``--set`` (numbers, true/false,
-    text); a later key wins."""
-    from cosim.assignments import parse_value, split_assignment
+    """``--option KEY=VALUE`` items: each value read as YAML, as a scenario file's
+    ``options:`` are (``2`` an integer, ``[1, 2]`` a list, ``x.csv`` text); a later key wins."""
+    import yaml
+
+    from cosim.assignments import split_assignment
+    from cosim.build.builder import FmuBuildError
 
     out = {}
     for item in items:
         key, text = split_assignment(item, "--option", "KEY=VALUE")
-        out[key] = parse_value(text, f"--option {key}")
+        try:
+            out[key] = yaml.safe_load(text)
+        except yaml.YAMLError as exc:
+            problem = str(exc).splitlines()[0]
+            raise FmuBuildError(f"--option {key}: {text!r} is no YAML value ({problem})") from None
     return out
+
+
+def _named(name: str, exc: BaseException) -> str:
+    """The one-line message of ``exc`` naming component ``name`` once."""
+    msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+    prefix = f"component {name!r}: "
+    return msg if msg.startswith(prefix) else prefix + msg
 
 
 def run(args) -> int:
@@ -118,7 +132,7 @@ def run(args) -> int:
                 built = build_fmu(component, out_dir, force=args.force, platforms=platforms,
                                   fmi_version=version)
             except CosimError as exc:
-                raise FmuBuildError(f"component {name!r}: {exc}") from exc
+                raise FmuBuildError(_named(name, exc)) from exc
             except Exception as exc:  # a broken component definition: name it, one line
                 raise FmuBuildError(f"component {name!r}: {type(exc).__name__}: {exc}") from exc
             guid = read_guid(built)
