@@ -84,7 +84,7 @@ ANGLE_RESOLUTION = 2 * math.pi / 4096
 #: of N(0, s^2) at 2 pi/res is exp(-2 pi^2) = 3e-9 for s = res) and its samples are nearly
 #: independent (measured: tests/analysis/test_identification.py).
 ANGLE_NOISE = ANGLE_RESOLUTION
-#: the committed logs: name -> (scenario file, variant, noise seed)
+#: the logs (generated into scenarios/logs, not committed): name -> (scenario file, variant, noise seed)
 LOGS: dict[str, tuple[str, str, int]] = {
     "id_prbs": ("rig_identification.yaml", "prbs", 101),
     "id_chirp": ("rig_identification.yaml", "chirp", 102),
@@ -165,7 +165,7 @@ def true_values(fv, open_loop: bool) -> dict[str, float]:
 def simulate_truth(name: str, phase: float | None = None):
     """``(recording, true values)`` of the log ``name`` (:data:`LOGS`); ``phase`` (in
     (0, 1]) is where the start pose sits inside its encoder count (default: the
-    encoder's 0.5, as the committed logs; see :func:`make_log` for the other phases)."""
+    encoder's 0.5, as the written logs; see :func:`make_log` for the other phases)."""
     scenario_file, variant, _ = LOGS[name]
     fv = _fused(scenario_file, variant)
     values = true_values(fv, open_loop=scenario_file == "rig_identification.yaml")
@@ -202,7 +202,7 @@ def make_log(name: str, seed: int | None = None, recording=None, phase: float = 
     """The log ``name`` (:data:`LOGS`) with noise from ``seed`` (default: its own), from
     ``recording`` (default: :func:`simulate_truth`) whose encoders started at ``phase``
     inside their count: the angles are read at the middle of each count, so the start
-    pose's count is centred on it only at phase 0.5 (the committed logs); an open-loop
+    pose's count is centred on it only at phase 0.5 (the written logs); an open-loop
     log at another phase has the same zero-mean quantisation error on a shifted grid.
     ``angle_noise`` (rad) is the std of the read-out noise added before quantisation."""
     scenario_file = LOGS[name][0]

@@ -15,15 +15,23 @@ SCENARIO = ROOT / "scenarios" / "identify_rig.yaml"
 LOGS = ROOT / "scenarios" / "logs"
 
 
+@pytest.fixture(scope="module", autouse=True)
+def logs():
+    """The logs the scenarios read are generated, not committed (the README's test command
+    makes them first); made here where they are missing."""
+    if any(not (LOGS / f"{name}.parquet").is_file() for name in ide.LOGS):
+        ide.write_logs(LOGS)
+
+
 @pytest.mark.parametrize("name", list(ide.LOGS))
-def test_committed_logs_regenerate_equal(name):
-    committed = read_log(LOGS / f"{name}.parquet")
+def test_the_logs_regenerate_equal(name):
+    written = read_log(LOGS / f"{name}.parquet")
     fresh = ide.make_log(name)
-    assert list(committed.columns) == list(fresh.columns)
-    assert np.array_equal(committed.time, fresh.time)
+    assert list(written.columns) == list(fresh.columns)
+    assert np.array_equal(written.time, fresh.time)
     for c in fresh.columns:
-        assert np.array_equal(committed.columns[c], fresh.columns[c]), c
-        assert committed.units[c] == fresh.units[c], c
+        assert np.array_equal(written.columns[c], fresh.columns[c]), c
+        assert written.units[c] == fresh.units[c], c
     # another seed changes the noisy angles and currents, not the applied voltages
     other = ide.make_log(name, seed=ide.SEEDS[name] + 1)
     for c in ("i1", "q1"):
