@@ -102,14 +102,11 @@ def _free(p: TuneParameter, fv: FusedVariant, experiment: str | None, owner: str
     if p.name not in fv.system.parameters:
         raise ScenarioError(Problem(p.where, f"{owner} has no parameter {p.name!r}"))
     nominal = float(fv.P[fv.system.index(p.name)])
-    if p.relative is not None:
-        if not nominal > 0:
-            raise ScenarioError(Problem(p.where, f"relative bounds need a positive nominal value; "
-                                                 f"{p.name} is {nominal!r} in {owner}"))
-        lower, upper = nominal / p.relative, nominal * p.relative
-    else:
-        lower, upper = p.lower, p.upper
-    return Free(p.name, float(lower), float(upper), p.log, nominal, experiment)
+    try:
+        lower, upper = p.bounds(nominal)
+    except ValueError as exc:
+        raise ScenarioError(Problem(p.where, f"{exc} in {owner}")) from None
+    return Free(p.name, lower, upper, p.log, nominal, experiment)
 
 
 def _with_drive(scenario: Scenario, variant: str, e: FitExperiment) -> Scenario:

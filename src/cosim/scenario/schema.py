@@ -214,6 +214,15 @@ class TuneParameter:
     relative: float | None = None
     where: Where = field(default=_NOWHERE, compare=False)
 
+    def bounds(self, nominal: float) -> tuple[float, float]:
+        """``(lower, upper)`` at the parameter's ``nominal`` value (the rule of ``cosim tune``
+        and ``cosim fit``); ValueError when relative bounds meet a nominal value <= 0."""
+        if self.relative is None:
+            return float(self.lower), float(self.upper)
+        if not nominal > 0:
+            raise ValueError(f"relative bounds need a positive nominal value; {self.name} is {nominal!r}")
+        return float(nominal / self.relative), float(nominal * self.relative)
+
 
 @dataclass(frozen=True)
 class TuneConstraint:

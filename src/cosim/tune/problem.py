@@ -84,14 +84,11 @@ class TuneProblem:
         except CosimError:
             raise ScenarioError(Problem(p.where, f"variant {self.variant!r} has no parameter {p.name!r}")) from None
         nominal = float(self.fv.P[i])
-        if p.relative is not None:
-            if not nominal > 0:
-                raise ScenarioError(Problem(p.where, f"relative bounds need a positive nominal value; "
-                                                     f"{p.name} is {nominal!r}"))
-            lower, upper = nominal / p.relative, nominal * p.relative
-        else:
-            lower, upper = p.lower, p.upper
-        return _Free(p.name, i, float(lower), float(upper), p.log, nominal)
+        try:
+            lower, upper = p.bounds(nominal)
+        except ValueError as exc:
+            raise ScenarioError(Problem(p.where, str(exc))) from None
+        return _Free(p.name, i, lower, upper, p.log, nominal)
 
     # -- spaces ------------------------------------------------------------------------
     @property
