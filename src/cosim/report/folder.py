@@ -7,9 +7,10 @@
                          of each unit, order, the parameters and constant inputs set on
                          each unit, the unit of each recorded signal, wall time, failures
     OUT/figures/*.png    the scenario's figures (or one per unit): every variant on shared axes
+    OUT/report.html      all of the above in one self-contained page (:mod:`cosim.report.html`)
 
 The CSV and metrics files depend only on the scenario (bit-identical run to run);
-run.json also holds wall times. The folder is written whole beside ``OUT`` and swapped in
+run.json and report.html also hold wall times. The folder is written whole beside ``OUT`` and swapped in
 atomically (:mod:`cosim.report.atomic`): a run killed at any moment leaves the previous
 complete folder or the new one.
 """
@@ -24,6 +25,7 @@ from typing import Sequence
 from cosim.report.atomic import staging_folder, swap_in
 from cosim.report.csv import write_csv
 from cosim.report.figures import write_figures
+from cosim.report.html.run_report import write_run_report
 from cosim.report.metrics import metrics_document, write_metrics
 from cosim.report.table import format_table
 
@@ -35,10 +37,11 @@ def scenario_title(scenario) -> str:
 
 
 def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool = True,
-                  not_run: Sequence[str] = ()) -> dict:
+                  not_run: Sequence[str] = (), warnings: Sequence[str] = ()) -> dict:
     """Write the folder for ``runs`` of ``scenario`` and swap it in atomically
     (:mod:`cosim.report.atomic`); returns the metrics document. ``not_run``: variants an
-    interruption left out (listed in run.json)."""
+    interruption left out (listed in run.json); ``warnings``: lines collected while
+    running, listed in report.html."""
     out = Path(out_dir)
     stage = staging_folder(out)
     try:
@@ -51,6 +54,8 @@ def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool =
         (stage / "run.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
         if figures and runs:
             write_figures(runs, scenario.figures, stage / "figures", scenario.name)
+        write_run_report(stage / "report.html", scenario_title(scenario), scenario.path, info, doc,
+                         figures_dir=stage / "figures", warnings=warnings)
         swap_in(stage, out)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)

@@ -60,7 +60,7 @@ Plot.prototype.draw=function(){var self=this,spec=this.spec;this.grid.textConten
  var W=Math.max(240,Math.floor((this.grid.clientWidth||900)/spec.cols)-4);
  spec.axes.forEach(function(ax,k){self.drawAxes(ax,k,W);});};
 Plot.prototype.drawAxes=function(ax,k,W){var self=this;
- var H=ax.equal?Math.min(W,460):(this.spec.cols>1?240:220);
+ if(ax.equal)W=Math.min(W,560);var H=ax.equal?W-40:(this.spec.cols>1?240:220);
  var svg=el("svg",{viewBox:"0 0 "+W+" "+H,width:W,height:H,"class":"axes","data-axes":String(k)});
  this.grid.appendChild(svg);
  var xr=this.views[k]?null:(this.spec.shared_x&&!ax.equal&&this.sharedX)?this.sharedX:(ax.xlim||null);
@@ -85,7 +85,7 @@ Plot.prototype.drawAxes=function(ax,k,W){var self=this;
    "stroke-dasharray":DASH[t.style]||"","stroke-linejoin":"round","class":"trace"},g);});
  (ax.lines||[]).forEach(function(l){var a=l.axis==="x";var p=a?{x1:X(l.value),x2:X(l.value),y1:M.t,y2:M.t+ph}:{x1:M.l,x2:M.l+pw,y1:Y(l.value),y2:Y(l.value)};
   p.stroke="#555";p["stroke-dasharray"]="4 3";p["stroke-width"]=1;el("line",p,g);
-  txt("text",a?{x:X(l.value)+3,y:M.t+11,"font-size":10,fill:"#555"}:{x:M.l+pw-3,y:Y(l.value)-3,"font-size":10,fill:"#555","text-anchor":"end"},l.label||"",g);});
+  txt("text",a?{x:X(l.value)+3,y:M.t+11,"font-size":10,fill:"#555"}:{x:M.l+pw-3,y:Y(l.value)+(Y(l.value)<M.t+14?11:-3),"font-size":10,fill:"#555","text-anchor":"end"},l.label||"",g);});
  var cross=el("line",{y1:M.t,y2:M.t+ph,stroke:"#888",visibility:"hidden"},svg);
  var box=el("rect",{fill:"rgba(30,90,200,.12)",stroke:"#1e5ac8",visibility:"hidden"},svg);
  var start=null;
