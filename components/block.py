@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from cosim.build.units import UnitError, unit_factors, unit_string
+from cosim.units import UnitError, unit_factors, unit_string
 from cosim.component import Component, Variable, all_finite
 from cosim.options import OptionsError
 
@@ -40,7 +40,7 @@ def option_error(name: str, message: str) -> BlockOptionsError:
 
 def unit_option(name: str, key: str, value, n: int | None = None, *,
                 error: type[OptionsError] = BlockOptionsError):
-    """Option ``key`` of block ``name``, checked as a unit string (:mod:`cosim.build.units`).
+    """Option ``key`` of block ``name``, checked as a unit string (:mod:`cosim.units`).
 
     ``n`` None: one string. ``n`` channels: a string for all of them or a list of ``n``,
     returned as a tuple of ``n``. ``error``: the block's own OptionsError class."""

@@ -31,7 +31,7 @@ SOURCES = ((ROOT / "src" / "cosim", "cosim"), (ROOT / "components", "cosim.compo
 
 # rank (low -> high), layer, the module prefixes in it
 LAYERS: tuple[tuple[int, str, tuple[str, ...]], ...] = (
-    (0, "base", ("cosim", "cosim.errors", "cosim.options", "cosim.toolchain", "cosim.assignments",
+    (0, "base", ("cosim", "cosim.errors", "cosim.options", "cosim.toolchain", "cosim.assignments", "cosim.units",
                "cosim.cache")),
     (1, "component", ("cosim.component",)),
     (2, "signals", ("cosim.signals",)),

@@ -12,7 +12,7 @@ Units: ``sum`` takes ``unit`` (every input and the output); ``gain`` takes
 ``input_unit`` and ``output_unit`` (a string, or one per channel), k_i in
 output_i/input_i; ``product`` takes ``input_unit`` (a string, or one per input) and an
 ``output_unit`` that defaults to the product of the inputs' (V and A give "V.A"; give
-"W" instead, and it must have the same dimension where :mod:`cosim.build.units` knows
+"W" instead, and it must have the same dimension where :mod:`cosim.units` knows
 both).
 """
 
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 
-from cosim.build.units import base_unit
+from cosim.units import base_unit
 from cosim.component import Component, Variable
 from cosim.options import parse_options
 

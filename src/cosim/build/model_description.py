@@ -9,7 +9,7 @@ from __future__ import annotations
 from xml.sax.saxutils import quoteattr
 
 from cosim import __version__
-from cosim.build.units import base_unit
+from cosim.units import base_unit
 from cosim.build.variables import FmuVariable, VariableTable
 
 __all__ = ["model_description", "GUID_PLACEHOLDER", "fmu_description", "unit_definitions",

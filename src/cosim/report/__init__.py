@@ -19,11 +19,11 @@ from cosim.report.metrics import (
     metrics_document,
     write_metrics,
 )
-from cosim.report.table import format_table
+from cosim.report.table import TableCells, format_table, table_cells
 
 __all__ = [
     "flatten",
-    "format_table",
+    "format_table", "table_cells", "TableCells",
     "metric_row",
     "metric_symbolic",
     "metric_units",

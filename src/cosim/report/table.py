@@ -10,9 +10,10 @@ unit, the value at each variant's last point.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any, Mapping
 
-__all__ = ["format_table", "row_label"]
+__all__ = ["TableCells", "table_cells", "format_table", "row_label"]
 
 
 def _scale_text(scale: float) -> str:
@@ -45,13 +46,24 @@ def _fmt(v) -> str:
     return f"{v:.4g}" if a >= 100 else f"{v:.4f}"
 
 
-def format_table(document: Mapping[str, Any], title: str = "") -> str:
-    """The table of a metrics document (:func:`cosim.report.metrics.metrics_document`)."""
+@dataclass(frozen=True)
+class TableCells:
+    """A table as final text: ``header`` cells, ``rows`` (None: a rule between groups),
+    ``notes`` (one line each, printed under the table). The terminal
+    (:func:`format_table`) and the HTML report render the same cells."""
+
+    header: tuple[str, ...]
+    rows: tuple[tuple[str, ...] | None, ...]
+    notes: tuple[str, ...] = ()
+
+
+def table_cells(document: Mapping[str, Any]) -> TableCells:
+    """The cells of a metrics document (:func:`cosim.report.metrics.metrics_document`)."""
     variants = document["variants"]
     definitions = document.get("metrics", {})
     names = list(variants)
     header = ["Symbol"] + [variants[n]["label"] for n in names]
-    body: list[list[str] | None] = []
+    body: list[tuple[str, ...] | None] = []
     group = None
     if not definitions and "recorded" in document:
         header[0] = "Recorded (value at the end)"
@@ -60,7 +72,7 @@ def format_table(document: Mapping[str, Any], title: str = "") -> str:
             for n in names:
                 v = variants[n].get("final", {}).get(signal)
                 cells.append(v if isinstance(v, str) else _fmt(v))
-            body.append(cells)
+            body.append(tuple(cells))
     for metric, d in definitions.items():
         if group is not None and d.get("group", "") != group:
             body.append(None)
@@ -70,11 +82,18 @@ def format_table(document: Mapping[str, Any], title: str = "") -> str:
         for n in names:
             v = variants[n].get("values", {}).get(metric)
             cells.append(_fmt(None if v is None else v / scale))
-        body.append(cells)
-    notes = [f"{variants[n]['label']}: stopped at t = {variants[n]['end_time']:.6g} s ({variants[n].get('failure', '')})"
-             for n in names if not variants[n].get("completed", True)]
-    ended = [f"{variants[n]['label']}: {variants[n]['ended_by']} ended the simulation at "
-             f"t = {variants[n]['end_time']:.6g} s" for n in names if variants[n].get("ended_by")]
+        body.append(tuple(cells))
+    notes = [f"incomplete: {variants[n]['label']}: stopped at t = {variants[n]['end_time']:.6g} s "
+             f"({variants[n].get('failure', '')})" for n in names if not variants[n].get("completed", True)]
+    notes += [f"ended early: {variants[n]['label']}: {variants[n]['ended_by']} ended the simulation at "
+              f"t = {variants[n]['end_time']:.6g} s" for n in names if variants[n].get("ended_by")]
+    return TableCells(tuple(header), tuple(body), tuple(notes))
+
+
+def format_table(document: Mapping[str, Any], title: str = "") -> str:
+    """The terminal table of a metrics document: :func:`table_cells`, aligned."""
+    cells = table_cells(document)
+    header, body = list(cells.header), list(cells.rows)
     widths = [max(len(r[i]) for r in [header] + [b for b in body if b]) for i in range(len(header))]
 
     def line(cells):
@@ -89,6 +108,5 @@ def format_table(document: Mapping[str, Any], title: str = "") -> str:
     out += [rule, line(header), rule]
     out += [rule if b is None else line(b) for b in body]
     out.append(rule)
-    out += [f"incomplete: {n}" for n in notes]
-    out += [f"ended early: {n}" for n in ended]
+    out += list(cells.notes)
     return "\n".join(out) + "\n"
