@@ -2,7 +2,8 @@
 
     cosim run scenarios/uncertain.yaml [--out DIR] [--variant NAME ...] [--backend B]
               [--engine E] [--algorithm A] [--stop-time T] [--step-size H]
-              [--set [VARIANT:]UNIT.PARAM=VALUE ...] [--no-figures] [--quiet]
+              [--set [VARIANT:]UNIT.PARAM=VALUE ...] [--no-figures]
+              [--figure-format png,svg,pdf] [--dpi N] [--quiet]
 
 The results go to ``results/<scenario name>/`` (``--out`` to choose). A progress bar runs
 on stderr; ``--quiet`` prints nothing but errors. A variant whose step fails keeps what it
@@ -11,6 +12,7 @@ recorded; every failure is reported as one line and the exit status is 1.
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 
 import sys
@@ -25,6 +27,7 @@ from cosim.scenario.overrides import RunOptions, apply_options
 from cosim.scenario import BACKENDS, Scenario, run_scenario
 from cosim.scenario.execute import Interrupted
 from cosim.report import format_table, scenario_title, write_results
+from cosim.report.figure_render import DEFAULT_DPI, FigureFormatError, parse_formats
 from cosim.ssp.systems import load_system
 
 __all__ = ["register", "ProgressBar", "RunOptionError", "apply_overrides", "run_options"]
@@ -96,7 +99,8 @@ def _run(args) -> int:
         kept = f"kept {', '.join(r.name for r in stop.runs)} in {out}/" if stop.runs else "nothing finished"
         print(f"cosim: interrupted: not run: {', '.join(stop.not_run)}; {kept}", file=sys.stderr)
         return 130
-    doc = write_results(scenario, runs, out, figures=not args.no_figures)
+    doc = write_results(scenario, runs, out, figures=not args.no_figures,
+                        figure_formats=args.figure_format, dpi=args.dpi)
     if not quiet:
         print(format_table(doc, scenario_title(scenario)), end="")
         walls = ", ".join(f"{r.name} {r.wall_time:.1f} s" for r in runs)
@@ -109,6 +113,23 @@ def _run(args) -> int:
         print(one_line(f"cosim: error: variant {r.name}: {r.recording.failure} (kept {len(r.recording.time)} "
                        f"samples to t = {r.recording.time[-1]:.6g} s in {out / (r.name + '.csv')})"), file=sys.stderr)
     return 1 if failed else 0
+
+
+def _formats(text: str) -> tuple[str, ...]:
+    try:
+        return parse_formats(text)
+    except FigureFormatError as exc:
+        raise argparse.ArgumentTypeError(str(exc).partition(": ")[2]) from None
+
+
+def _dpi(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (value > 0 and value < 10000):
+        raise argparse.ArgumentTypeError(f"expected a positive number of dots per inch (< 10000), got {text!r}")
+    return value
 
 
 def register(subparsers) -> None:
@@ -130,6 +151,10 @@ def register(subparsers) -> None:
     p.add_argument("--stop-time", type=float, metavar="T", help="override stop_time (s)")
     p.add_argument("--step-size", type=float, metavar="H",
                    help="override step_size (s; a whole number of steps to stop_time, as in the file)")
-    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.add_argument("--figure-format", type=_formats, default=("png",), metavar="png,svg,pdf",
+                   help="figure file formats, comma-separated (default png)")
+    p.add_argument("--dpi", type=_dpi, default=DEFAULT_DPI, metavar="N",
+                   help=f"figure resolution in dots per inch (default {DEFAULT_DPI})")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no table")
     p.set_defaults(func=_run)

@@ -6,7 +6,7 @@
     OUT/run.json         scenario file, engine asked for and used, --set overrides, backend
                          of each unit, order, the parameters and constant inputs set on
                          each unit, the unit of each recorded signal, wall time, failures
-    OUT/figures/*.png    the scenario's figures (or one per unit): every variant on shared axes
+    OUT/figures/*.png    the scenario's figures (or one per unit), also .svg/.pdf if asked
 
 The CSV and metrics files depend only on the scenario (bit-identical run to run);
 run.json also holds wall times. The folder is written whole beside ``OUT`` and swapped in
@@ -35,10 +35,12 @@ def scenario_title(scenario) -> str:
 
 
 def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool = True,
-                  not_run: Sequence[str] = ()) -> dict:
+                  not_run: Sequence[str] = (), figure_formats: Sequence[str] = ("png",),
+                  dpi: float = 110) -> dict:
     """Write the folder for ``runs`` of ``scenario`` and swap it in atomically
     (:mod:`cosim.report.atomic`); returns the metrics document. ``not_run``: variants an
-    interruption left out (listed in run.json)."""
+    interruption left out (listed in run.json); ``figure_formats`` (png, svg, pdf) and
+    ``dpi``: the figures'."""
     out = Path(out_dir)
     stage = staging_folder(out)
     try:
@@ -50,7 +52,7 @@ def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool =
         info = run_document(scenario, runs, not_run)
         (stage / "run.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
         if figures and runs:
-            write_figures(runs, scenario.figures, stage / "figures", scenario.name)
+            write_figures(runs, scenario.figures, stage / "figures", scenario.name, figure_formats, dpi, scenario)
         swap_in(stage, out)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)

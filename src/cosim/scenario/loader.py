@@ -44,7 +44,7 @@ Format (every key except ``components`` is optional; ``start_time``, ``stop_time
     metrics:                        # NAME: {REDUCER: expression, [from, to, unit, scale, label, group]}
       mse_A: {mean_square: reference.q1_ref - plant.q1, scale: 1e-3, label: mse_A}
       chattering_A: {total_variation_rate: controller.tau1, from: 4.0}
-    figures:                        # default: one figure per unit of what is recorded
+    figures:                        # default: one figure per unit; see cosim.scenario.figures_section
       joints:
         title: joint positions
         panels:
@@ -74,21 +74,19 @@ from cosim.master.schedule import ALGORITHMS, Endpoint, Link
 from cosim.scenario.located import NodeReader, Problem, ScenarioError, compose_file
 from cosim.scenario.parameter_files import read_parameter_file
 from cosim.scenario.timeline import timeline_problem
+from cosim.scenario.figures_section import parse_figures
 from cosim.scenario.fit_section import parse_fit
 from cosim.scenario.tune_section import parse_tune
 from cosim.signals.expressions import ExpressionError, parse_expression
 from cosim.signals.reducers import REDUCERS
 from cosim.scenario.schema import (
     BACKENDS,
-    FigureSpec,
     LinkSpec,
     MetricSpec,
     MetricsSpec,
-    PanelSpec,
     Scenario,
     UnitSpec,
     Variant,
-    XYSpec,
     parse_endpoint,
 )
 
@@ -339,63 +337,6 @@ def _metrics(r: NodeReader, node: yaml.Node) -> MetricsSpec:
     return MetricsSpec(tuple(out))
 
 
-def _expressions(r: NodeReader, node: yaml.Node, key: str) -> tuple:
-    if isinstance(node, yaml.SequenceNode):
-        items = [(_expression(r, n, f"{key}[{i}]")) for i, n in enumerate(node.value)]
-    else:
-        items = [_expression(r, node, key)]
-    return tuple(items)
-
-
-def _figures(r: NodeReader, node: yaml.Node) -> tuple[FigureSpec, ...]:
-    out = []
-    for name, (knode, vnode) in (r.mapping(node, "figures") or {}).items():
-        key = f"figures.{name}"
-        if not name.isidentifier():
-            r.problem(knode, key, f"figure names must be identifiers, got {name!r}")
-            continue
-        m = r.mapping(vnode, key, ("title", "panels", "xy"))
-        if m is None:
-            continue
-        if ("panels" in m) == ("xy" in m):
-            r.problem(vnode, key, "give exactly one of 'panels' (time plots) or 'xy' (a path)")
-            continue
-        title = r.string(m["title"][1], f"{key}.title") if "title" in m else ""
-        panels: list[PanelSpec] = []
-        xy = None
-        ok = title is not None
-        if "panels" in m:
-            for i, pnode in enumerate(r.sequence(m["panels"][1], f"{key}.panels") or []):
-                pkey = f"{key}.panels[{i}]"
-                pm = r.mapping(pnode, pkey, ("signals", "reference", "ylabel"), ("signals",))
-                if pm is None or "signals" not in pm:
-                    ok = False
-                    continue
-                sig = _expressions(r, pm["signals"][1], f"{pkey}.signals")
-                ref = _expressions(r, pm["reference"][1], f"{pkey}.reference") if "reference" in pm else ()
-                ylabel = r.string(pm["ylabel"][1], f"{pkey}.ylabel") if "ylabel" in pm else ""
-                if None in sig or None in ref or ylabel is None:
-                    ok = False
-                    continue
-                panels.append(PanelSpec(sig, ref, ylabel))
-        else:
-            xkey = f"{key}.xy"
-            xm = r.mapping(m["xy"][1], xkey, ("x", "y", "x_ref", "y_ref", "scale", "xlabel", "ylabel"), ("x", "y"))
-            if xm is None or "x" not in xm or "y" not in xm:
-                continue
-            ex = {k: _expression(r, xm[k][1], f"{xkey}.{k}") for k in ("x", "y", "x_ref", "y_ref") if k in xm}
-            scale = r.number(xm["scale"][1], f"{xkey}.scale", True) if "scale" in xm else 1.0
-            labels = [r.string(xm[k][1], f"{xkey}.{k}") if k in xm else "" for k in ("xlabel", "ylabel")]
-            if None in ex.values() or scale is None or None in labels or (("x_ref" in ex) != ("y_ref" in ex)):
-                if ("x_ref" in ex) != ("y_ref" in ex):
-                    r.problem(m["xy"][1], xkey, "give both x_ref and y_ref, or neither")
-                continue
-            xy = XYSpec(ex["x"], ex["y"], ex.get("x_ref"), ex.get("y_ref"), scale, *labels)
-        if ok:
-            out.append(FigureSpec(name, title, tuple(panels), xy, r.where(knode, key)))
-    return tuple(out)
-
-
 _EXPERIMENT = ("start_time", "stop_time", "step_size")
 _ATTRIBUTE = {"stop_time": "stopTime", "step_size": "stepSize"}  # for messages: the XML's words
 
@@ -476,7 +417,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
         record = tuple(record)
     variants = _variants(r, m["variants"][1], base) if "variants" in m else ()
     metrics = _metrics(r, m["metrics"][1]) if "metrics" in m else MetricsSpec()
-    figures = _figures(r, m["figures"][1]) if "figures" in m else None
+    figures = parse_figures(r, m["figures"][1], tuple(v.name for v in variants)) if "figures" in m else None
     tune = None
     if "tune" in m:
         tune = parse_tune(r, m["tune"][1], metrics.names())

@@ -25,8 +25,11 @@ __all__ = [
     "Variant",
     "MetricSpec",
     "MetricsSpec",
+    "LAYOUTS",
+    "LINE_STYLES",
     "PanelSpec",
     "XYSpec",
+    "TraceStyle",
     "FigureSpec",
     "TuneParameter",
     "TuneConstraint",
@@ -167,20 +170,35 @@ class MetricsSpec:
         return tuple(m.name for m in self.metrics)
 
 
+LAYOUTS = ("overlay", "rows", "columns")  # how a figure places its variants
+LINE_STYLES = ("solid", "dashed", "dotted")
+
+
 @dataclass(frozen=True)
 class PanelSpec:
     """One time plot: ``signals`` (expressions) drawn for every variant, ``reference``
-    (expressions) drawn once, dashed, from the first variant."""
+    (expressions) drawn once, dashed, from the first variant. ``baseline`` (a variant
+    name): every other variant's signal minus the baseline's, sample by sample. Values
+    shown in ``unit`` (converted from the signal's unit) or multiplied by ``scale``.
+    ``limits``: horizontal lines, each a number, ``unit.parameter``, ``-unit.parameter``
+    (its value per variant) or ``"declared"`` (the plotted variable's declared min/max)."""
 
     signals: tuple[Any, ...]
     reference: tuple[Any, ...] = ()
     ylabel: str = ""
+    unit: str | None = None
+    scale: float = 1.0
+    baseline: str | None = None
+    limits: tuple[float | str, ...] = ("declared",)
+    title: str = ""
+    where: Where = field(default=_NOWHERE, compare=False)
 
 
 @dataclass(frozen=True)
 class XYSpec:
-    """A parametric plot of ``y`` against ``x`` (expressions), each scaled by ``scale``,
-    with an optional reference path ``x_ref``, ``y_ref`` drawn once, dashed."""
+    """A parametric plot of ``y`` against ``x`` (expressions), each scaled by ``scale``
+    (or shown in ``unit``), with an optional reference path ``x_ref``, ``y_ref`` drawn
+    once, dashed."""
 
     x: Any
     y: Any
@@ -189,17 +207,37 @@ class XYSpec:
     scale: float = 1.0
     xlabel: str = ""
     ylabel: str = ""
+    unit: str | None = None
+
+
+@dataclass(frozen=True)
+class TraceStyle:
+    """How one variant's curves are drawn in a figure (None: the default): ``order``
+    (higher on top), ``alpha``, ``width`` (points), ``style`` (one of LINE_STYLES)."""
+
+    variant: str
+    order: int | None = None
+    alpha: float | None = None
+    width: float | None = None
+    style: str | None = None
 
 
 @dataclass(frozen=True)
 class FigureSpec:
-    """``figures/NAME.png``: time panels, or one x-y plot."""
+    """``figures/NAME.png``: time panels, or one x-y plot. ``layout``: every variant on
+    one axes (``overlay``), or one row / column of axes per variant (shared axes);
+    ``zoom``: time windows (s) drawn as extra columns; ``events``: vertical markers, each
+    a time (s) or ``unit.parameter`` (its value per variant); ``styles``: per variant."""
 
     name: str
     title: str = ""
     panels: tuple[PanelSpec, ...] = ()
     xy: XYSpec | None = None
     where: Where = field(default=_NOWHERE, compare=False)
+    layout: str = "overlay"
+    zoom: tuple[tuple[float, float], ...] = ()
+    events: tuple[float | str, ...] = ()
+    styles: tuple[TraceStyle, ...] = ()
 
     def expressions(self) -> list:
         out = [e for p in self.panels for e in (*p.signals, *p.reference)]
@@ -209,6 +247,12 @@ class FigureSpec:
 
     def signals(self) -> list[tuple[Endpoint, Where]]:
         return _ends(self.expressions(), self.where)
+
+    def style_of(self, variant: str) -> TraceStyle:
+        for s in self.styles:
+            if s.variant == variant:
+                return s
+        return TraceStyle(variant)
 
 
 @dataclass(frozen=True)
