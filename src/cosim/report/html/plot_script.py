@@ -47,7 +47,8 @@ function Plot(div){
  var b=document.createElement("button");b.type="button";b.textContent="reset zoom";b.onclick=function(){self.reset();};bar.appendChild(b);
  var hint=document.createElement("span");hint.textContent="drag to zoom, double-click to reset, hover for values, click a legend entry to hide it";bar.appendChild(hint);
  div.appendChild(bar);
- this.grid=document.createElement("div");this.grid.className="grid";this.grid.style.gridTemplateColumns="repeat("+spec.cols+",minmax(0,1fr))";div.appendChild(this.grid);
+ this.grid=document.createElement("div");this.grid.className="grid";spec.widths=spec.widths||spec.axes.slice(0,spec.cols).map(function(){return 1;});
+ this.grid.style.gridTemplateColumns=spec.widths.map(function(w){return "minmax(0,"+w+"fr)";}).join(" ");div.appendChild(this.grid);
  this.legend=document.createElement("div");this.legend.className="legend";div.appendChild(this.legend);
  this.buildLegend();this.draw();}
 Plot.prototype.reset=function(){this.views=this.views.map(function(){return null;});this.sharedX=null;this.draw();};
@@ -57,8 +58,8 @@ Plot.prototype.buildLegend=function(){var self=this;this.legend.textContent="";
   if(self.hidden[label])s.className="off";s.onclick=function(){self.hidden[label]=!self.hidden[label];s.className=self.hidden[label]?"off":"";self.draw();};
   self.legend.appendChild(s);});};
 Plot.prototype.draw=function(){var self=this,spec=this.spec;this.grid.textContent="";
- var W=Math.max(240,Math.floor((this.grid.clientWidth||900)/spec.cols)-4);
- spec.axes.forEach(function(ax,k){self.drawAxes(ax,k,W);});};
+ var total=this.grid.clientWidth||900,sum=spec.widths.reduce(function(a,b){return a+b;},0);
+ spec.axes.forEach(function(ax,k){self.drawAxes(ax,k,Math.max(200,Math.floor(total*spec.widths[k%spec.cols]/sum)-4));});};
 Plot.prototype.drawAxes=function(ax,k,W){var self=this;
  if(ax.equal)W=Math.min(W,560);var H=ax.equal?W-40:(this.spec.cols>1?240:220);
  var svg=el("svg",{viewBox:"0 0 "+W+" "+H,width:W,height:H,"class":"axes","data-axes":String(k)});

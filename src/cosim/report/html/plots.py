@@ -17,7 +17,7 @@ import json
 import math
 import numpy as np
 
-from cosim.report.figures import DISPLAY_BINS, display_points
+from cosim.report.plot_data import DISPLAY_BINS, display_points
 from cosim.report.html.document import element_id, escape
 
 __all__ = ["plot_html", "plot_json", "axes_grid", "MAX_POINTS"]
@@ -83,8 +83,10 @@ def plot_json(plot) -> dict:
     real = [a for a in axes if a["traces"] or a["lines"]]
     # zooming time in one panel zooms its neighbours when they all share the same x axis
     shared = bool(real) and len({a["xlabel"] for a in real}) == 1 and not any(a["equal"] for a in real)
+    widths = [float(getattr(a, "width", 1.0) or 1.0) for a in rows[0]] if rows else [1.0]
+    widths += [1.0] * (cols - len(widths))
     return {"name": str(plot.name), "title": str(getattr(plot, "title", "") or ""), "cols": cols,
-            "shared_x": shared, "axes": axes}
+            "widths": widths, "shared_x": shared, "axes": axes}
 
 
 def plot_html(plot, index: int) -> str:
