@@ -9,6 +9,7 @@ import io
 import os
 import shutil
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -49,12 +50,14 @@ class Loaded:
     title: str
 
 
-def open_report(path: Path, width: int = 1280) -> Loaded:
+@contextmanager
+def report_page(path: Path, errors: list[str], blocked: list[str], width: int = 1280):
+    """The report open in a fresh headless chromium (its own profile folder: Playwright
+    makes one), offline, every request but the file aborted (into ``blocked``), console
+    errors and uncaught exceptions into ``errors``; yields (page, seconds to drawn)."""
     from playwright.sync_api import sync_playwright
 
     url = Path(path).resolve().as_uri()
-    errors: list[str] = []
-    blocked: list[str] = []
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path=CHROMIUM, args=[
             "--no-sandbox", "--disable-gpu", "--disable-background-networking",
@@ -77,18 +80,24 @@ def open_report(path: Path, width: int = 1280) -> Loaded:
             page.goto(url, wait_until="load")
             page.wait_for_function("document.body.hasAttribute('data-plots-drawn') || "
                                    "!document.querySelector('div.cosim-plot')", timeout=30000)
-            load_s = time.perf_counter() - t0
-            plots = page.evaluate("""() => Array.from(document.querySelectorAll('div.cosim-plot')).map(d => ({
-                name: d.getAttribute('data-name'),
-                panels: d.querySelectorAll('svg.axes').length,
-                traces: d.querySelectorAll('path.trace').length,
-                legend: Array.from(d.querySelectorAll('.legend span')).map(s => s.textContent)}))""")
-            static = page.evaluate("() => Array.from(document.querySelectorAll('figure.static'))"
-                                   ".map(f => f.getAttribute('data-name'))")
-            shot = page.screenshot(full_page=True)
-            title = page.title()
+            yield page, time.perf_counter() - t0
         finally:
             browser.close()
+
+
+def open_report(path: Path, width: int = 1280) -> Loaded:
+    errors: list[str] = []
+    blocked: list[str] = []
+    with report_page(path, errors, blocked, width) as (page, load_s):
+        plots = page.evaluate("""() => Array.from(document.querySelectorAll('div.cosim-plot')).map(d => ({
+            name: d.getAttribute('data-name'),
+            panels: d.querySelectorAll('svg.axes').length,
+            traces: d.querySelectorAll('path.trace').length,
+            legend: Array.from(d.querySelectorAll('.legend span')).map(s => s.textContent)}))""")
+        static = page.evaluate("() => Array.from(document.querySelectorAll('figure.static'))"
+                               ".map(f => f.getAttribute('data-name'))")
+        shot = page.screenshot(full_page=True)
+        title = page.title()
     return Loaded(errors, blocked, load_s, plots, static, shot, title)
 
 
