@@ -29,7 +29,7 @@ from __future__ import annotations
 import json
 import os
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import Iterator, Mapping, Sequence
@@ -38,7 +38,7 @@ from cosim.errors import CosimError
 from cosim.report import flatten, metrics_document
 from cosim.signals.reducers import REGISTRY
 
-__all__ = ["DEFAULT_TOLERANCES", "BaselineError", "RegressionResult", "default_baseline_dir",
+__all__ = ["DEFAULT_TOLERANCES", "BaselineError", "RegressionResult", "default_baseline_dir", "write_regress_report",
            "baseline_path", "baseline_jobs", "tolerance", "compare", "load_baseline",
            "write_baseline", "check_runs", "check_scenario"]
 
@@ -207,6 +207,19 @@ class RegressionResult:
     wall_s: float               # the run's wall time
     problems: tuple[str, ...]   # one line each (see :func:`compare`); empty: it holds
     updated: bool = False       # the baseline was (re)written from this run
+    scenario_path: Path | None = None
+    document: dict | None = field(default=None, compare=False, repr=False)  # this run's metrics
+
+
+def write_regress_report(path: Path | str, results: Sequence[RegressionResult]) -> Path:
+    """``report.html`` of a ``cosim regress``: a verdict per scenario, each run's table, the
+    failures (:func:`cosim.report.html.studies.write_regress_report`)."""
+    from cosim.report.html.studies import write_regress_report as write
+
+    return write(path, [{"scenario": r.scenario, "scenario_path": r.scenario_path or r.baseline,
+                         "baseline": r.baseline, "variants": r.variants, "metrics": r.metrics, "wall_s": r.wall_s,
+                         "problems": list(r.problems), "updated": r.updated, "document": r.document}
+                        for r in results])
 
 
 def check_scenario(baseline: Path | str, scenario_path: Path | str, update: bool = False) -> RegressionResult:
@@ -232,4 +245,5 @@ def check_scenario(baseline: Path | str, scenario_path: Path | str, update: bool
                          for r in runs if not r.recording.completed)
     else:
         problems = tuple(compare(scenario.name, current, doc["metrics"], tolerances))
-    return RegressionResult(scenario.name, bpath, len(runs), len(flatten(current)), wall, problems, update)
+    return RegressionResult(scenario.name, bpath, len(runs), len(flatten(current)), wall, problems, update,
+                            spath, current)

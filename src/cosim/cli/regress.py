@@ -1,6 +1,6 @@
 """`cosim regress`: re-run the scenarios that have baselines and compare their metrics.
 
-    cosim regress [SCENARIO.yaml ...] [--baselines DIR] [--update] [--quiet]
+    cosim regress [SCENARIO.yaml ...] [--baselines DIR] [--update] [--out DIR] [--quiet]
 
 Where baselines live: the baseline of ``DIR/x.yaml`` (scenario name NAME) is
 ``DIR/baselines/NAME.json``, in a folder beside the scenario file, so the project's
@@ -13,7 +13,8 @@ Every failure is one line naming scenario, variant and metric; the exit status i
 ``--update`` re-runs and rewrites the metrics (keeping the tolerances), creating missing
 baselines for the scenarios named on the command line. The baseline format, the
 tolerances and the comparison are :mod:`cosim.regression`; this module parses the
-arguments and prints.
+arguments and prints. ``--out DIR`` (default ``results/regress``) receives ``report.html``:
+the verdict of every scenario, its table and the failures.
 """
 
 from __future__ import annotations
@@ -26,11 +27,15 @@ __all__ = ["register"]
 
 
 def _regress(args) -> int:
-    from cosim.regression import baseline_jobs, check_scenario
+    from pathlib import Path
+
+    from cosim.regression import baseline_jobs, check_scenario, write_regress_report
 
     failures: list[str] = []
+    results = []
     for bpath, spath in baseline_jobs(args.scenarios, args.baselines):
         result = check_scenario(bpath, spath, update=args.update)
+        results.append(result)
         failures += result.problems
         if args.quiet:
             continue
@@ -40,6 +45,9 @@ def _regress(args) -> int:
             state = "FAIL" if result.problems else "ok"
             print(f"{state:4} {result.scenario}: {result.variants} variants, {result.metrics} metrics, "
                   f"{result.wall_s:.1f} s")
+    report = write_regress_report(Path(args.out or Path("results") / "regress") / "report.html", results)
+    if not args.quiet:
+        print(f"report: {report}")
     for line in failures:
         print(one_line(f"cosim: regress: {line}"), file=sys.stderr)
     return 1 if failures else 0
@@ -56,5 +64,6 @@ def register(subparsers) -> None:
     p.add_argument("--baselines", metavar="DIR", help="baseline folder for every scenario (default: baselines/ next to each "
                    "scenario file; without scenario files, the project's scenarios/baselines)")
     p.add_argument("--update", action="store_true", help="rewrite the baselines from this run")
+    p.add_argument("--out", metavar="DIR", help="folder for report.html (default results/regress)")
     p.add_argument("--quiet", action="store_true", help="print failures only")
     p.set_defaults(func=_regress)

@@ -4,7 +4,7 @@
                [--evaluations N] [--json FILE] [--out DIR] [--derivative-free METHOD] [--quiet]
 
 For each variant (default: every variant with free parameters in ``tune.parameters``)
-it writes ``DIR/VARIANT.yaml``, a parameter file (``unit.parameter: value``) that a
+it writes ``DIR/report.html`` (every variant's result in one page), ``DIR/VARIANT.yaml``, a parameter file (``unit.parameter: value``) that a
 scenario includes with ``parameter_files:``, and ``DIR/VARIANT.json`` (or ``--json`` for a
 single variant) with variant, objective_initial, objective_final, parameters,
 evaluations, wall_s. ``--derivative-free Nelder-Mead|Powell`` also runs that method on the
@@ -23,6 +23,7 @@ import json
 import sys
 from pathlib import Path
 
+from cosim.report.html.studies import write_tune_report
 from cosim.ssp.systems import load_system
 from cosim.tune.spec import write_parameter_file
 
@@ -47,6 +48,7 @@ def _tune(args) -> int:
     out = Path(args.out) if args.out else Path("results") / f"{scenario.name}-tune"
     for v in variants:  # every variant's bounds before the first is tuned
         check_tune_bounds(scenario, v)
+    documents = []
     for v in variants:
         problem = tune_problem(scenario, v, args.stop_time)
         result = tune(problem, args.starts, args.evaluations, None if args.quiet else _progress)
@@ -61,6 +63,7 @@ def _tune(args) -> int:
         path = Path(args.json) if args.json else out / f"{v}.json"
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+        documents.append(doc)
         if not args.quiet:
             values = ", ".join(f"{k} = {x:.6g}" for k, x in result.parameters.items())
             print(f"{v}: objective {result.objective_initial:.6g} -> {result.objective_final:.6g} "
@@ -78,6 +81,7 @@ def _tune(args) -> int:
                 reached = (f"reached it after {d['reached_after']} evaluations" if d["reached_after"]
                            else f"did not reach it in {d['evaluations']} (best {d['best']:.6g})")
                 print(f"  {d['method']} (no gradients): {reached}", file=sys.stdout)
+    write_tune_report(out / "report.html", scenario.path, documents, f"{scenario.name}: tuning")
     if not args.quiet:
         print(f"parameter files in {out}/")
     return 0

@@ -23,6 +23,7 @@ import numpy as np
 from cosim.fit.problem import FitProblem
 from cosim.fit.solve import FitResult
 from cosim.report.figures import display_points, draw_in_two
+from cosim.report.html.studies import write_fit_report
 from cosim.scenario.parameter_files import write_parameter_file
 
 __all__ = ["fit_percent", "signal_fits", "validation_fits", "result_document", "write_results"]
@@ -140,8 +141,8 @@ def _figure(fits: list[dict], title: str, path: Path) -> None:
 
 def write_results(out: Path, problem: FitProblem, result: FitResult, doc: dict, fits: list[dict],
                   held: list[dict], figures: bool = True) -> list[Path]:
-    """``out/fit.json``, ``out/parameters.yaml`` and (``figures``) ``out/figures/*.png``;
-    the paths written."""
+    """``out/fit.json``, ``out/parameters.yaml``, (``figures``) ``out/figures/*.png`` and
+    ``out/report.html`` (all of it in one page); the paths written."""
     out.mkdir(parents=True, exist_ok=True)
     written = [out / "fit.json"]
     written[0].write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
@@ -158,4 +159,6 @@ def write_results(out: Path, problem: FitProblem, result: FitResult, doc: dict, 
                 for name in dict.fromkeys(f["experiment"] for f in group)]
         draw_in_two(jobs, lambda job: _figure(*job))
         written += [path for _, _, path in jobs]
+    written.append(write_fit_report(out / "report.html", doc, out / "figures" if figures else None,
+                                    f"{problem.scenario.name}: fit"))
     return written
