@@ -41,8 +41,14 @@ def test_long_trace_decimated_keeping_extremes():
     doc = plot_json(Plot("p", "p", ((Axes("a", "t (s)", "y", (Trace("s", t, y),)),),)))
     tr = doc["axes"][0]["traces"][0]
     assert len(tr["x"]) <= MAX_POINTS
-    assert max(tr["y"]) == 7.5 and min(tr["y"]) == float(f"{y.min():.7g}")
+    assert max(tr["y"]) == 7.5 and min(tr["y"]) == round(float(y.min()), 6)  # 7 digits of 7.5
     assert tr["x"][0] == 0.0 and tr["x"][-1] == 10.0
+
+
+def test_rounded_to_seven_digits_of_the_largest():
+    tr = Trace("s", [0.0, 1.0], [123.456789123, 0.000123456789])
+    doc = plot_json(Plot("p", "p", ((Axes("a", "t", "y", (tr,)),),)))
+    assert doc["axes"][0]["traces"][0]["y"] == [123.4568, 0.0001]
 
 
 def test_non_finite_points_dropped():

@@ -5,8 +5,8 @@ beside an empty ``div.cosim-plot`` that :mod:`cosim.report.html.plot_script` fil
 Read by field name only (``Plot(name, title, axes)``, ``Axes(title, xlabel, ylabel,
 traces, lines, xlim, equal_aspect)``, ``Trace(label, x, y, style, color, width, alpha,
 order)``, ``Line(value, label, axis)``), so anything with those fields renders. Numbers
-are written with 7 significant digits (the screen shows far fewer); points that are not
-finite are left out. Traces the figure code did not decimate are reduced here as well
+are written to 7 significant digits of each trace's largest value (the screen shows far
+fewer); points that are not finite are left out. Traces the figure code did not decimate are reduced here as well
 (min/max per bin for time series, a stride for x-y paths), so no report carries a
 10,001-point curve.
 """
@@ -34,7 +34,12 @@ def axes_grid(plot) -> list[list]:
 
 
 def _numbers(v: np.ndarray) -> list:
-    return [float(f"{x:.7g}") for x in v.tolist()]
+    """``v`` to 7 significant digits of its largest magnitude (one rounding for the whole
+    trace, vectorised: per-number formatting costs a second per report)."""
+    top = float(np.max(np.abs(v))) if len(v) else 0.0
+    if top == 0.0:
+        return v.tolist()
+    return np.round(v, max(0, 6 - int(np.floor(np.log10(top))))).tolist()
 
 
 def _trace(t) -> dict:
