@@ -49,7 +49,7 @@ def test_table_lists_paper_rows_in_units_of_1e3(tmp_path):
     row = [l for l in lines if l.startswith("e_A (1e-3 rad)")][0]
     assert [float(x) for x in row.split()[3:]] == [1.0, 2.0]  # e = 1e-3 and 2e-3 rad
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
-        "a.csv", "b.csv", "metrics.json", "run.json", "table.txt"]
+        "a.csv", "b.csv", "metrics.json", "report.html", "run.json", "table.txt"]
     saved = json.loads((tmp_path / "out" / "metrics.json").read_text())
     assert saved["variants"]["b"]["values"]["e_A"] == doc["variants"]["b"]["values"]["e_A"]
     assert saved["metrics"]["e_A"]["unit"] == "rad" and saved["metrics"]["tv"]["unit"] == "N.m/s"

@@ -23,6 +23,15 @@ def test_fields_and_layout():
     assert doc["axes"][1]["lines"][0]["axis"] == "y"
 
 
+def test_time_shared_when_only_the_bottom_row_names_it():
+    top = Axes("a", "", "y", (Trace("p", [0, 1], [0, 1]),))
+    bottom = Axes("b", "t (s)", "y", (Trace("p", [0, 1], [0, 1]),))
+    doc = plot_json(Plot("g", "g", ((top,), (bottom,))))
+    assert doc["shared_x"] is True and doc["xname"] == "t (s)"
+    other = Axes("c", "x (mm)", "y", (Trace("p", [0, 1], [0, 1]),))
+    assert plot_json(Plot("g", "g", ((bottom,), (other,))))["shared_x"] is False
+
+
 def test_path_is_not_time_shared():
     doc = plot_json(path_plot())
     assert doc["axes"][0]["equal"] is True and doc["shared_x"] is False

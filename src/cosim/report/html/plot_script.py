@@ -103,7 +103,7 @@ Plot.prototype.drawAxes=function(ax,k,W){var self=this;
    else{var best=Infinity;j=0;for(var q=0;q<t.x.length;q++){var dx=(X(t.x[q])-p[0]),dy=(Y(t.y[q])-p[1]),d2=dx*dx+dy*dy;if(d2<best){best=d2;j=q;}}}
    lines.push(t.label+": "+(ax.mono[i]?"":"x="+fmtTip(t.x[j])+" ")+fmtTip(t.y[j]));});
   cross.setAttribute("x1",p[0]);cross.setAttribute("x2",p[0]);cross.setAttribute("visibility","visible");
-  tip.textContent=(ax.xlabel||"x")+" = "+fmtTip(v[0])+"\n"+lines.join("\n");tip.style.display="block";
+  tip.textContent=(ax.xlabel||self.spec.xname||"x")+" = "+fmtTip(v[0])+"\n"+lines.join("\n");tip.style.display="block";
   tip.style.left=(ev.clientX+14)+"px";tip.style.top=(ev.clientY+10)+"px";});
  svg.addEventListener("mouseleave",function(){cross.setAttribute("visibility","hidden");tip.style.display="none";});
  svg.addEventListener("mouseup",function(ev){if(!start)return;var p=pos(ev),s=start;start=null;box.setAttribute("visibility","hidden");

@@ -87,11 +87,13 @@ def plot_json(plot) -> dict:
                          "equal": bool(getattr(a, "equal_aspect", False))})
     real = [a for a in axes if a["traces"] or a["lines"]]
     # zooming time in one panel zooms its neighbours when they all share the same x axis
-    shared = bool(real) and len({a["xlabel"] for a in real}) == 1 and not any(a["equal"] for a in real)
+    # (axes above the bottom row often leave the x label out: an empty one does not count)
+    named = {a["xlabel"] for a in real if a["xlabel"]}
+    shared = bool(real) and len(named) <= 1 and not any(a["equal"] for a in real)
     widths = [float(getattr(a, "width", 1.0) or 1.0) for a in rows[0]] if rows else [1.0]
     widths += [1.0] * (cols - len(widths))
     return {"name": str(plot.name), "title": str(getattr(plot, "title", "") or ""), "cols": cols,
-            "widths": widths, "shared_x": shared, "axes": axes}
+            "widths": widths, "shared_x": shared, "xname": next(iter(named), "") if shared else "", "axes": axes}
 
 
 def plot_html(plot, index: int) -> str:
