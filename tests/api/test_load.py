@@ -25,7 +25,8 @@ def test_a_folder_from_cosim_run_reads_back_equal_to_cosim_run(short, tmp_path):
 
 def test_run_with_out_writes_the_folder_it_returns(short, tmp_path):
     ran = cosim.run(short, variants="pd", engine="python", out=tmp_path / "out")
-    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["metrics.json", "pd.csv", "run.json", "table.txt"]
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == ["metrics.json", "pd.csv", "report.html", "run.json",
+                                                                  "table.txt"]
     loaded = cosim.load_results(tmp_path / "out")
     assert loaded == ran and list(loaded) == ["pd"]
     # the CSV's doubles are the recorded ones, bit for bit

@@ -25,7 +25,10 @@ function txt(tag,attrs,s,parent){var e=el(tag,attrs,parent);e.textContent=s;retu
 function ticks(a,b,n){var span=b-a;if(!(span>0))return[a];var step=Math.pow(10,Math.floor(Math.log10(span/n)));
  var err=span/n/step;if(err>=7.5)step*=10;else if(err>=3.5)step*=5;else if(err>=1.5)step*=2;
  var out=[],s=Math.ceil(a/step)*step;for(var v=s;v<=b+step*1e-9;v+=step)out.push(Math.abs(v)<step*1e-9?0:v);return out;}
-function fmt(v){if(v===0)return"0";var a=Math.abs(v);if(a>=1e5||a<1e-3)return v.toExponential(2);return String(+v.toPrecision(6));}
+function tickFmt(ts){var step=ts.length>1?Math.abs(ts[1]-ts[0]):Math.abs(ts[0])||1,top=Math.max.apply(null,ts.map(Math.abs));
+ var d=Math.max(0,-Math.floor(Math.log10(step)+1e-9));
+ if(top>=1e5||d>5)return function(v){return v===0?"0":v.toExponential(Math.max(0,Math.floor(Math.log10(top))-Math.floor(Math.log10(step))));};
+ return function(v){return v.toFixed(d);};}
 function fmtTip(v){return (Math.abs(v)>=1e5||(Math.abs(v)<1e-3&&v!==0))?v.toExponential(4):String(+v.toPrecision(6));}
 function monotone(x){for(var i=1;i<x.length;i++)if(x[i]<x[i-1])return false;return true;}
 function lower(x,v){var lo=0,hi=x.length;while(lo<hi){var m=(lo+hi)>>1;if(x[m]<v)lo=m+1;else hi=m;}return lo;}
@@ -72,10 +75,11 @@ Plot.prototype.drawAxes=function(ax,k,W){var self=this;
  function X(v){return M.l+(v-r[0])/(r[1]-r[0])*pw;}function Y(v){return M.t+(r[3]-v)/(r[3]-r[2])*ph;}
  var cid=this.div.id+"-clip-"+k;var defs=el("defs",{},svg);var cp=el("clipPath",{id:cid},defs);el("rect",{x:M.l,y:M.t,width:pw,height:ph},cp);
  el("rect",{x:M.l,y:M.t,width:pw,height:ph,fill:"#fff",stroke:"#999"},svg);
- ticks(r[0],r[1],Math.max(3,Math.floor(pw/90))).forEach(function(v){var x=X(v);el("line",{x1:x,x2:x,y1:M.t,y2:M.t+ph,stroke:"#eee"},svg);
-  txt("text",{x:x,y:M.t+ph+14,"text-anchor":"middle","font-size":11,fill:"#444"},fmt(v),svg);});
- ticks(r[2],r[3],Math.max(3,Math.floor(ph/45))).forEach(function(v){var y=Y(v);el("line",{x1:M.l,x2:M.l+pw,y1:y,y2:y,stroke:"#eee"},svg);
-  txt("text",{x:M.l-4,y:y+4,"text-anchor":"end","font-size":11,fill:"#444"},fmt(v),svg);});
+ var xt=ticks(r[0],r[1],Math.max(3,Math.floor(pw/90))),yt=ticks(r[2],r[3],Math.max(3,Math.floor(ph/45))),fx=tickFmt(xt),fy=tickFmt(yt);
+ xt.forEach(function(v){var x=X(v);el("line",{x1:x,x2:x,y1:M.t,y2:M.t+ph,stroke:"#eee"},svg);
+  txt("text",{x:x,y:M.t+ph+14,"text-anchor":"middle","font-size":11,fill:"#444"},fx(v),svg);});
+ yt.forEach(function(v){var y=Y(v);el("line",{x1:M.l,x2:M.l+pw,y1:y,y2:y,stroke:"#eee"},svg);
+  txt("text",{x:M.l-4,y:y+4,"text-anchor":"end","font-size":11,fill:"#444"},fy(v),svg);});
  txt("text",{x:M.l+pw/2,y:H-6,"text-anchor":"middle","font-size":12},ax.xlabel||"",svg);
  txt("text",{x:12,y:M.t+ph/2,"text-anchor":"middle","font-size":12,transform:"rotate(-90 12 "+(M.t+ph/2)+")"},ax.ylabel||"",svg);
  txt("text",{x:M.l,y:14,"font-size":12,"font-weight":"600"},ax.title||"",svg);
