@@ -50,7 +50,7 @@ def test_run_writes_the_results_folder_and_prints_the_table(tmp_path, capsys):
     assert "[##############################] 100.0%" in captured.err  # progress, one line each
     files = sorted(p.relative_to(out).as_posix() for p in out.rglob("*") if p.is_file())
     assert files == ["cmac_sd.csv", "figures/errors.png", "figures/joints.png", "figures/path.png",
-                     "figures/torques.png", "metrics.json", "pd.csv", "run.json", "table.txt"]
+                     "figures/torques.png", "metrics.json", "pd.csv", "report.html", "run.json", "table.txt"]
     header = (out / "pd.csv").read_text().splitlines()[0].split(",")
     assert header[0] == "time" and "plant.q1" in header and "controller.tau1" in header
     assert len((out / "pd.csv").read_text().splitlines()) == 1 + 201

@@ -60,7 +60,7 @@ def test_document_and_files(fitted, tmp_path):
     assert doc["correlation"][0][0] == 1.0 and len(doc["correlation"]) == 3
     written = write_results(tmp_path, problem, result, doc, fits, held)
     names = sorted(p.relative_to(tmp_path).as_posix() for p in written)
-    assert names == ["figures/check.png", "figures/sines.png", "fit.json", "parameters.yaml"]
+    assert names == ["figures/check.png", "figures/sines.png", "fit.json", "parameters.yaml", "report.html"]
     assert (tmp_path / "figures" / "sines.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     text = (tmp_path / "parameters.yaml").read_text()
     assert "plant.c: " in text and "plant.k: " in text and "x0" not in text  # shared parameters only
