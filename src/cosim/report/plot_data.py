@@ -42,6 +42,7 @@ MAX_PANELS = 8  # per default figure; a unit with more signals gets more figures
 PALETTE = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
            "#bcbd22", "#17becf")
 REFERENCE_COLOR = "#000000"
+_SIGNAL_STYLES = ("solid", "dashed", "dotted")
 ROUGH_FRACTION = 0.01  # mean |dy| per sample above this share of the axes' range: a switching curve
 
 
@@ -218,19 +219,26 @@ def _rough(y: np.ndarray, span: float) -> bool:
 
 def _styled(traces: list[tuple[Trace, str | None, np.ndarray, np.ndarray]], spec: FigureSpec,
             xlim) -> tuple[Trace, ...]:
-    """The traces with draw order, width and transparency: switching curves first, thin
-    and translucent, unless the figure's styles say otherwise; then cut and decimated."""
+    """The traces with draw order, width and transparency, then cut and decimated. Judged
+    on the whole run, so one curve looks the same in every window: a switching curve is
+    drawn first, thin and translucent; a curve that coincides with one drawn under it
+    (within :data:`ROUGH_FRACTION` of the range) is dashed, so both colours show. A
+    figure's ``styles`` win."""
     finite = [y[np.isfinite(y)] for _, v, _, y in traces if v is not None]
     finite = [y for y in finite if len(y)]
     span = (max(float(y.max()) for y in finite) - min(float(y.min()) for y in finite)) if finite else 0.0
+    drawn: list[np.ndarray] = []
     out = []
-    for k, (base, variant, t, y) in enumerate(traces):
+    for base, variant, t, y in traces:
         order, alpha, width, style = base.order, base.alpha, base.width, base.style
         if variant is not None:
-            tt, yy = (t, y) if xlim is None else (t[(t >= xlim[0]) & (t <= xlim[1])],
-                                                   y[(t >= xlim[0]) & (t <= xlim[1])])
-            if _rough(yy, span):
+            if _rough(y, span):
                 order, alpha, width = order - 100, 0.45, 0.6
+            elif any(len(d) == len(y) and float(np.max(np.abs(d - y), initial=0.0)) <= ROUGH_FRACTION * span
+                     for d in drawn):
+                style, width = "dashed", width + 0.4
+            else:
+                drawn.append(y)
             s: TraceStyle = spec.style_of(variant)
             order = s.order if s.order is not None else order
             alpha = s.alpha if s.alpha is not None else alpha
@@ -246,8 +254,10 @@ def _styled(traces: list[tuple[Trace, str | None, np.ndarray, np.ndarray]], spec
 
 def _panel_traces(runs: Sequence, panel: PanelSpec, where: str, context: PlotContext, shown: Sequence):
     """(trace, variant, t, y) at full resolution for the runs in ``shown``, and the unit shown."""
-    units = getattr(runs[0], "signal_units", {}) or {}
-    signal_unit = panel.signals[0].unit(units) if hasattr(panel.signals[0], "unit") else ""
+    units: dict[str, str] = {}
+    for r in runs:  # an optional panel's signals may be another variant's
+        units.update(getattr(r, "signal_units", {}) or {})
+    signal_unit = panel.signals[0].unit(units) if panel.unit is not None else ""
     factor, unit = _factor(panel.unit, panel.scale, signal_unit, where)
     out = []
     base_run = None
@@ -257,7 +267,7 @@ def _panel_traces(runs: Sequence, panel: PanelSpec, where: str, context: PlotCon
             raise FigureError(f"{where}.baseline: variant {panel.baseline} was not run")
     if base_run is None:
         first = runs[0].recording
-        for ref in panel.reference:
+        for ref in (r for r in panel.reference if set(r.signals) <= set(first.names)):
             label = "reference" if len(panel.reference) == 1 else ref.text
             out.append((Trace(label, first.time, factor * _series(ref, first), "dashed", REFERENCE_COLOR, 1.2,
                               1.0, 1000), None, first.time, factor * _series(ref, first)))
@@ -266,13 +276,16 @@ def _panel_traces(runs: Sequence, panel: PanelSpec, where: str, context: PlotCon
             continue
         rec = r.recording
         for e in panel.signals:
+            if panel.optional and not set(e.signals) <= set(rec.names):
+                continue  # a signal this variant does not have (its controller's own)
             t, y = rec.time, _series(e, rec)
             if base_run is not None:
                 b = base_run.recording
                 n = min(len(t), len(b.time))
                 t, y = t[:n], y[:n] - _series(e, b)[:n]
             label = r.label if len(panel.signals) == 1 else f"{r.label}: {e.text}"
-            out.append((Trace(label, t, factor * y, "solid", context.colors.get(r.name), 1.0, 1.0, i),
+            dash = _SIGNAL_STYLES[panel.signals.index(e) % len(_SIGNAL_STYLES)]  # a variant's signals apart
+            out.append((Trace(label, t, factor * y, dash, context.colors.get(r.name), 1.0, 1.0, i),
                         r.name, t, factor * y))
     return out, factor, unit
 

@@ -18,6 +18,7 @@
             unit: mrad              # converted from the signal's unit; or scale: 1e3
             baseline: pd            # every other variant minus pd
             limits: [declared, controller.tau_max, -controller.tau_max, 0.5]
+          - {signals: [controller.ds1], optional: true}  # only the variants that record it
       path: {xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref,
                   unit: mm, xlabel: x (mm), ylabel: y (mm)}}
 
@@ -37,7 +38,7 @@ from cosim.signals.expressions import ExpressionError, parse_expression
 __all__ = ["parse_figures", "FIGURE_KEYS", "PANEL_KEYS", "XY_KEYS", "STYLE_KEYS"]
 
 FIGURE_KEYS = ("title", "panels", "xy", "layout", "zoom", "events", "styles")
-PANEL_KEYS = ("signals", "reference", "ylabel", "title", "unit", "scale", "baseline", "limits")
+PANEL_KEYS = ("signals", "reference", "ylabel", "title", "unit", "scale", "baseline", "limits", "optional")
 XY_KEYS = ("x", "y", "x_ref", "y_ref", "scale", "xlabel", "ylabel", "unit")
 STYLE_KEYS = ("order", "alpha", "width", "style")
 
@@ -121,6 +122,13 @@ def _panel(r: NodeReader, node: yaml.Node, key: str, variants: tuple[str, ...]) 
     baseline = _variant(r, m["baseline"][1], f"{key}.baseline", variants) if "baseline" in m else None
     limits: tuple = ("declared",)
     ok = True
+    optional = False
+    if "optional" in m:
+        v = r.value(m["optional"][1]) if isinstance(m["optional"][1], yaml.ScalarNode) else None
+        if not isinstance(v, bool):
+            r.problem(m["optional"][1], f"{key}.optional", f"expected true or false, got {r.kind(m['optional'][1])}")
+            ok = False
+        optional = bool(v)
     if "limits" in m:
         items = r.sequence(m["limits"][1], f"{key}.limits")
         limits = tuple(_number_or_parameter(r, n, f"{key}.limits[{i}]", ("declared",), True)
@@ -136,7 +144,7 @@ def _panel(r: NodeReader, node: yaml.Node, key: str, variants: tuple[str, ...]) 
     if not ok or None in sig or None in ref or None in (ylabel, title, scale) \
             or ("unit" in m and unit is None) or ("baseline" in m and baseline is None):
         return None
-    return PanelSpec(sig, ref, ylabel, unit, scale, baseline, limits, title, r.where(node, key))
+    return PanelSpec(sig, ref, ylabel, unit, scale, baseline, limits, title, r.where(node, key), optional)
 
 
 def _xy(r: NodeReader, node: yaml.Node, key: str) -> XYSpec | None:

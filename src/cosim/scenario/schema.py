@@ -181,7 +181,9 @@ class PanelSpec:
     name): every other variant's signal minus the baseline's, sample by sample. Values
     shown in ``unit`` (converted from the signal's unit) or multiplied by ``scale``.
     ``limits``: horizontal lines, each a number, ``unit.parameter``, ``-unit.parameter``
-    (its value per variant) or ``"declared"`` (the plotted variable's declared min/max)."""
+    (its value per variant) or ``"declared"`` (the plotted variable's declared min/max).
+    ``optional``: drawn for the variants that record its signals (a controller's own
+    outputs), the others left out; its signals are then not required of every variant."""
 
     signals: tuple[Any, ...]
     reference: tuple[Any, ...] = ()
@@ -192,6 +194,7 @@ class PanelSpec:
     limits: tuple[float | str, ...] = ("declared",)
     title: str = ""
     where: Where = field(default=_NOWHERE, compare=False)
+    optional: bool = False
 
 
 @dataclass(frozen=True)
@@ -240,7 +243,8 @@ class FigureSpec:
     styles: tuple[TraceStyle, ...] = ()
 
     def expressions(self) -> list:
-        out = [e for p in self.panels for e in (*p.signals, *p.reference)]
+        """The expressions every variant must be able to evaluate (optional panels left out)."""
+        out = [e for p in self.panels if not p.optional for e in (*p.signals, *p.reference)]
         if self.xy is not None:
             out += [e for e in (self.xy.x, self.xy.y, self.xy.x_ref, self.xy.y_ref) if e is not None]
         return out
