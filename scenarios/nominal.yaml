@@ -35,19 +35,8 @@ connections:
   - controller.tau1 -> plant.tau1
   - controller.tau2 -> plant.tau2
 
-record:
-  - reference.q1_ref
-  - reference.q2_ref
-  - reference.x_ref
-  - reference.y_ref
-  - plant.q1
-  - plant.q2
-  - plant.dq1
-  - plant.dq2
-  - plant.x
-  - plant.y
-  - controller.tau1
-  - controller.tau2
+# record: left out, so every output of every unit is recorded: the controllers' own
+# signals (cmac_sd's ds1, ds2; the others' s1, s2) included
 
 variants:
   cmac_sd:
@@ -82,21 +71,53 @@ metrics:
   max_path_error: {max: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", scale: 1e-3, label: max path error, group: more}
 
 figures:
+  # colours are fixed per variant; a switching torque is drawn first, thin and translucent
   joints:
     title: joint positions against reference (Figs. 7, 11)
     panels:
       - {signals: [plant.q1], reference: [reference.q1_ref], ylabel: "A: q1 (rad)"}
       - {signals: [plant.q2], reference: [reference.q2_ref], ylabel: "B: q2 (rad)"}
   errors:
-    title: tracking error (Figs. 8, 12)
+    title: tracking error (Figs. 8, 12); start and steady
+    zoom: [[0, 0.5], [8, 10]]
     panels:
-      - {signals: [reference.q1_ref - plant.q1], ylabel: "A: e (rad)"}
-      - {signals: [reference.q2_ref - plant.q2], ylabel: "B: e (rad)"}
+      - {signals: [reference.q1_ref - plant.q1], unit: mrad, ylabel: "A: e (mrad)"}
+      - {signals: [reference.q2_ref - plant.q2], unit: mrad, ylabel: "B: e (mrad)"}
+  errors_by_variant:
+    title: tracking error, one column per controller (shared axes)
+    layout: columns
+    panels:
+      - {signals: [reference.q1_ref - plant.q1], unit: mrad, ylabel: "A: e (mrad)"}
+      - {signals: [reference.q2_ref - plant.q2], unit: mrad, ylabel: "B: e (mrad)"}
+  error_differences:
+    title: "tracking error minus PD's: where the curves coincide"
+    zoom: [[0, 0.5]]
+    panels:
+      - {signals: [reference.q1_ref - plant.q1], baseline: pd, unit: mrad, ylabel: "A: e - e_PD (mrad)"}
+      - {signals: [reference.q2_ref - plant.q2], baseline: pd, unit: mrad, ylabel: "B: e - e_PD (mrad)"}
   torques:
-    title: control torque
+    title: control torque, one column per controller, limits +-tau_max
+    layout: columns
     panels:
-      - {signals: [controller.tau1], ylabel: "A: tau (N.m)"}
-      - {signals: [controller.tau2], ylabel: "B: tau (N.m)"}
+      - {signals: [controller.tau1], limits: [controller.tau_max, -controller.tau_max], ylabel: "A: tau (N.m)"}
+      - {signals: [controller.tau2], limits: [controller.tau_max, -controller.tau_max], ylabel: "B: tau (N.m)"}
+  torque_differences:
+    title: "control torque minus PD's (the sliding-mode chatter drawn first, translucent)"
+    zoom: [[0, 0.5]]
+    panels:
+      - {signals: [controller.tau1], baseline: pd, ylabel: "A: tau - tau_PD (N.m)"}
+      - {signals: [controller.tau2], baseline: pd, ylabel: "B: tau - tau_PD (N.m)"}
+  path_error:
+    title: path error |p - p_ref| against time
+    zoom: [[0, 0.5]]
+    panels:
+      - {signals: ["hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)"], unit: mm, ylabel: "path error (mm)"}
+  controller_signals:
+    title: "the controllers' own signals: cmac_sd's signed distance ds, the others' sliding variable s"
+    layout: columns
+    panels:
+      - {signals: [controller.ds1, controller.s1], optional: true, ylabel: "A: ds (rad) or s (rad/s)"}
+      - {signals: [controller.ds2, controller.s2], optional: true, ylabel: "B: ds (rad) or s (rad/s)"}
   path:
     title: end-effector path (Figs. 10, 14)
-    xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref, scale: 1e3, xlabel: x (mm), ylabel: y (mm)}
+    xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref, unit: mm, xlabel: x (mm), ylabel: y (mm)}

@@ -41,21 +41,8 @@ connections:
   - disturbance.tau_d1 -> plant.tau_d1
   - disturbance.tau_d2 -> plant.tau_d2
 
-record:
-  - reference.q1_ref
-  - reference.q2_ref
-  - reference.x_ref
-  - reference.y_ref
-  - plant.q1
-  - plant.q2
-  - plant.dq1
-  - plant.dq2
-  - plant.x
-  - plant.y
-  - controller.tau1
-  - controller.tau2
-  - disturbance.tau_d1
-  - disturbance.tau_d2
+# record: left out, so every output of every unit is recorded: the controllers' own
+# signals (cmac_sd's ds1, ds2; the others' s1, s2) and the disturbance torques included
 
 variants:
   cmac_sd:
@@ -125,21 +112,66 @@ metrics:
   max_path_error: {max: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", scale: 1e-3, label: max path error, group: more}
 
 figures:
+  # colours are fixed per variant; a switching torque is drawn first, thin and translucent
   joints:
     title: joint positions against reference (Figs. 7, 11)
     panels:
       - {signals: [plant.q1], reference: [reference.q1_ref], ylabel: "A: q1 (rad)"}
       - {signals: [plant.q2], reference: [reference.q2_ref], ylabel: "B: q2 (rad)"}
   errors:
-    title: tracking error (Figs. 8, 12)
+    title: tracking error (Figs. 8, 12); start, disturbance onset (t_on), steady
+    zoom: [[0, 0.5], [3.9, 4.4], [8, 10]]
+    events: [disturbance.t_on]
     panels:
-      - {signals: [reference.q1_ref - plant.q1], ylabel: "A: e (rad)"}
-      - {signals: [reference.q2_ref - plant.q2], ylabel: "B: e (rad)"}
+      - {signals: [reference.q1_ref - plant.q1], unit: mrad, ylabel: "A: e (mrad)"}
+      - {signals: [reference.q2_ref - plant.q2], unit: mrad, ylabel: "B: e (mrad)"}
+  errors_by_variant:
+    title: tracking error, one column per controller (shared axes)
+    layout: columns
+    events: [disturbance.t_on]
+    panels:
+      - {signals: [reference.q1_ref - plant.q1], unit: mrad, ylabel: "A: e (mrad)"}
+      - {signals: [reference.q2_ref - plant.q2], unit: mrad, ylabel: "B: e (mrad)"}
+  error_differences:
+    title: "tracking error minus PD's: where the curves coincide"
+    zoom: [[3.9, 4.4]]
+    events: [disturbance.t_on]
+    panels:
+      - {signals: [reference.q1_ref - plant.q1], baseline: pd, unit: mrad, ylabel: "A: e - e_PD (mrad)"}
+      - {signals: [reference.q2_ref - plant.q2], baseline: pd, unit: mrad, ylabel: "B: e - e_PD (mrad)"}
   torques:
-    title: control torque
+    title: control torque, one column per controller, limits +-tau_max
+    layout: columns
+    events: [disturbance.t_on]
     panels:
-      - {signals: [controller.tau1], ylabel: "A: tau (N.m)"}
-      - {signals: [controller.tau2], ylabel: "B: tau (N.m)"}
+      - {signals: [controller.tau1], limits: [controller.tau_max, -controller.tau_max], ylabel: "A: tau (N.m)"}
+      - {signals: [controller.tau2], limits: [controller.tau_max, -controller.tau_max], ylabel: "B: tau (N.m)"}
+  torque_differences:
+    title: "control torque minus PD's (the sliding-mode chatter drawn first, translucent)"
+    zoom: [[3.9, 4.4]]
+    events: [disturbance.t_on]
+    panels:
+      - {signals: [controller.tau1], baseline: pd, ylabel: "A: tau - tau_PD (N.m)"}
+      - {signals: [controller.tau2], baseline: pd, ylabel: "B: tau - tau_PD (N.m)"}
+  path_error:
+    title: path error |p - p_ref| against time
+    zoom: [[3.9, 4.4]]
+    events: [disturbance.t_on]
+    panels:
+      - {signals: ["hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)"], unit: mm, ylabel: "path error (mm)"}
+  disturbance:
+    title: "disturbance torque L(x, t) from t_on"
+    events: [disturbance.t_on]
+    panels:
+      - {signals: [disturbance.tau_d1], ylabel: "A: tau_d (N.m)"}
+      - {signals: [disturbance.tau_d2], ylabel: "B: tau_d (N.m)"}
+  controller_signals:
+    title: "the controllers' own signals: cmac_sd's signed distance ds, the others' sliding variable s"
+    layout: columns
+    events: [disturbance.t_on]
+    panels:
+      - {signals: [controller.ds1, controller.s1], optional: true, ylabel: "A: ds (rad) or s (rad/s)"}
+      - {signals: [controller.ds2, controller.s2], optional: true, ylabel: "B: ds (rad) or s (rad/s)"}
   path:
     title: end-effector path (Figs. 10, 14)
-    xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref, scale: 1e3, xlabel: x (mm), ylabel: y (mm)}
+    xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref, unit: mm, xlabel: x (mm), ylabel: y (mm)}

@@ -88,22 +88,22 @@ figures:
     zoom: [[0, 0.5], [3.9, 4.4], [8, 10]]
     events: [disturbance.t_on]
     panels:
-      - {signals: [reference.q1_ref - plant.q1], scale: 1e3, ylabel: "A: e (mrad)"}
-      - {signals: [reference.q2_ref - plant.q2], scale: 1e3, ylabel: "B: e (mrad)"}
+      - {signals: [reference.q1_ref - plant.q1], unit: mrad, ylabel: "A: e (mrad)"}
+      - {signals: [reference.q2_ref - plant.q2], unit: mrad, ylabel: "B: e (mrad)"}
   errors_by_variant:
     title: tracking error, one column per controller (shared axes)
     layout: columns
     events: [disturbance.t_on]
     panels:
-      - {signals: [reference.q1_ref - plant.q1], scale: 1e3, ylabel: "A: e (mrad)"}
-      - {signals: [reference.q2_ref - plant.q2], scale: 1e3, ylabel: "B: e (mrad)"}
+      - {signals: [reference.q1_ref - plant.q1], unit: mrad, ylabel: "A: e (mrad)"}
+      - {signals: [reference.q2_ref - plant.q2], unit: mrad, ylabel: "B: e (mrad)"}
   error_differences:
     title: "tracking error minus PD's: where the curves coincide"
     zoom: [[3.9, 4.4]]
     events: [disturbance.t_on]
     panels:
-      - {signals: [reference.q1_ref - plant.q1], baseline: pd, scale: 1e3, ylabel: "A: e - e_PD (mrad)"}
-      - {signals: [reference.q2_ref - plant.q2], baseline: pd, scale: 1e3, ylabel: "B: e - e_PD (mrad)"}
+      - {signals: [reference.q1_ref - plant.q1], baseline: pd, unit: mrad, ylabel: "A: e - e_PD (mrad)"}
+      - {signals: [reference.q2_ref - plant.q2], baseline: pd, unit: mrad, ylabel: "B: e - e_PD (mrad)"}
   torques:
     title: control torque, one column per controller, limits +-tau_max
     layout: columns
@@ -123,7 +123,7 @@ figures:
     zoom: [[3.9, 4.4]]
     events: [disturbance.t_on]
     panels:
-      - {signals: ["hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)"], scale: 1e3, ylabel: "path error (mm)"}
+      - {signals: ["hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)"], unit: mm, ylabel: "path error (mm)"}
   disturbance:
     title: "disturbance torque L(x, t) from t_on"
     events: [disturbance.t_on]
@@ -139,4 +139,4 @@ figures:
       - {signals: [controller.ds2, controller.s2], optional: true, ylabel: "B: ds (rad) or s (rad/s)"}
   path:
     title: end-effector path (Figs. 10, 14)
-    xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref, scale: 1e3, xlabel: x (mm), ylabel: y (mm)}
+    xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref, unit: mm, xlabel: x (mm), ylabel: y (mm)}

@@ -39,7 +39,7 @@ def test_project_scenarios_load():
         assert s.variant_names() == ("cmac_sd", "cmac_smc", "rbf", "pd")
         assert (s.step_size, s.stop_time, s.algorithm) == (1e-3, 10.0, "gauss_seidel")
         assert s.metrics.names()[:4] == ("e_A", "mse_A", "e_B", "mse_B")
-        assert [f.name for f in s.figures] == ["joints", "errors", "torques", "path"]
+        assert {"joints", "errors", "torques", "path", "path_error"} <= {f.name for f in s.figures}
 
 
 METRICS = """\

@@ -31,6 +31,7 @@ import numpy as np
 from cosim.errors import CosimError
 from cosim.scenario.schema import FigureSpec, PanelSpec, TraceStyle
 from cosim.signals import signal_expression
+from cosim.units import UnitError, conversion_factor
 
 __all__ = ["Trace", "Line", "Axes", "Plot", "PlotContext", "FigureError", "plot_data", "plot_context",
            "display_points", "default_figures", "variant_colors", "DISPLAY_BINS", "MAX_PANELS", "PALETTE",
@@ -189,13 +190,10 @@ def _factor(spec_unit: str | None, scale: float, signal_unit: str, where: str) -
     """(multiplier, unit shown): ``unit`` converted from the signal's unit, else ``scale``."""
     if spec_unit is None:
         return scale, ""
-    from cosim.signals.units import conversion_factor  # noqa: PLC0415  (the units module: issue 22)
-
     try:
         return float(conversion_factor(signal_unit, spec_unit)), spec_unit
-    except (CosimError, ValueError) as exc:
-        raise FigureError(f"{where}.unit: cannot show {signal_unit or 'a dimensionless signal'!r} "
-                          f"in {spec_unit!r}: {exc}") from None
+    except UnitError as exc:
+        raise FigureError(f"{where}.unit: {exc}") from None
 
 
 def _parameter(context: PlotContext, variant: str, text: str, where: str) -> float:

@@ -34,6 +34,7 @@ import yaml
 from cosim.scenario.located import NodeReader
 from cosim.scenario.schema import LAYOUTS, LINE_STYLES, FigureSpec, PanelSpec, TraceStyle, XYSpec, parse_endpoint
 from cosim.signals.expressions import ExpressionError, parse_expression
+from cosim.units import UnitError, dimension
 
 __all__ = ["parse_figures", "FIGURE_KEYS", "PANEL_KEYS", "XY_KEYS", "STYLE_KEYS"]
 
@@ -64,17 +65,15 @@ def _expressions(r: NodeReader, node: yaml.Node, key: str) -> tuple:
 
 
 def _unit(r: NodeReader, node: yaml.Node, key: str) -> str | None:
-    """A unit name; checked against :mod:`cosim.signals.units` where it exists."""
+    """A unit :mod:`cosim.units` knows (its dimension is checked against the signal's
+    when the figure is drawn)."""
     text = r.string(node, key)
     if text is None:
         return None
     try:
-        from cosim.signals.units import unit_problem  # noqa: PLC0415
-    except ImportError:
-        return text
-    why = unit_problem(text)
-    if why:
-        r.problem(node, key, why)
+        dimension(text)
+    except UnitError as exc:
+        r.problem(node, key, str(exc))
         return None
     return text
 
