@@ -147,7 +147,8 @@ figures:
       - {signals: [controller.tau1], limits: [controller.tau_max, -controller.tau_max], ylabel: "A: tau (N.m)"}
       - {signals: [controller.tau2], limits: [controller.tau_max, -controller.tau_max], ylabel: "B: tau (N.m)"}
   torque_differences:
-    title: "control torque minus PD's (the sliding-mode chatter drawn first, translucent)"
+    title: "control torque minus PD's, the smooth controllers (cmac_smc's chatter: see torques)"
+    variants: [cmac_sd, rbf, pd]
     zoom: [[3.9, 4.4]]
     events: [disturbance.t_on]
     panels:

@@ -138,3 +138,9 @@ def test_optional_panel_skips_variants_without_the_signal():
     assert _labels(row[0]) == ["A", "B"]
     with pytest.raises(Exception):
         plot_data(runs, FigureSpec("f", panels=(_panel("c.u"),)), CONTEXT)
+
+
+def test_figure_variants_select_the_curves_and_keep_the_baseline_for_differences():
+    spec = FigureSpec("f", panels=(_panel(), _panel(baseline="a")), variants=("c",))
+    rows = plot_data(RUNS, spec, CONTEXT).axes
+    assert [_labels(r[0]) for r in rows] == [["A", "C"], ["C"]]

@@ -105,3 +105,11 @@ def test_figure_level_errors(tmp_path, section, key, message):
     path = _write(tmp_path, section)
     problems = [str(p) for p in scenario_problems(path)]
     assert any(f": {key}: " in p and message in p and p.startswith(f"{path}:") for p in problems), problems
+
+
+def test_variants_shown_must_be_variants(tmp_path):
+    path = _write(tmp_path, GOOD.replace("    layout: rows\n", "    layout: rows\n    variants: [a, q]\n"))
+    problems = [str(p) for p in scenario_problems(path)]
+    assert any(": figures.e.variants[1]: no variant 'q'; variants: a, b" in p for p in problems), problems
+    path = _write(tmp_path, GOOD.replace("    layout: rows\n", "    layout: rows\n    variants: [b]\n"))
+    assert load_scenario(path).figures[0].variants == ("b",)

@@ -344,6 +344,10 @@ def plot_data(runs: Sequence, spec: FigureSpec, context: PlotContext | None = No
     ``.recording``, ``.signal_units``); raises :class:`FigureError` naming the key when
     a baseline was not run or a parameter is missing."""
     context = context or PlotContext(colors=variant_colors([r.name for r in runs]))
+    if spec.variants:  # the figure's selection; a baseline stays available for differences
+        runs = [r for r in runs if r.name in spec.variants or any(p.baseline == r.name for p in spec.panels)]
+        if not runs:
+            raise FigureError(f"{_where(spec, '.variants')}: none of {', '.join(spec.variants)} was run")
     heading = spec.title or spec.name
     heading = f"{context.title}: {heading}" if context.title else heading
     if spec.xy is not None:

@@ -8,6 +8,7 @@
         layout: rows                # overlay (default) | rows | columns: one per variant
         zoom: [[0, 0.5], [3.9, 4.4]]        # time windows (s), extra columns
         events: [disturbance.t_on, 2.5]     # vertical markers: unit.parameter or s
+        variants: [cmac_sd, rbf, pd]        # shown (default: every variant run)
         styles:                             # per variant; default: a switching curve
           cmac_smc: {order: -1, alpha: 0.4, width: 0.6, style: solid}   # first, thin, translucent
         panels:
@@ -38,7 +39,7 @@ from cosim.units import UnitError, dimension
 
 __all__ = ["parse_figures", "FIGURE_KEYS", "PANEL_KEYS", "XY_KEYS", "STYLE_KEYS"]
 
-FIGURE_KEYS = ("title", "panels", "xy", "layout", "zoom", "events", "styles")
+FIGURE_KEYS = ("title", "panels", "xy", "layout", "zoom", "events", "styles", "variants")
 PANEL_KEYS = ("signals", "reference", "ylabel", "title", "unit", "scale", "baseline", "limits", "optional")
 XY_KEYS = ("x", "y", "x_ref", "y_ref", "scale", "xlabel", "ylabel", "unit")
 STYLE_KEYS = ("order", "alpha", "width", "style")
@@ -244,7 +245,12 @@ def _figure(r: NodeReader, name: str, knode: yaml.Node, vnode: yaml.Node,
         events = tuple(_number_or_parameter(r, n, f"{key}.events[{i}]") for i, n in enumerate(items or []))
         events = None if items is None or None in events else events
     styles = _styles(r, m["styles"][1], f"{key}.styles", variants) if "styles" in m else ()
-    ok = None not in (title, layout, zoom, events, styles)
+    shown: tuple | None = ()
+    if "variants" in m:
+        items = r.sequence(m["variants"][1], f"{key}.variants")
+        shown = tuple(_variant(r, n, f"{key}.variants[{i}]", variants) for i, n in enumerate(items or []))
+        shown = None if items is None or None in shown else shown
+    ok = None not in (title, layout, zoom, events, styles, shown)
     if zoom and "xy" in m:
         r.problem(m["zoom"][0], f"{key}.zoom", "zoom windows are times; an xy figure has none")
         ok = False
@@ -273,7 +279,7 @@ def _figure(r: NodeReader, name: str, knode: yaml.Node, vnode: yaml.Node,
         ok = ok and xy is not None
     if not ok:
         return None
-    return FigureSpec(name, title, tuple(panels), xy, r.where(knode, key), layout, zoom, events, styles)
+    return FigureSpec(name, title, tuple(panels), xy, r.where(knode, key), layout, zoom, events, styles, shown)
 
 
 def parse_figures(r: NodeReader, node: yaml.Node, variants: tuple[str, ...] = ()) -> tuple[FigureSpec, ...]:

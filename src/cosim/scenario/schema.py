@@ -230,7 +230,8 @@ class FigureSpec:
     """``figures/NAME.png``: time panels, or one x-y plot. ``layout``: every variant on
     one axes (``overlay``), or one row / column of axes per variant (shared axes);
     ``zoom``: time windows (s) drawn as extra columns; ``events``: vertical markers, each
-    a time (s) or ``unit.parameter`` (its value per variant); ``styles``: per variant."""
+    a time (s) or ``unit.parameter`` (its value per variant); ``styles``: per variant;
+    ``variants``: the variants shown (empty: every one run)."""
 
     name: str
     title: str = ""
@@ -241,6 +242,7 @@ class FigureSpec:
     zoom: tuple[tuple[float, float], ...] = ()
     events: tuple[float | str, ...] = ()
     styles: tuple[TraceStyle, ...] = ()
+    variants: tuple[str, ...] = ()
 
     def expressions(self) -> list:
         """The expressions every variant must be able to evaluate (optional panels left out)."""
