@@ -68,31 +68,8 @@ connections:
   - disturbance.tau_d1 -> plant.tau_d1
   - disturbance.tau_d2 -> plant.tau_d2
 
-record:
-  - reference.q1_ref
-  - reference.q2_ref
-  - reference.x_ref
-  - reference.y_ref
-  - plant.q1
-  - plant.q2
-  - plant.dq1
-  - plant.dq2
-  - plant.x
-  - plant.y
-  - encoder.q1_m
-  - encoder.q2_m
-  - encoder.dq1_m
-  - encoder.dq2_m
-  - controller.tau1
-  - controller.tau2
-  - voltage.v1
-  - voltage.v2
-  - srv02.tau1
-  - srv02.tau2
-  - srv02.i1
-  - srv02.i2
-  - disturbance.tau_d1
-  - disturbance.tau_d2
+# record: left out, so every output of every unit is recorded: the controllers' own
+# signals (cmac_sd's ds1, ds2; the others' s1, s2) and the disturbance torques included
 
 variants:
   cmac_sd:
@@ -142,20 +119,45 @@ figures:
       - {signals: [encoder.q1_m], reference: [reference.q1_ref], ylabel: "A: q1_m (rad)"}
       - {signals: [encoder.q2_m], reference: [reference.q2_ref], ylabel: "B: q2_m (rad)"}
   errors:
-    title: tracking error (Figs. 8, 12)
+    title: tracking error (Figs. 8, 12), with zooms
+    zoom: [[0, 0.5], [3.9, 4.4], [8, 10]]
+    events: [disturbance.t_on]
     panels:
-      - {signals: [reference.q1_ref - encoder.q1_m], ylabel: "A: e (rad)"}
-      - {signals: [reference.q2_ref - encoder.q2_m], ylabel: "B: e (rad)"}
+      - {signals: [reference.q1_ref - encoder.q1_m], unit: mrad, ylabel: "A: e (mrad)"}
+      - {signals: [reference.q2_ref - encoder.q2_m], unit: mrad, ylabel: "B: e (mrad)"}
+  errors_by_variant:
+    title: tracking error, one column per controller (shared axes)
+    layout: columns
+    events: [disturbance.t_on]
+    panels:
+      - {signals: [reference.q1_ref - encoder.q1_m], unit: mrad, ylabel: "A: e (mrad)"}
+      - {signals: [reference.q2_ref - encoder.q2_m], unit: mrad, ylabel: "B: e (mrad)"}
+  path_error:
+    title: path error |p - p_ref| against time
+    events: [disturbance.t_on]
+    panels:
+      - {signals: ["hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)"], unit: mm, ylabel: "path error (mm)"}
   torques:
-    title: control torque at the shafts
+    title: control torque at the shafts, one column per controller
+    layout: columns
+    events: [disturbance.t_on]
     panels:
       - {signals: [srv02.tau1], ylabel: "A: tau (N.m)"}
       - {signals: [srv02.tau2], ylabel: "B: tau (N.m)"}
   voltages:
-    title: control voltage (Figs. 9, 13)
+    title: control voltage (Figs. 9, 13), one column per controller, limits +-v_max
+    layout: columns
+    events: [disturbance.t_on]
+    panels:
+      - {signals: [voltage.v1], limits: [voltage.v_max, -voltage.v_max], ylabel: "A: v (V)"}
+      - {signals: [voltage.v2], limits: [voltage.v_max, -voltage.v_max], ylabel: "B: v (V)"}
+  voltages_zoom:
+    title: control voltage at the start and the steady end
+    layout: rows
+    zoom: [[0, 0.5], [3.9, 4.4], [8, 10]]
+    events: [disturbance.t_on]
     panels:
       - {signals: [voltage.v1], ylabel: "A: v (V)"}
-      - {signals: [voltage.v2], ylabel: "B: v (V)"}
   path:
     title: end-effector path (Figs. 10, 14)
-    xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref, scale: 1e3, xlabel: x (mm), ylabel: y (mm)}
+    xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref, unit: mm, xlabel: x (mm), ylabel: y (mm)}

@@ -226,11 +226,14 @@ def _styled(traces: list[tuple[Trace, str | None, np.ndarray, np.ndarray]], spec
     finite = [y for y in finite if len(y)]
     span = (max(float(y.max()) for y in finite) - min(float(y.min()) for y in finite)) if finite else 0.0
     drawn: list[np.ndarray] = []
+    several = len({v for _, v, _, _ in traces if v is not None}) > 1  # alone, a curve hides nothing
     out = []
     for base, variant, t, y in traces:
         order, alpha, width, style = base.order, base.alpha, base.width, base.style
         if variant is not None:
-            if _rough(y, span):
+            if not several:
+                pass
+            elif _rough(y, span):
                 order, alpha, width = order - 100, 0.45, 0.6
             elif any(len(d) == len(y) and float(np.max(np.abs(d - y), initial=0.0)) <= ROUGH_FRACTION * span
                      for d in drawn):
