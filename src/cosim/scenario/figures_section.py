@@ -8,6 +8,7 @@
         layout: rows                # overlay (default) | rows | columns: one per variant
         zoom: [[0, 0.5], [3.9, 4.4]]        # time windows (s), extra columns
         events: [disturbance.t_on, 2.5]     # vertical markers: unit.parameter or s
+        variants: [cmac_sd, rbf, pd]        # shown (default: every variant run)
         styles:                             # per variant; default: a switching curve
           cmac_smc: {order: -1, alpha: 0.4, width: 0.6, style: solid}   # first, thin, translucent
         panels:
@@ -18,6 +19,7 @@
             unit: mrad              # converted from the signal's unit; or scale: 1e3
             baseline: pd            # every other variant minus pd
             limits: [declared, controller.tau_max, -controller.tau_max, 0.5]
+          - {signals: [controller.ds1], optional: true}  # only the variants that record it
       path: {xy: {x: plant.x, y: plant.y, x_ref: reference.x_ref, y_ref: reference.y_ref,
                   unit: mm, xlabel: x (mm), ylabel: y (mm)}}
 
@@ -33,11 +35,12 @@ import yaml
 from cosim.scenario.located import NodeReader
 from cosim.scenario.schema import LAYOUTS, LINE_STYLES, FigureSpec, PanelSpec, TraceStyle, XYSpec, parse_endpoint
 from cosim.signals.expressions import ExpressionError, parse_expression
+from cosim.units import UnitError, dimension
 
 __all__ = ["parse_figures", "FIGURE_KEYS", "PANEL_KEYS", "XY_KEYS", "STYLE_KEYS"]
 
-FIGURE_KEYS = ("title", "panels", "xy", "layout", "zoom", "events", "styles")
-PANEL_KEYS = ("signals", "reference", "ylabel", "title", "unit", "scale", "baseline", "limits")
+FIGURE_KEYS = ("title", "panels", "xy", "layout", "zoom", "events", "styles", "variants")
+PANEL_KEYS = ("signals", "reference", "ylabel", "title", "unit", "scale", "baseline", "limits", "optional")
 XY_KEYS = ("x", "y", "x_ref", "y_ref", "scale", "xlabel", "ylabel", "unit")
 STYLE_KEYS = ("order", "alpha", "width", "style")
 
@@ -63,17 +66,15 @@ def _expressions(r: NodeReader, node: yaml.Node, key: str) -> tuple:
 
 
 def _unit(r: NodeReader, node: yaml.Node, key: str) -> str | None:
-    """A unit name; checked against :mod:`cosim.signals.units` where it exists."""
+    """A unit :mod:`cosim.units` knows (its dimension is checked against the signal's
+    when the figure is drawn)."""
     text = r.string(node, key)
     if text is None:
         return None
     try:
-        from cosim.signals.units import unit_problem  # noqa: PLC0415
-    except ImportError:
-        return text
-    why = unit_problem(text)
-    if why:
-        r.problem(node, key, why)
+        dimension(text)
+    except UnitError as exc:
+        r.problem(node, key, str(exc))
         return None
     return text
 
@@ -121,6 +122,13 @@ def _panel(r: NodeReader, node: yaml.Node, key: str, variants: tuple[str, ...]) 
     baseline = _variant(r, m["baseline"][1], f"{key}.baseline", variants) if "baseline" in m else None
     limits: tuple = ("declared",)
     ok = True
+    optional = False
+    if "optional" in m:
+        v = r.value(m["optional"][1]) if isinstance(m["optional"][1], yaml.ScalarNode) else None
+        if not isinstance(v, bool):
+            r.problem(m["optional"][1], f"{key}.optional", f"expected true or false, got {r.kind(m['optional'][1])}")
+            ok = False
+        optional = bool(v)
     if "limits" in m:
         items = r.sequence(m["limits"][1], f"{key}.limits")
         limits = tuple(_number_or_parameter(r, n, f"{key}.limits[{i}]", ("declared",), True)
@@ -136,7 +144,7 @@ def _panel(r: NodeReader, node: yaml.Node, key: str, variants: tuple[str, ...]) 
     if not ok or None in sig or None in ref or None in (ylabel, title, scale) \
             or ("unit" in m and unit is None) or ("baseline" in m and baseline is None):
         return None
-    return PanelSpec(sig, ref, ylabel, unit, scale, baseline, limits, title, r.where(node, key))
+    return PanelSpec(sig, ref, ylabel, unit, scale, baseline, limits, title, r.where(node, key), optional)
 
 
 def _xy(r: NodeReader, node: yaml.Node, key: str) -> XYSpec | None:
@@ -237,7 +245,12 @@ def _figure(r: NodeReader, name: str, knode: yaml.Node, vnode: yaml.Node,
         events = tuple(_number_or_parameter(r, n, f"{key}.events[{i}]") for i, n in enumerate(items or []))
         events = None if items is None or None in events else events
     styles = _styles(r, m["styles"][1], f"{key}.styles", variants) if "styles" in m else ()
-    ok = None not in (title, layout, zoom, events, styles)
+    shown: tuple | None = ()
+    if "variants" in m:
+        items = r.sequence(m["variants"][1], f"{key}.variants")
+        shown = tuple(_variant(r, n, f"{key}.variants[{i}]", variants) for i, n in enumerate(items or []))
+        shown = None if items is None or None in shown else shown
+    ok = None not in (title, layout, zoom, events, styles, shown)
     if zoom and "xy" in m:
         r.problem(m["zoom"][0], f"{key}.zoom", "zoom windows are times; an xy figure has none")
         ok = False
@@ -266,7 +279,7 @@ def _figure(r: NodeReader, name: str, knode: yaml.Node, vnode: yaml.Node,
         ok = ok and xy is not None
     if not ok:
         return None
-    return FigureSpec(name, title, tuple(panels), xy, r.where(knode, key), layout, zoom, events, styles)
+    return FigureSpec(name, title, tuple(panels), xy, r.where(knode, key), layout, zoom, events, styles, shown)
 
 
 def parse_figures(r: NodeReader, node: yaml.Node, variants: tuple[str, ...] = ()) -> tuple[FigureSpec, ...]:
