@@ -16,6 +16,7 @@ import argparse
 import dataclasses
 
 import sys
+import warnings
 import time
 from pathlib import Path
 
@@ -91,7 +92,9 @@ def _run(args) -> int:
         return None if quiet else ProgressBar(f"{variant.name}")
 
     try:
-        runs = run_scenario(scenario, progress, tuple(args.variant or ()))
+        with warnings.catch_warnings(record=True) as caught:  # for run.json and the report
+            warnings.simplefilter("default")
+            runs = run_scenario(scenario, progress, tuple(args.variant or ()))
     except Interrupted as stop:  # Ctrl-C: keep every variant that finished
         print(file=sys.stderr)
         if stop.runs:
@@ -99,8 +102,12 @@ def _run(args) -> int:
         kept = f"kept {', '.join(r.name for r in stop.runs)} in {out}/" if stop.runs else "nothing finished"
         print(f"cosim: interrupted: not run: {', '.join(stop.not_run)}; {kept}", file=sys.stderr)
         return 130
+    noted = list(dict.fromkeys(one_line(f"{w.category.__name__}: {w.message}") for w in caught))
+    for line in noted:
+        print(f"cosim: warning: {line}", file=sys.stderr)
     doc = write_results(scenario, runs, out, figures=not args.no_figures,
-                        figure_formats=args.figure_format, dpi=args.dpi)
+                        figure_formats=args.figure_format, dpi=args.dpi, warnings=noted,
+                        warn=lambda line: print(one_line(f"cosim: warning: {line}"), file=sys.stderr))
     if not quiet:
         print(format_table(doc, scenario_title(scenario)), end="")
         walls = ", ".join(f"{r.name} {r.wall_time:.1f} s" for r in runs)
@@ -108,6 +115,7 @@ def _run(args) -> int:
         engines = sorted({r.engine for r in runs})
         print(f"results in {out}/  (engine {', '.join(engines)}; backend {'+'.join(backends)}; "
               f"wall time {walls})")
+        print(f"report: {out / 'report.html'}")
     failed = [r for r in runs if not r.recording.completed]
     for r in failed:
         print(one_line(f"cosim: error: variant {r.name}: {r.recording.failure} (kept {len(r.recording.time)} "

@@ -13,17 +13,18 @@ drawn in a forked child.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from typing import Sequence
 
 from cosim.report.figure_render import DEFAULT_DPI, render
 from cosim.report.plot_data import (
-    DISPLAY_BINS, MAX_PANELS, PlotContext, default_figures, display_points, plot_context, plot_data,
-    variant_colors,
+    DISPLAY_BINS, MAX_PANELS, FigureError, Plot, PlotContext, default_figures, display_points, plot_context,
+    plot_data, variant_colors,
 )
 from cosim.scenario.schema import FigureSpec
 
-__all__ = ["write_figures", "figure_specs", "draw_in_two", "display_points", "default_figures",
+__all__ = ["write_figures", "figure_plots", "render_plots", "figure_specs", "draw_in_two", "display_points", "default_figures",
            "DISPLAY_BINS", "MAX_PANELS"]
 
 
@@ -35,23 +36,47 @@ def figure_specs(runs: Sequence, figures: Sequence[FigureSpec] | None) -> tuple[
     return tuple(figures)
 
 
+def figure_plots(runs: Sequence, figures: Sequence[FigureSpec] | None,
+                 context: PlotContext) -> tuple[list[Plot], list[str]]:
+    """The plot data of each figure (:func:`figure_specs`), and a one-line problem for
+    each figure these runs cannot give (a baseline variant not run, a parameter that no
+    variant has): that figure is left out, the others and the results are kept."""
+    plots, problems = [], []
+    for f in figure_specs(runs, figures):
+        try:
+            plots.append(plot_data(runs, f, context))
+        except FigureError as exc:
+            problems.append(f"{exc}; figure {f.name} left out")
+    return plots, problems
+
+
+def render_plots(plots: Sequence[Plot], out_dir: str | Path, formats: Sequence[str] = ("png",),
+                 dpi: float = DEFAULT_DPI, title: str = "") -> list[Path]:
+    """Each of ``plots`` as ``out_dir/NAME.FORMAT``, its title prefixed by ``title``."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    jobs = [replace(p, title=f"{title}: {p.title}") if title else p for p in plots]
+    draw_in_two(jobs, lambda p: render(p, out_dir, formats, dpi))
+    return [out_dir / f"{p.name}.{f}" for p in jobs for f in formats]
+
+
 def write_figures(runs: Sequence, figures: Sequence[FigureSpec] | None, out_dir: str | Path,
                   title: str = "", formats: Sequence[str] = ("png",), dpi: float = DEFAULT_DPI,
                   scenario=None) -> list[Path]:
     """Write the figures of ``runs`` (VariantRun) into ``out_dir`` in each of ``formats``
     at ``dpi``; returns the paths. ``scenario`` (when given) supplies parameter values
-    and declared bounds for events and limits, and the variants' colours."""
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
+    and declared bounds for events and limits, and the variants' colours. Raises the
+    first :class:`FigureError` before drawing anything (a results folder uses
+    :func:`figure_plots` instead, which leaves such a figure out)."""
     if not runs:
+        Path(out_dir).mkdir(parents=True, exist_ok=True)
         return []
     if scenario is not None:
-        context = plot_context(scenario, runs, title)
+        context = plot_context(scenario, runs)
     else:
-        context = PlotContext(title, variant_colors([r.name for r in runs]))
-    jobs = [plot_data(runs, f, context) for f in figure_specs(runs, figures)]  # errors before drawing
-    draw_in_two(jobs, lambda p: render(p, out_dir, formats, dpi))
-    return [out_dir / f"{p.name}.{f}" for p in jobs for f in formats]
+        context = PlotContext("", variant_colors([r.name for r in runs]))
+    jobs = [plot_data(runs, f, context) for f in figure_specs(runs, figures)]
+    return render_plots(jobs, out_dir, formats, dpi, title)
 
 
 def draw_in_two(jobs: Sequence, draw) -> None:

@@ -21,12 +21,13 @@ from __future__ import annotations
 import json
 import shutil
 from pathlib import Path
-from typing import Sequence
+from typing import Callable, Sequence
 
 from cosim.report.atomic import staging_folder, swap_in
 from cosim.report.csv import write_csv
-from cosim.report.figures import write_figures
-from cosim.report.html.run_report import report_plots, write_run_report
+from cosim.report.figures import figure_plots, render_plots
+from cosim.report.html.run_report import write_run_report
+from cosim.report.plot_data import plot_context
 from cosim.report.metrics import metrics_document, write_metrics
 from cosim.report.table import format_table
 
@@ -39,11 +40,14 @@ def scenario_title(scenario) -> str:
 
 def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool = True,
                   not_run: Sequence[str] = (), figure_formats: Sequence[str] = ("png",),
-                  dpi: float = 110, warnings: Sequence[str] = ()) -> dict:
+                  dpi: float = 110, warnings: Sequence[str] = (),
+                  warn: Callable[[str], None] | None = None) -> dict:
     """Write the folder for ``runs`` of ``scenario`` and swap it in atomically
     (:mod:`cosim.report.atomic`); returns the metrics document. ``not_run``: variants an
     interruption left out (listed in run.json); ``figure_formats`` (png, svg, pdf) and
-    ``dpi``: the figures'; ``warnings``: lines collected while running (report.html)."""
+    ``dpi``: the figures'; ``warnings``: lines collected while running (run.json and
+    report.html, with a figure these runs cannot give, which is left out and passed to
+    ``warn`` too: the results are never lost to a figure)."""
     out = Path(out_dir)
     stage = staging_folder(out)
     try:
@@ -52,13 +56,19 @@ def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool =
         doc = metrics_document(scenario.name, runs, scenario.metrics)
         write_metrics(doc, stage / "metrics.json")
         (stage / "table.txt").write_text(format_table(doc, scenario_title(scenario)), encoding="utf-8")
-        info = run_document(scenario, runs, not_run)
-        (stage / "run.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
+        plots: list = []
+        problems: list[str] = []
         if figures and runs:
-            write_figures(runs, scenario.figures, stage / "figures", scenario.name, figure_formats, dpi, scenario)
-        plots = report_plots(scenario, runs) if figures and runs else ()
+            plots, problems = figure_plots(runs, scenario.figures, plot_context(scenario, runs))
+            render_plots(plots, stage / "figures", figure_formats, dpi, scenario.name)
+        for line in problems:
+            if warn is not None:
+                warn(line)
+        info = run_document(scenario, runs, not_run)
+        info["warnings"] = [*warnings, *problems]
+        (stage / "run.json").write_text(json.dumps(info, indent=2) + "\n", encoding="utf-8")
         write_run_report(stage / "report.html", scenario_title(scenario), scenario.path, info, doc,
-                         plots, stage / "figures", warnings)
+                         plots, stage / "figures", info["warnings"])
         swap_in(stage, out)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)

@@ -15,17 +15,15 @@ import os
 from pathlib import Path
 from typing import Mapping, Sequence
 
-from cosim.report.figures import figure_specs
 from cosim.report.html.document import Section, write_report
 from cosim.report.html.provenance import file_facts, versions
 from cosim.report.html.sections import (
     Verdict, facts_html, figures_section, table_html, verdicts_section, warnings_section,
 )
-from cosim.report.plot_data import plot_context, plot_data
 from cosim.report.table import table_cells
 
 __all__ = ["run_sections", "run_warnings", "what_ran_section", "metrics_section", "document_verdicts",
-           "write_run_report", "seeds_of", "report_plots"]
+           "write_run_report", "seeds_of"]
 
 
 def seeds_of(settings: Mapping[str, Mapping[str, object]]) -> dict[str, object]:
@@ -98,15 +96,6 @@ def run_sections(scenario_path, info: Mapping, document: Mapping, plots: Sequenc
            verdicts_section(document_verdicts(document)), figures_section(plots, static),
            warnings_section(run_warnings(info, warnings))]
     return [s for s in out if s is not None]
-
-
-def report_plots(scenario, runs: Sequence) -> list:
-    """The scenario's figures as plot data (:func:`cosim.report.plot_data.plot_data`, the
-    same as the files in figures/), without the scenario-name prefix the page title gives."""
-    if not runs:
-        return []
-    context = plot_context(scenario, runs)
-    return [plot_data(runs, f, context) for f in figure_specs(runs, scenario.figures)]
 
 
 def write_run_report(path: str | os.PathLike, title: str, scenario_path, info: Mapping, document: Mapping,
