@@ -3,7 +3,8 @@
 import pytest
 
 from cosim.assignments import (
-    AssignmentError, parse_assignments, parse_number, parse_value, split_assignment,
+    AssignmentError, option_assignments, option_value, parse_assignments, parse_number, parse_value,
+    split_assignment,
 )
 from cosim.errors import CosimError
 
@@ -81,3 +82,25 @@ def test_parse_value_is_what_set_does(text):
         return
     got = parse_override(f"u.v={text}").value
     assert got == expected and type(got) is type(expected)
+
+
+def test_options_are_yaml_values_and_broken_yaml_is_one_message():
+    """``--option`` of build and linearize: YAML types, a later key wins; text YAML cannot
+    read stays text (``*/``: an alias to YAML, the product block's ops), but a broken list
+    is refused naming the key (one function, one message for both commands)."""
+    got = option_assignments(["n=3", "levels=[1, -0.5]", "ops=*/", "unit=V", "n=4"])
+    assert got == {"n": 4, "levels": [1, -0.5], "ops": "*/", "unit": "V"} and type(got["n"]) is int
+    assert option_value("*x") == "*x"
+    for text in ("[1,", "{a: 1", "'open"):
+        with pytest.raises(AssignmentError, match=r"^--option levels: .* is no YAML value \("):
+            option_assignments([f"levels={text}"])
+    with pytest.raises(AssignmentError, match=r"^--option must be KEY=VALUE, got 'x'$"):
+        option_assignments(["x"])
+
+
+def test_linearize_and_build_refuse_broken_option_yaml_alike(capsys):
+    from cosim.cli import main
+
+    for argv in (["build", "excitation"], ["linearize", "excitation"]):
+        assert main(argv + ["--option", "levels=[1,"]) == 1
+        assert "--option levels: '[1,' is no YAML value" in capsys.readouterr().err

@@ -24,8 +24,7 @@ from cosim.component import Component, Variable
 from cosim.options import parse_options
 
 from ..block import unit_option
-from ..lti import abcd
-from ..lti.realisation import LtiOptionsError, fail, finite_number, from_system, tf_realisation, vector
+from ..lti.realisation import LtiOptionsError, fail, finite_number, siso_transfer_function, state_space_matrices
 from .sampler import SLACK, sampled_block, signals
 
 __all__ = ["SLACK", "UnitDelayOptions", "ZeroOrderHoldOptions", "DiscreteTransferFunctionOptions",
@@ -131,18 +130,7 @@ def discrete_transfer_function(**options) -> Component:
     """A proper transfer function in z; options: :class:`DiscreteTransferFunctionOptions`."""
     block = "discrete_transfer_function"
     opts = parse_options(DiscreteTransferFunctionOptions, block, options, error=LtiOptionsError)
-    if opts.system is not None:
-        if opts.num is not None or opts.den is not None:
-            fail(block, "give either option system or num/den, not both")
-        A, B, C, D, sys_dt = from_system(block, opts.system, discrete=True)
-        if B.shape[1] != 1 or C.shape[0] != 1:
-            fail(block, "option system must be SISO; use a discrete_state_space block for MIMO")
-    else:
-        if (opts.num is None) != (opts.den is None):
-            fail(block, "options num and den go together")
-        num, den = (opts.num, opts.den) if opts.num is not None else ([0.5], [1.0, -0.5])
-        A, B, C, D = tf_realisation(block, num, den)
-        sys_dt = None
+    A, B, C, D, sys_dt = siso_transfer_function(block, opts, ([0.5], [1.0, -0.5]), discrete=True)
     dt = _dt(block, opts.dt, sys_dt)
     n = A.shape[0]
     ui = unit_option(block, "input_unit", opts.input_unit, error=LtiOptionsError)
@@ -156,19 +144,9 @@ def discrete_state_space(**options) -> Component:
     """A discrete state space; options: :class:`DiscreteStateSpaceOptions`."""
     block = "discrete_state_space"
     opts = parse_options(DiscreteStateSpaceOptions, block, options, error=LtiOptionsError)
-    if opts.system is not None:
-        given = [k for k in "ABCD" if getattr(opts, k) is not None]
-        if given:
-            fail(block, f"give either option system or A, B, C, D, not both (got {', '.join(given)})")
-        A, B, C, D, sys_dt = from_system(block, opts.system, discrete=True)
-    else:
-        A, B, C, D = abcd(block, opts, ([[0.5]], [[0.5]], [[1.0]], [[0.0]]))
-        sys_dt = None
+    A, B, C, D, x0, sys_dt = state_space_matrices(block, opts, ([[0.5]], [[0.5]], [[1.0]], [[0.0]]), discrete=True)
     dt = _dt(block, opts.dt, sys_dt)
     n = A.shape[0]
-    x0 = np.zeros(n) if opts.x0 is None else vector(block, "x0", opts.x0)
-    if len(x0) != n:
-        fail(block, f"option x0 has {len(x0)} values for {n} states")
     m, q = B.shape[1], C.shape[0]
     ui = unit_option(block, "input_unit", opts.input_unit, m, error=LtiOptionsError)
     uo = unit_option(block, "output_unit", opts.output_unit, q, error=LtiOptionsError)

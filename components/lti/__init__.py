@@ -30,11 +30,12 @@ from cosim.component import Component, Variable, all_finite
 from cosim.options import parse_options
 
 from ..block import unit_option
-from .realisation import LtiOptionsError, affine, fail, finite_number, from_system, matrix, tf_realisation, vector
+from .realisation import (LtiOptionsError, affine, fail, finite_number, siso_transfer_function,
+                          state_space_matrices)
 from .zoh import zoh_matrices
 
 __all__ = ["METHODS", "TransferFunctionOptions", "StateSpaceOptions", "LtiOptionsError",
-           "linear_block", "abcd", "transfer_function", "state_space"]
+           "linear_block", "transfer_function", "state_space"]
 
 METHODS = ("exact", "rk4")
 #: default substep bound (s) per method: exact is exact for any h, rk4 needs small steps
@@ -144,17 +145,7 @@ def transfer_function(**options) -> Component:
     block = "transfer_function"
     opts = parse_options(TransferFunctionOptions, block, options, error=LtiOptionsError)
     method, max_step = _method(block, opts)
-    if opts.system is not None:
-        if opts.num is not None or opts.den is not None:
-            fail(block, "give either option system or num/den, not both")
-        A, B, C, D, _ = from_system(block, opts.system, discrete=False)
-        if B.shape[1] != 1 or C.shape[0] != 1:
-            fail(block, "option system must be SISO; use a state_space block for MIMO")
-    else:
-        if (opts.num is None) != (opts.den is None):
-            fail(block, "options num and den go together")
-        num, den = (opts.num, opts.den) if opts.num is not None else ([1.0], [1.0, 1.0])
-        A, B, C, D = tf_realisation(block, num, den)
+    A, B, C, D, _ = siso_transfer_function(block, opts, ([1.0], [1.0, 1.0]), discrete=False)
     return linear_block(block, f"transfer function of order {A.shape[0]} ({method})",
                         A, B, C, D, np.zeros(A.shape[0]), method, max_step, _units(block, opts, None, None))
 
@@ -164,34 +155,6 @@ def state_space(**options) -> Component:
     block = "state_space"
     opts = parse_options(StateSpaceOptions, block, options, error=LtiOptionsError)
     method, max_step = _method(block, opts)
-    given = [k for k in "ABCD" if getattr(opts, k) is not None]
-    if opts.system is not None:
-        if given:
-            fail(block, f"give either option system or A, B, C, D, not both (got {', '.join(given)})")
-        A, B, C, D, _ = from_system(block, opts.system, discrete=False)
-    else:
-        A, B, C, D = abcd(block, opts, ([[-1.0]], [[1.0]], [[1.0]], [[0.0]]))
-    x0 = np.zeros(A.shape[0]) if opts.x0 is None else vector(block, "x0", opts.x0)
-    if len(x0) != A.shape[0]:
-        fail(block, f"option x0 has {len(x0)} values for {A.shape[0]} states")
+    A, B, C, D, x0, _ = state_space_matrices(block, opts, ([[-1.0]], [[1.0]], [[1.0]], [[0.0]]), discrete=False)
     return linear_block(block, f"state space, {A.shape[0]} states ({method})",
                         A, B, C, D, x0, method, max_step, _units(block, opts, B.shape[1], C.shape[0]))
-
-
-def abcd(block: str, opts, default) -> tuple[np.ndarray, ...]:
-    """A, B, C, D from the options (all four, or none for ``default``), shapes checked."""
-    given = [k for k in "ABCD" if getattr(opts, k) is not None]
-    if given and len(given) < 4:
-        missing = [k for k in "ABCD" if k not in given]
-        fail(block, f"options A, B, C, D go together; missing {', '.join(missing)}")
-    values = [getattr(opts, k) for k in "ABCD"] if given else default
-    A = matrix(block, "A", values[0], (None, None))
-    n = A.shape[0]
-    if A.shape[1] != n:
-        fail(block, f"option A must be square, got {A.shape[0]} x {A.shape[1]}")
-    B = matrix(block, "B", values[1], (n, None))
-    C = matrix(block, "C", values[2], (None, n))
-    D = matrix(block, "D", values[3], (C.shape[0], B.shape[1]))
-    if B.shape[1] == 0 or C.shape[0] == 0:
-        fail(block, "a state space needs at least one input and one output")
-    return A, B, C, D

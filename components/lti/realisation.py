@@ -8,6 +8,9 @@ Shared by the continuous (``lti``) and discrete (``discrete``) block families:
   powers of s, or of z for a discrete system, as ``ct.tf(num, den[, dt])``) into the
   controllable canonical form (scipy's ``tf2ss``), refusing an improper one;
 - :func:`from_system` takes the matrices (and ``dt``) of a python-control object;
+- :func:`siso_transfer_function` and :func:`state_space_matrices` read a block's options
+  (``system`` or ``num``/``den``; ``system`` or ``A``..``D``), the one rule for the
+  continuous and the discrete block;
 - :func:`affine` writes ``M v`` for a constant ``M``, skipping its zeros, so that a zero
   of D is no structural feedthrough (the variable table reads the Jacobian's sparsity).
 """
@@ -21,7 +24,8 @@ import numpy as np
 
 from cosim.options import OptionsError
 
-__all__ = ["LtiOptionsError", "matrix", "vector", "tf_realisation", "from_system", "affine"]
+__all__ = ["LtiOptionsError", "matrix", "vector", "tf_realisation", "from_system", "siso_transfer_function",
+           "abcd", "state_space_matrices", "affine", "finite_number"]
 
 
 class LtiOptionsError(OptionsError):
@@ -137,6 +141,60 @@ def from_system(block: str, system, *, discrete: bool):
     else:
         dt = None
     return A, B, C, D, dt
+
+
+def siso_transfer_function(block: str, opts, default: tuple, *, discrete: bool):
+    """(A, B, C, D, dt) of a transfer-function block's options: ``system`` (a SISO
+    python-control object) or ``num``/``den`` (together; ``default`` = (num, den) when
+    neither is given). ``dt`` is the system's (None: continuous, or not given)."""
+    family = "discrete_state_space" if discrete else "state_space"
+    if opts.system is not None:
+        if opts.num is not None or opts.den is not None:
+            fail(block, "give either option system or num/den, not both")
+        A, B, C, D, dt = from_system(block, opts.system, discrete=discrete)
+        if B.shape[1] != 1 or C.shape[0] != 1:
+            fail(block, f"option system must be SISO; use a {family} block for MIMO")
+        return A, B, C, D, dt
+    if (opts.num is None) != (opts.den is None):
+        fail(block, "options num and den go together")
+    num, den = (opts.num, opts.den) if opts.num is not None else default
+    return (*tf_realisation(block, num, den), None)
+
+
+def abcd(block: str, opts, default) -> tuple[np.ndarray, ...]:
+    """A, B, C, D from the options (all four, or none for ``default``), shapes checked."""
+    given = [k for k in "ABCD" if getattr(opts, k) is not None]
+    if given and len(given) < 4:
+        missing = [k for k in "ABCD" if k not in given]
+        fail(block, f"options A, B, C, D go together; missing {', '.join(missing)}")
+    values = [getattr(opts, k) for k in "ABCD"] if given else default
+    A = matrix(block, "A", values[0], (None, None))
+    n = A.shape[0]
+    if A.shape[1] != n:
+        fail(block, f"option A must be square, got {A.shape[0]} x {A.shape[1]}")
+    B = matrix(block, "B", values[1], (n, None))
+    C = matrix(block, "C", values[2], (None, n))
+    D = matrix(block, "D", values[3], (C.shape[0], B.shape[1]))
+    if B.shape[1] == 0 or C.shape[0] == 0:
+        fail(block, "a state space needs at least one input and one output")
+    return A, B, C, D
+
+
+def state_space_matrices(block: str, opts, default: tuple, *, discrete: bool):
+    """(A, B, C, D, x0, dt) of a state-space block's options: ``system`` or ``A``..``D``
+    (all four; ``default`` when none), and ``x0`` (zeros when not given)."""
+    if opts.system is not None:
+        given = [k for k in "ABCD" if getattr(opts, k) is not None]
+        if given:
+            fail(block, f"give either option system or A, B, C, D, not both (got {', '.join(given)})")
+        A, B, C, D, dt = from_system(block, opts.system, discrete=discrete)
+    else:
+        (A, B, C, D), dt = abcd(block, opts, default), None
+    n = A.shape[0]
+    x0 = np.zeros(n) if opts.x0 is None else vector(block, "x0", opts.x0)
+    if len(x0) != n:
+        fail(block, f"option x0 has {len(x0)} values for {n} states")
+    return A, B, C, D, x0, dt
 
 
 def affine(M: np.ndarray, v) -> ca.SX:

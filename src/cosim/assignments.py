@@ -13,6 +13,8 @@ Two steps, so each front door keeps its own wording for *where* the text came fr
   state, a time): a finite float or an :class:`AssignmentError`.
 * :func:`parse_assignments` reads many ``NAME=VALUE`` items into a dict (a later one for
   the same name wins).
+* :func:`option_value` and :func:`option_assignments` read ``--option KEY=VALUE`` (of
+  ``cosim build`` and ``cosim linearize``) as YAML, as a scenario's ``options:`` are.
 
 Every error is one line naming the option (``what``) and the text it got. The module
 imports nothing of the project but :mod:`cosim.errors`, so every layer may use it.
@@ -26,7 +28,7 @@ from typing import Callable, Iterable, TypeVar
 from cosim.errors import CosimError
 
 __all__ = ["AssignmentError", "split_assignment", "parse_value", "parse_number", "option_value",
-           "parse_assignments"]
+           "option_assignments", "parse_assignments"]
 
 T = TypeVar("T")
 
@@ -70,17 +72,31 @@ def parse_value(text: str, what: str = "the value") -> float | str:
     return number
 
 
-def option_value(text: str):
+def option_value(text: str, what: str = "--option"):
     """A component option given on the command line (``--option KEY=VALUE``), read as YAML
     as a scenario's ``options:`` are (``7`` an integer, ``[1, 2]`` a list, ``[[0, 1], [-2,
-    -3]]`` a matrix); text YAML cannot read (``*/``, an alias to YAML) is kept as text, so
-    the component's own option check names what is wrong with it."""
+    -3]]`` a matrix). Text YAML cannot read is kept as text (``*/`` is an alias to YAML),
+    so the component's own option check names what is wrong with it; but a broken list,
+    mapping or quoted text (``[1,``) is meant as YAML: :class:`AssignmentError`
+    ``"{what}: {text!r} is no YAML value (...)"``."""
     import yaml
 
     try:
         return yaml.safe_load(text)
-    except yaml.YAMLError:
+    except yaml.YAMLError as exc:
+        if text.lstrip()[:1] in ("[", "{", "'", '"'):
+            problem = str(exc).splitlines()[0]
+            raise AssignmentError(f"{what}: {text!r} is no YAML value ({problem})") from None
         return text
+
+
+def option_assignments(items: Iterable[str] | None) -> dict:
+    """``--option KEY=VALUE`` items as ``{KEY: option_value(VALUE)}`` (a later key wins)."""
+    out = {}
+    for item in items or ():
+        key, text = split_assignment(item, "--option", "KEY=VALUE")
+        out[key] = option_value(text, f"--option {key}")
+    return out
 
 
 def parse_number(text: str, what: str = "the value") -> float:

@@ -80,25 +80,6 @@ def _exists(name: str) -> bool:
         return False
 
 
-def _options(items) -> dict:
-    """``--option KEY=VALUE`` items: each value read as YAML, as a scenario file's
-    ``options:`` are (``2`` an integer, ``[1, 2]`` a list, ``x.csv`` text); a later key wins."""
-    import yaml
-
-    from cosim.assignments import split_assignment
-    from cosim.build.builder import FmuBuildError
-
-    out = {}
-    for item in items:
-        key, text = split_assignment(item, "--option", "KEY=VALUE")
-        try:
-            out[key] = yaml.safe_load(text)
-        except yaml.YAMLError as exc:
-            problem = str(exc).splitlines()[0]
-            raise FmuBuildError(f"--option {key}: {text!r} is no YAML value ({problem})") from None
-    return out
-
-
 def _named(name: str, exc: BaseException) -> str:
     """The one-line message of ``exc`` naming component ``name`` once."""
     msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
@@ -131,6 +112,7 @@ def _build_one(name: str, component_of, out_dir: Path, args, versions, platforms
 
 def run(args) -> int:
     from cosim.components import CATALOG, FILE_OPTIONS, load
+    from cosim.assignments import option_assignments
     from cosim.build import default_fmu_dir
     from cosim.build.builder import FmuBuildError, resolve_platforms
     from cosim.user_components import is_function_reference, load_function_component
@@ -139,7 +121,7 @@ def run(args) -> int:
     platforms = resolve_platforms(
         [p.strip() for p in args.platform.split(",")] if args.platform else None)
     names = list(args.names) or list(CATALOG)
-    options = _options(args.option)
+    options = option_assignments(args.option)
     if options and not args.names:
         raise FmuBuildError("--option applies to the components named; name them")
     for name in names:

@@ -21,7 +21,7 @@ import argparse
 import json
 from pathlib import Path
 
-from cosim.assignments import option_value, parse_assignments, parse_number, split_assignment
+from cosim.assignments import option_assignments, parse_assignments, parse_number, split_assignment
 from cosim.errors import CosimError
 
 __all__ = ["register", "LinearizeArgumentError"]
@@ -29,14 +29,6 @@ __all__ = ["register", "LinearizeArgumentError"]
 
 class LinearizeArgumentError(CosimError, ValueError):
     """A ``cosim linearize`` argument that cannot be used."""
-
-
-def _options(items) -> dict:
-    out = {}
-    for item in items or ():
-        name, value = split_assignment(item, "--option", form="KEY=VALUE")
-        out[name] = option_value(value)
-    return out
 
 
 def _states(component, args) -> dict[str, float] | None:
@@ -81,9 +73,9 @@ def run(args) -> int:
     from cosim.user_components import is_function_reference, load_function_component
 
     if is_function_reference(args.component):  # the user's own, found in the working directory
-        component = load_function_component(args.component, Path.cwd(), **_options(args.option))
+        component = load_function_component(args.component, Path.cwd(), **option_assignments(args.option))
     else:
-        component = load(args.component, **_options(args.option))
+        component = load(args.component, **option_assignments(args.option))
     if not component.is_continuous:
         return _discrete(component, args)
     if args.step is not None:
