@@ -4,7 +4,7 @@ Importable from any test below tests/ (pytest puts this folder on sys.path for t
 root conftest.py).
 """
 
-__all__ = ["tracking_connections", "tracking_metrics", "write_scenario"]
+__all__ = ["short_loop", "tracking_connections", "tracking_metrics", "write_scenario"]
 
 _MEASURED = ("q1", "q2", "dq1", "dq2")
 _REFERENCE = ("q1_ref", "q2_ref", "dq1_ref", "dq2_ref", "ddq1_ref", "ddq2_ref")
@@ -51,3 +51,30 @@ def tracking_metrics(joints=("A", "B"), plant="plant", reference="reference", co
         f += ["  path:", f"    xy: {{x: {plant}.x, y: {plant}.y, x_ref: {reference}.x_ref, "
                          f"y_ref: {reference}.y_ref, scale: 1e3}}"]
     return "\n".join(m + f) + "\n"
+
+
+def short_loop(stop_time: float, t_on: float, rest: str) -> str:
+    """A scenario file ``short``: the five-bar plant tracking the reference under PD,
+    with the paper's disturbance from ``t_on`` s, in-process at 1 ms for ``stop_time`` s;
+    ``rest`` (variants, metrics, ...) follows the connections. Shared by the command-line
+    and the API tests."""
+    return f"""\
+name: short
+stop_time: {stop_time}
+step_size: 0.001
+backend: inprocess
+components:
+  reference: {{component: reference}}
+  plant: {{component: fivebar}}
+  disturbance: {{component: disturbance, parameters: {{t_on: {t_on}}}}}
+  controller: {{component: pd}}
+initial:
+  - reference.q1_ref -> plant.q1_0
+  - reference.q2_ref -> plant.q2_0
+connections:
+""" + tracking_connections() + """\
+  - plant.q1 -> disturbance.q1
+  - plant.q2 -> disturbance.q2
+  - disturbance.tau_d1 -> plant.tau_d1
+  - disturbance.tau_d2 -> plant.tau_d2
+""" + rest

@@ -6,36 +6,18 @@ from pathlib import Path
 import pytest
 
 from cosim.cli import main
-from scenario_yaml import tracking_connections, tracking_metrics, write_scenario
+from scenario_yaml import short_loop, tracking_connections, tracking_metrics, write_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 TOYS = ROOT / "tests" / "master"
 
-SHORT = """\
-name: short
-stop_time: 0.2
-step_size: 0.001
-backend: inprocess
-components:
-  reference: {component: reference}
-  plant: {component: fivebar}
-  disturbance: {component: disturbance, parameters: {t_on: 0.05}}
-  controller: {component: pd}
-initial:
-  - reference.q1_ref -> plant.q1_0
-  - reference.q2_ref -> plant.q2_0
-connections:
-""" + tracking_connections() + """\
-  - plant.q1 -> disturbance.q1
-  - plant.q2 -> disturbance.q2
-  - disturbance.tau_d1 -> plant.tau_d1
-  - disturbance.tau_d2 -> plant.tau_d2
+SHORT = short_loop(0.2, 0.05, """\
 variants:
   pd: {label: PD}
   cmac_sd:
     label: CMAC-SD
     components: {controller: {component: cmac_sd}}
-""" + tracking_metrics()
+""") + tracking_metrics()
 
 
 def _scenario(tmp_path, text=SHORT, name="s.yaml"):

@@ -1,18 +1,17 @@
 """Arithmetic blocks (gain, sum, product): exact closed forms in a loop of sources, the
 division-by-zero status, option errors, linearize's D, and every engine and FMU alike."""
 
-import dataclasses
 import json
 
 import numpy as np
 import pytest
-import yaml
 
 from cosim.build import build_fmu
 from cosim.cli import main
 from cosim.components import load
 from cosim.components.block import BlockOptionsError
-from cosim.scenario import load_scenario, run_variant
+
+from block_runs import block_scenario, record
 
 H = 1e-3
 DRIVERS = {
@@ -30,19 +29,8 @@ WIRES = ["s.y -> g.u1", "r.y -> g.u2", "c.y -> g.u3",
          "s.y -> pr.u1", "r.y -> pr.u2", "c.y -> pr.u3"]
 
 
-def _scenario(tmp_path, units, connections, stop=1.0, name="arith"):
-    doc = {"name": name, "stop_time": stop, "step_size": H, "components": units,
-           "connections": list(connections)}
-    path = tmp_path / f"{name}.yaml"
-    path.write_text(yaml.safe_dump(doc))
-    return load_scenario(path)
-
-
-def _record(sc, engine="python", backend="inprocess", completed=True):
-    sc = dataclasses.replace(sc, engine=engine, backend=backend)
-    rec = run_variant(sc, sc.variant(sc.variant_names()[0])).recording
-    assert rec.completed == completed
-    return rec
+def _scenario(folder, units, connections, stop=1.0, name="arith"):
+    return block_scenario(folder, units, connections, stop=stop, step=H, name=name)
 
 
 def _catalog_blocks():
@@ -50,7 +38,7 @@ def _catalog_blocks():
 
 
 def test_closed_forms_bit_for_bit(tmp_path):
-    rec = _record(_scenario(tmp_path, DRIVERS | _catalog_blocks(), WIRES))
+    rec = record(_scenario(tmp_path, DRIVERS | _catalog_blocks(), WIRES))
     s, r, c = (rec.column(f"{u}.y") for u in "src")
     assert np.ptp(s) > 2 and np.ptp(r) > 0.5
     # gains: the option's defaults, k2 overridden as a parameter
@@ -64,7 +52,7 @@ def test_a_divisor_at_zero_stops_the_run_with_one_line(tmp_path):
     # r = 0.3 - 0.75 t is never exactly 0 on this clock; 0.5 - 20 t is 0 at t = 0.025 s
     units = {"s": DRIVERS["s"], "r": {"component": "ramp", "parameters": {"slope": -20.0, "initial": 0.5}},
              "pr": {"component": "product", "options": {"ops": "*/"}}}
-    rec = _record(_scenario(tmp_path, units, ["s.y -> pr.u1", "r.y -> pr.u2"], stop=0.1),
+    rec = record(_scenario(tmp_path, units, ["s.y -> pr.u1", "r.y -> pr.u2"], stop=0.1),
                   completed=False)
     message = str(rec.failure)
     assert "product: input u2 divides and is 0" in message and "\n" not in message
@@ -129,14 +117,14 @@ def fmus():
 
 @pytest.mark.needs_cc
 def test_every_engine_and_fmu_gives_the_in_process_recording_bit_for_bit(fmus, tmp_path):
-    ref = _record(_scenario(tmp_path, DRIVERS | _catalog_blocks(), WIRES))
-    fused = _record(_scenario(tmp_path, DRIVERS | _catalog_blocks(), WIRES), "fused")
+    ref = record(_scenario(tmp_path, DRIVERS | _catalog_blocks(), WIRES))
+    fused = record(_scenario(tmp_path, DRIVERS | _catalog_blocks(), WIRES), "fused")
     assert np.array_equal(fused.values, ref.values)
     drivers = {u: d | {"backend": "fmu"} for u, d in DRIVERS.items()}
     for version in ("2.0", "3.0"):
         blocks = {u: {"fmu": str(fmus[u, version]), "parameters": p} for u, (_, _, p) in BLOCKS.items()}
         sc = _scenario(tmp_path, drivers | blocks, WIRES, name=f"fmu{version[0]}")
         for engine in ("python", "c"):
-            rec = _record(sc, engine, "fmu")
+            rec = record(sc, engine, "fmu")
             assert rec.names == ref.names and np.array_equal(rec.time, ref.time)
             assert np.array_equal(rec.values, ref.values), (version, engine)

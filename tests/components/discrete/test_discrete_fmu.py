@@ -4,12 +4,12 @@ the three engines bit-identical."""
 
 import numpy as np
 import pytest
-import yaml
 from fmpy import read_model_description
 
 from cosim.build import build_fmu
 from cosim.components import load
-from cosim.scenario import load_scenario, run_scenario
+
+from block_runs import block_scenario, record
 
 pytestmark = pytest.mark.needs_cc
 
@@ -34,15 +34,9 @@ def fmus(tmp_path_factory):
 def _record(tmp_path, case, unit, engine="python"):
     c = load(case, **CASES[case])
     links = [f"src.u{i + 1} -> blk.{n}" for i, n in enumerate(c.names("inputs"))]
-    doc = {"name": case, "stop_time": 0.3, "step_size": 0.004, "engine": engine,
-           "components": {"src": SOURCE, "blk": unit}, "connections": links}
-    if engine == "c":
-        doc["backend"] = "fmu"
-    path = tmp_path / f"{case}_{engine}.yaml"
-    path.write_text(yaml.safe_dump(doc))
-    (run,) = run_scenario(load_scenario(path))
-    assert run.recording.completed
-    return c, run.recording
+    sc = block_scenario(tmp_path, {"src": SOURCE, "blk": unit}, links, stop=0.3, step=0.004,
+                        name=f"{case}_{engine}")
+    return c, record(sc, engine, "fmu" if engine == "c" else None)
 
 
 @pytest.mark.parametrize("version", ["2.0", "3.0"])

@@ -3,13 +3,13 @@ give the in-process unit's outputs bit for bit, and declare D's feedthrough."""
 
 import numpy as np
 import pytest
-import yaml
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 from cosim.build import build_fmu
 from cosim.components import load
-from cosim.scenario import load_scenario, run_scenario
+
+from block_runs import block_scenario, record
 
 pytestmark = pytest.mark.needs_cc
 
@@ -40,13 +40,8 @@ def fmus(tmp_path_factory):
 def _record(tmp_path, case, unit):
     c = load(block_of(case), **CASES[case])
     links = [f"src.u{i + 1} -> blk.{n}" for i, n in enumerate(c.names("inputs"))]
-    doc = {"name": case, "stop_time": 0.5, "step_size": 0.001, "engine": "python",
-           "components": {"src": SOURCE, "blk": unit}, "connections": links}
-    path = tmp_path / f"{case}.yaml"
-    path.write_text(yaml.safe_dump(doc))
-    (run,) = run_scenario(load_scenario(path))
-    assert run.recording.completed
-    return c, run.recording
+    sc = block_scenario(tmp_path, {"src": SOURCE, "blk": unit}, links, stop=0.5, step=0.001, name=case)
+    return c, record(sc, "python", None)
 
 
 @pytest.mark.parametrize("version", ["2.0", "3.0"])
@@ -79,15 +74,9 @@ def test_three_engines_agree_bit_for_bit(tmp_path):
     links = ["src.u1 -> tf.u", "tf.y -> ss.u1", "src.u2 -> ss.u2"]
     recs = {}
     for engine in ("python", "fused", "c"):
-        doc = {"name": "lti_engines", "stop_time": 0.3, "step_size": 0.001, "engine": engine,
-               "components": units, "connections": links}
-        if engine == "c":
-            doc["backend"] = "fmu"
-        path = tmp_path / f"{engine}.yaml"
-        path.write_text(yaml.safe_dump(doc))
-        (run,) = run_scenario(load_scenario(path))
-        assert run.recording.completed and run.recording.engine.startswith(engine)
-        recs[engine] = run.recording
+        sc = block_scenario(tmp_path, units, links, stop=0.3, step=0.001, name=engine)
+        recs[engine] = record(sc, engine, "fmu" if engine == "c" else None)
+        assert recs[engine].engine.startswith(engine)
     for engine in ("fused", "c"):
         assert np.array_equal(recs[engine].values, recs["python"].values), engine
     assert np.ptp(recs["python"].column("ss.y2")) > 0.05

@@ -2,7 +2,6 @@
 of sources, quantizer ties (half away from zero, not numpy's half to even), the rate
 limiter's per-step law, limits the wrong way round, linearize, every engine and FMU alike."""
 
-import dataclasses
 import json
 from decimal import ROUND_HALF_UP, Decimal
 
@@ -13,7 +12,9 @@ import yaml
 from cosim.cli import main
 from cosim.components import load
 from cosim.errors import CosimError
-from cosim.scenario import load_scenario, run_variant
+from cosim.scenario import load_scenario
+
+from block_runs import block_scenario, record
 
 H = 1e-3
 SINE = {"component": "sine", "parameters": {"amplitude": 2.0, "frequency": 1.5, "bias": 0.1}}
@@ -29,19 +30,8 @@ BLOCKS = {  # unit: (block, parameters, driver)
 WIRES = [f"{d}.y -> {u}.u" for u, (_, _, d) in BLOCKS.items()]
 
 
-def _scenario(tmp_path, units, connections, stop=2.0, name="nonlinear"):
-    doc = {"name": name, "stop_time": stop, "step_size": H, "components": units,
-           "connections": list(connections)}
-    path = tmp_path / f"{name}.yaml"
-    path.write_text(yaml.safe_dump(doc))
-    return load_scenario(path)
-
-
-def _record(sc, engine="python", backend="inprocess"):
-    sc = dataclasses.replace(sc, engine=engine, backend=backend)
-    rec = run_variant(sc, sc.variant(sc.variant_names()[0])).recording
-    assert rec.completed
-    return rec
+def _scenario(folder, units, connections, stop=2.0, name="nonlinear"):
+    return block_scenario(folder, units, connections, stop=stop, step=H, name=name)
 
 
 def _units(blocks=BLOCKS):
@@ -53,7 +43,7 @@ def _round_half_away(v: float) -> float:
 
 
 def test_closed_forms(tmp_path):
-    rec = _record(_scenario(tmp_path, _units(), WIRES))
+    rec = record(_scenario(tmp_path, _units(), WIRES))
     s = rec.column("s.y")
     assert np.array_equal(rec.column("sat.y"), np.clip(s, -0.7, 1.2))
     assert np.array_equal(rec.column("dz.y"), np.where(s > 0.9, s - 0.9, np.where(s < -0.4, s + 0.4, 0.0)))
@@ -62,7 +52,7 @@ def test_closed_forms(tmp_path):
 
 
 def test_rate_limiter_moves_at_its_rates_per_communication_step(tmp_path):
-    rec = _record(_scenario(tmp_path, _units(), WIRES))
+    rec = record(_scenario(tmp_path, _units(), WIRES))
     y, u = rec.column("rl.y"), rec.column("p.y")
     k = np.arange(len(y))
     assert u[99] == -1 and u[100] == 1 and u[499] == 1 and u[500] == -1
@@ -83,7 +73,7 @@ def test_rate_limiter_rule_is_per_step_of_length_h(tmp_path):
     doc = {"name": "h4", "stop_time": 0.4, "step_size": 0.004, "components": units,
            "connections": ["p.y -> rl.u"]}
     (tmp_path / "h4.yaml").write_text(yaml.safe_dump(doc))
-    y = _record(load_scenario(tmp_path / "h4.yaml")).column("rl.y")
+    y = record(load_scenario(tmp_path / "h4.yaml")).column("rl.y")
     assert np.allclose(np.diff(y[:25]), -1.0 * 0.004, rtol=1e-9)  # falling -1 (default)
     assert np.allclose(np.diff(y[25:60]), 5.0 * 0.004, rtol=1e-9)
 
@@ -125,7 +115,7 @@ def test_quantizer_with_an_interval_of_a_quarter():
 def test_inconsistent_parameters_fail_at_initialisation_with_one_line(tmp_path, block, params, words, backend):
     sc = _scenario(tmp_path, {"s": SINE, "b": {"component": block, "parameters": params}}, ["s.y -> b.u"])
     with pytest.raises(CosimError) as info:
-        _record(sc, "python", backend)
+        record(sc, "python", backend)
     assert words in str(info.value) and "\n" not in str(info.value)
 
 
@@ -137,7 +127,7 @@ def test_inconsistent_parameters_fail_at_initialisation_with_one_line(tmp_path, 
 def test_out_of_range_parameters_are_refused_at_load(tmp_path, block, params, words):
     sc = _scenario(tmp_path, {"s": SINE, "b": {"component": block, "parameters": params}}, ["s.y -> b.u"])
     with pytest.raises(CosimError) as info:
-        _record(sc)
+        record(sc)
     assert words in str(info.value) and "nonlinear.yaml" in str(info.value)
 
 
@@ -178,13 +168,13 @@ def fmus(catalog_fmu):
 
 @pytest.mark.needs_cc
 def test_every_engine_and_fmu_gives_the_in_process_recording_bit_for_bit(fmus, tmp_path):
-    ref = _record(_scenario(tmp_path, _units(), WIRES))
-    assert np.array_equal(_record(_scenario(tmp_path, _units(), WIRES), "fused").values, ref.values)
+    ref = record(_scenario(tmp_path, _units(), WIRES))
+    assert np.array_equal(record(_scenario(tmp_path, _units(), WIRES), "fused").values, ref.values)
     drivers = {"s": SINE | {"backend": "fmu"}, "p": PULSE | {"backend": "fmu"}}
     for version in ("2.0", "3.0"):
         blocks = {u: {"fmu": str(fmus[u, version]), "parameters": p} for u, (_, p, _) in BLOCKS.items()}
         sc = _scenario(tmp_path, drivers | blocks, WIRES, name=f"fmu{version[0]}")
         for engine in ("python", "c"):
-            rec = _record(sc, engine, "fmu")
+            rec = record(sc, engine, "fmu")
             assert rec.names == ref.names and np.array_equal(rec.time, ref.time)
             assert np.array_equal(rec.values, ref.values), (version, engine)

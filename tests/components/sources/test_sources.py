@@ -2,20 +2,19 @@
 switching instants on the step the user expects (1 ns early, as the excitation), declared
 ranges and status errors, linearize, and the same recording on every engine and FMU."""
 
-import dataclasses
 import math
 from fractions import Fraction
 
 import numpy as np
 import pytest
-import yaml
 
 from cosim.cli import main
 from cosim.components import load
 from cosim.components.block import BlockOptionsError
 from cosim.components.excitation import SLACK
 from cosim.errors import CosimError
-from cosim.scenario import load_scenario, run_variant
+
+from block_runs import block_scenario, record
 
 H = 1e-3
 BLOCKS = ("constant", "step", "ramp", "sine", "pulse")
@@ -29,18 +28,8 @@ UNITS = {
 }
 
 
-def _scenario(tmp_path, units, stop=0.5, name="sources"):
-    doc = {"name": name, "stop_time": stop, "step_size": H, "components": units}
-    path = tmp_path / f"{name}.yaml"
-    path.write_text(yaml.safe_dump(doc))
-    return load_scenario(path)
-
-
-def _record(sc, engine="python", backend="inprocess"):
-    sc = dataclasses.replace(sc, engine=engine, backend=backend)
-    rec = run_variant(sc, sc.variant(sc.variant_names()[0])).recording
-    assert rec.completed
-    return rec
+def _scenario(folder, units, stop=0.5, name="sources"):
+    return block_scenario(folder, units, stop=stop, step=H, name=name)
 
 
 def _catalog_units(units=UNITS):
@@ -53,7 +42,7 @@ def _switch_step(instant: float) -> int:
 
 
 def test_closed_forms_on_the_master_clock(tmp_path):
-    rec = _record(_scenario(tmp_path, _catalog_units()))
+    rec = record(_scenario(tmp_path, _catalog_units()))
     t = rec.time
     k = np.arange(len(t))
     assert np.array_equal(rec.column("c.y"), np.full(len(t), -2.5))
@@ -76,7 +65,7 @@ INSTANTS = [0.29, 0.3, 0.147, 0.0115, 1.026, 1.034]
 @pytest.mark.parametrize("instant", INSTANTS)
 def test_step_lands_on_the_first_clock_step_at_or_after_its_time(tmp_path, instant):
     sc = _scenario(tmp_path, _catalog_units({"st": ("step", {"step_time": instant})}), stop=1.1)
-    y = _record(sc).column("st.y")
+    y = record(sc).column("st.y")
     k = _switch_step(instant)
     assert np.all(y[:k] == 0.0) and np.all(y[k:] == 1.0), instant
 
@@ -92,7 +81,7 @@ def test_pulse_edges_over_many_periods_with_a_period_that_is_not_binary(tmp_path
     # period 0.03 s = 30 steps, duty 0.1 = 3 steps, delay 0.017 s = 17 steps
     sc = _scenario(tmp_path, _catalog_units({"p": ("pulse", {"period": 0.03, "duty": 0.1,
                                                               "delay": 0.017})}), stop=3.0)
-    y = _record(sc).column("p.y")
+    y = record(sc).column("p.y")
     k = np.arange(len(y))
     on = (k >= 17) & ((k - 17) % 30 < 3)
     assert np.array_equal(y, np.where(on, 1.0, 0.0))
@@ -102,7 +91,7 @@ def test_pulse_edges_over_many_periods_with_a_period_that_is_not_binary(tmp_path
 def test_pulse_duty_zero_and_one_are_off_and_on(tmp_path):
     sc = _scenario(tmp_path, _catalog_units({"off": ("pulse", {"duty": 0.0, "period": 0.01}),
                                              "on": ("pulse", {"duty": 1.0, "period": 0.01})}), stop=0.1)
-    rec = _record(sc)
+    rec = record(sc)
     assert np.all(rec.column("off.y") == 0.0) and np.all(rec.column("on.y") == 1.0)
 
 
@@ -110,7 +99,7 @@ def test_out_of_range_parameters_are_refused_at_load_with_one_line(tmp_path):
     for params, words in (({"period": -1.0}, "p.period: must be >= 0"),
                           ({"duty": 1.5}, "p.duty: must be within 0..1")):
         with pytest.raises(CosimError) as info:
-            _record(_scenario(tmp_path, _catalog_units({"p": ("pulse", params)})))
+            record(_scenario(tmp_path, _catalog_units({"p": ("pulse", params)})))
         assert words in str(info.value) and "sources.yaml" in str(info.value)
         assert "\n" not in str(info.value)
 
@@ -119,7 +108,7 @@ def test_a_zero_period_is_a_status_error_at_the_start(tmp_path):
     """0 is inside the declared 0..inf (min is inclusive) but divides: status 2."""
     sc = _scenario(tmp_path, _catalog_units({"p": ("pulse", {"period": 0.0})}))
     with pytest.raises(CosimError, match="pulse: period must be > 0"):
-        _record(sc)
+        record(sc)
     comp = load("pulse")
     assert int(comp.status(0.0, [], [], [1.0, 0.0, 0.5, 0.0, 0.0])) == 2
     assert int(comp.status(0.0, [], [], comp.default_parameters())) == 0
@@ -150,14 +139,14 @@ def fmus(catalog_fmu):
 
 @pytest.mark.needs_cc
 def test_every_engine_and_fmu_gives_the_in_process_recording_bit_for_bit(fmus, tmp_path):
-    ref = _record(_scenario(tmp_path, _catalog_units()))
-    assert np.array_equal(_record(_scenario(tmp_path, _catalog_units()), "fused").values, ref.values)
+    ref = record(_scenario(tmp_path, _catalog_units()))
+    assert np.array_equal(record(_scenario(tmp_path, _catalog_units()), "fused").values, ref.values)
     for version in ("2.0", "3.0"):
         units = {u: {"fmu": str(fmus[block, version]), "parameters": params}
                  for u, (block, params) in UNITS.items()}
         sc = _scenario(tmp_path, units, name=f"fmu{version[0]}")
         for engine in ("python", "c"):
-            rec = _record(sc, engine, "fmu")
+            rec = record(sc, engine, "fmu")
             assert np.array_equal(rec.time, ref.time)
             assert np.array_equal(rec.values, ref.values), (version, engine)
     assert all(np.ptp(ref.column(f"{u}.y")) > 0.5 for u in UNITS if u != "c")  # signals ran
