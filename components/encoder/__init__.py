@@ -24,6 +24,10 @@ step the outputs are the sample of the current input (which also keeps the decla
 dependency). Inputs q1 q2 (rad); outputs q1_m q2_m (rad), dq1_m dq2_m (rad/s); state: the
 last sample's angles and rates, a flag once sampled, and a flag set when a step differs
 from T_s (status 2).
+
+Not :mod:`..sampling`: its rule also takes a sample at t0 whose state update the first
+step uses, so the filter would advance twice over the first step (w = a b dq instead of
+b dq) and the rig's recordings would change; the encoder samples once per step only.
 """
 
 from __future__ import annotations

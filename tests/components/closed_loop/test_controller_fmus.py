@@ -11,7 +11,6 @@ from fmpy.validation import validate_fmu
 from fmu_stepping import in_process, through_fmu
 
 from cosim.components import cmac_sd, cmac_smc, pd, rbf
-from cosim.build import build_fmu
 
 N_RECORD = 1500  # 1.5 s at 1 ms
 CONTROLLERS = {"cmac_sd": cmac_sd, "cmac_smc": cmac_smc, "rbf": rbf, "pd": pd}
@@ -19,10 +18,10 @@ CONTROLLERS = {"cmac_sd": cmac_sd, "cmac_smc": cmac_smc, "rbf": rbf, "pd": pd}
 
 @pytest.mark.needs_cc
 @pytest.mark.parametrize("name", list(CONTROLLERS))
-def test_fmu_reproduces_in_process_controller(name, tmp_path, five_bar_loop):
+def test_fmu_reproduces_in_process_controller(name, catalog_fmu, five_bar_loop):
     comp = CONTROLLERS[name].component()
     u_1ms = five_bar_loop(comp, N_RECORD).run(uncertainty=False).u.T
-    path = build_fmu(comp, tmp_path)
+    path = catalog_fmu(name)  # the catalog's FMU, built once per session (conftest.py)
     assert validate_fmu(str(path)) == []
     # h = 1 ms: one substep; h = 2.5 ms: three substeps of max_step-bounded length.
     for h, u_seq in ((1e-3, u_1ms), (2.5e-3, u_1ms[::5][:300])):

@@ -8,7 +8,6 @@ from fmpy.validation import validate_fmu
 from fmu_stepping import in_process, through_fmu
 
 from cosim.components import encoder, srv02, voltage
-from cosim.build import build_fmu
 
 H = 1e-3
 RNG = np.random.default_rng(2024)
@@ -38,10 +37,10 @@ CASES = {
 
 @pytest.mark.needs_cc
 @pytest.mark.parametrize("name", list(CASES))
-def test_fmu_reproduces_in_process_component(name, tmp_path):
+def test_fmu_reproduces_in_process_component(name, catalog_fmu):
     module, inputs, parameters = CASES[name]
     comp = module.component()
-    path = build_fmu(comp, tmp_path)
+    path = catalog_fmu(name)  # the catalog's FMU, built once per session (conftest.py)
     assert validate_fmu(str(path)) == []
     u_seq = inputs()
     y_ref, x_ref = in_process(comp, u_seq, H, parameters)
