@@ -73,7 +73,7 @@ def test_sigint_keeps_finished_variants_and_names_the_rest(tmp_path):
     rest = [v for v in ("rbf", "pd", "cmac_sd") if v != first]
     assert first == "rbf"
     assert last == f"cosim: interrupted: not run: {', '.join(rest)}; kept rbf in {out}/"
-    assert sorted(p.name for p in out.iterdir()) == ["metrics.json", "rbf.csv", "run.json", "table.txt"]
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json", "rbf.csv", "report.html", "run.json", "table.txt"]
     info = json.loads((out / "run.json").read_text())
     assert info["not_run"] == rest and list(info["variants"]) == ["rbf"]
 

@@ -24,8 +24,8 @@ from cosim.errors import CosimError
 
 __all__ = ["ResultsFolderError", "staging_folder", "swap_in", "RESULT_SUFFIXES", "foreign_entries"]
 
-#: what a results folder holds: CSVs, JSON, the table, figures
-RESULT_SUFFIXES = (".csv", ".json", ".txt", ".md", ".parquet")
+#: what a results folder holds: CSVs, JSON, the table, the report, figures (a sweep's at the top)
+RESULT_SUFFIXES = (".csv", ".json", ".txt", ".md", ".parquet", ".html", ".png", ".svg", ".pdf")
 _RESULT_DIRS = ("figures",)
 _AT_FDCWD = -100
 _RENAME_EXCHANGE = 2

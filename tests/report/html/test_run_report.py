@@ -47,10 +47,14 @@ def test_in_chromium(uncertain):
     assert r.console_errors == [] and r.blocked == []
     scenario = load_system(UNCERTAIN)
     assert sorted(p["name"] for p in r.plots) == sorted(f.name for f in scenario.figures)
-    variants = [v.label for v in scenario.comparison()]
-    for p in r.plots:
-        assert p["traces"] >= len(variants)  # every controller drawn in every figure
-        assert set(variants) <= set(p["legend"])
+    labels = {v.name: v.label for v in scenario.comparison()}
+    specs = {f.name: f for f in scenario.figures}
+    for p in r.plots:  # every controller the figure shows (all, or its variants: less a baseline)
+        spec = specs[p["name"]]
+        shown = set(spec.variants or labels) - {panel.baseline for panel in spec.panels}
+        assert p["traces"] >= len(shown)
+        for v in shown:  # "PD", or "PD: controller.s1" where a panel has several signals
+            assert any(e == labels[v] or e.startswith(labels[v] + ": ") for e in p["legend"]), (p["name"], v)
     assert pixel_std(r.screenshot) > 0.05
     assert r.load_s < 10
 
