@@ -63,10 +63,10 @@ variants:
     components: {log: {component: table, options: {file: logs/id_chirp.parquet}}}
 
 metrics:                    # how far the model is from the measurements
-  rms_dq1: {rms: encoder.q1_m - log.q1, scale: 1e-3, label: rms q1 model - log}
-  rms_dq2: {rms: encoder.q2_m - log.q2, scale: 1e-3, label: rms q2 model - log}
-  rms_di1: {rms: srv02.i1 - log.i1, scale: 1e-3, label: rms i1 model - log}
-  rms_di2: {rms: srv02.i2 - log.i2, scale: 1e-3, label: rms i2 model - log}
+  rms_dq1: {rms: encoder.q1_m - log.q1, unit: mrad, label: rms q1 model - log}
+  rms_dq2: {rms: encoder.q2_m - log.q2, unit: mrad, label: rms q2 model - log}
+  rms_di1: {rms: srv02.i1 - log.i1, unit: mA, label: rms i1 model - log}
+  rms_di2: {rms: srv02.i2 - log.i2, unit: mA, label: rms i2 model - log}
 
 figures:
   joints:

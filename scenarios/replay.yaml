@@ -52,12 +52,12 @@ variants:
     components: {controller: {component: pd}}
 
 metrics:
-  e_A: {mean: reference.q1_ref - plant.q1, scale: 1e-3}
-  mse_A: {mean_square: reference.q1_ref - plant.q1, scale: 1e-3}
-  e_B: {mean: reference.q2_ref - plant.q2, scale: 1e-3}
-  mse_B: {mean_square: reference.q2_ref - plant.q2, scale: 1e-3}
-  max_abs_e_A: {max_abs: reference.q1_ref - plant.q1, scale: 1e-3, label: max |e_A|, group: more}
-  max_abs_e_B: {max_abs: reference.q2_ref - plant.q2, scale: 1e-3, label: max |e_B|, group: more}
+  e_A: {mean: reference.q1_ref - plant.q1, unit: mrad}
+  mse_A: {mean_square: reference.q1_ref - plant.q1, unit: mrad^2}
+  e_B: {mean: reference.q2_ref - plant.q2, unit: mrad}
+  mse_B: {mean_square: reference.q2_ref - plant.q2, unit: mrad^2}
+  max_abs_e_A: {max_abs: reference.q1_ref - plant.q1, unit: mrad, label: max |e_A|, group: more}
+  max_abs_e_B: {max_abs: reference.q2_ref - plant.q2, unit: mrad, label: max |e_B|, group: more}
 
 figures:
   errors:

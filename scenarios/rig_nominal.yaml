@@ -105,27 +105,27 @@ variants:
 # table and figures/voltages.png (as the paper's Figs. 9 and 13).
 metrics:
   # Tables III and IV: e = q_ref - q per joint (eq. 12), mean and mean square
-  e_A: {mean: reference.q1_ref - encoder.q1_m, scale: 1e-3}
-  mse_A: {mean_square: reference.q1_ref - encoder.q1_m, scale: 1e-3}
-  e_B: {mean: reference.q2_ref - encoder.q2_m, scale: 1e-3}
-  mse_B: {mean_square: reference.q2_ref - encoder.q2_m, scale: 1e-3}
+  e_A: {mean: reference.q1_ref - encoder.q1_m, unit: mrad}
+  mse_A: {mean_square: reference.q1_ref - encoder.q1_m, unit: mrad^2}
+  e_B: {mean: reference.q2_ref - encoder.q2_m, unit: mrad}
+  mse_B: {mean_square: reference.q2_ref - encoder.q2_m, unit: mrad^2}
   # more: mean and max |e|, rms torque, chattering (total variation per second), path
-  mean_abs_e_A: {mean_abs: reference.q1_ref - encoder.q1_m, scale: 1e-3, label: mean |e_A|, group: more}
-  max_abs_e_A: {max_abs: reference.q1_ref - encoder.q1_m, scale: 1e-3, label: max |e_A|, group: more}
-  rms_tau_A: {rms: srv02.tau1, label: rms tau_A, group: more}
-  chattering_A: {total_variation_rate: srv02.tau1, label: chattering tau_A, group: more}
-  mean_abs_e_B: {mean_abs: reference.q2_ref - encoder.q2_m, scale: 1e-3, label: mean |e_B|, group: more}
-  max_abs_e_B: {max_abs: reference.q2_ref - encoder.q2_m, scale: 1e-3, label: max |e_B|, group: more}
-  rms_tau_B: {rms: srv02.tau2, label: rms tau_B, group: more}
-  chattering_B: {total_variation_rate: srv02.tau2, label: chattering tau_B, group: more}
-  rms_path_error: {rms: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", scale: 1e-3, label: rms path error, group: more}
-  max_path_error: {max: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", scale: 1e-3, label: max path error, group: more}
-  rms_v_A: {rms: voltage.v1, label: rms v_A, group: voltage}
-  max_abs_v_A: {max_abs: voltage.v1, label: max |v_A|, group: voltage}
-  chattering_v_A: {total_variation_rate: voltage.v1, label: chattering v_A, group: voltage}
-  rms_v_B: {rms: voltage.v2, label: rms v_B, group: voltage}
-  max_abs_v_B: {max_abs: voltage.v2, label: max |v_B|, group: voltage}
-  chattering_v_B: {total_variation_rate: voltage.v2, label: chattering v_B, group: voltage}
+  mean_abs_e_A: {mean_abs: reference.q1_ref - encoder.q1_m, unit: mrad, label: mean |e_A|, group: more}
+  max_abs_e_A: {max_abs: reference.q1_ref - encoder.q1_m, unit: mrad, label: max |e_A|, group: more}
+  rms_tau_A: {rms: srv02.tau1, unit: N.m, label: rms tau_A, group: more}
+  chattering_A: {total_variation_rate: srv02.tau1, unit: N.m/s, label: chattering tau_A, group: more}
+  mean_abs_e_B: {mean_abs: reference.q2_ref - encoder.q2_m, unit: mrad, label: mean |e_B|, group: more}
+  max_abs_e_B: {max_abs: reference.q2_ref - encoder.q2_m, unit: mrad, label: max |e_B|, group: more}
+  rms_tau_B: {rms: srv02.tau2, unit: N.m, label: rms tau_B, group: more}
+  chattering_B: {total_variation_rate: srv02.tau2, unit: N.m/s, label: chattering tau_B, group: more}
+  rms_path_error: {rms: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", unit: mm, label: rms path error, group: more}
+  max_path_error: {max: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", unit: mm, label: max path error, group: more}
+  rms_v_A: {rms: voltage.v1, unit: V, label: rms v_A, group: voltage}
+  max_abs_v_A: {max_abs: voltage.v1, unit: V, label: max |v_A|, group: voltage}
+  chattering_v_A: {total_variation_rate: voltage.v1, unit: V/s, label: chattering v_A, group: voltage}
+  rms_v_B: {rms: voltage.v2, unit: V, label: rms v_B, group: voltage}
+  max_abs_v_B: {max_abs: voltage.v2, unit: V, label: max |v_B|, group: voltage}
+  chattering_v_B: {total_variation_rate: voltage.v2, unit: V/s, label: chattering v_B, group: voltage}
 
 figures:
   joints:

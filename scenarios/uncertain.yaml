@@ -71,23 +71,29 @@ variants:
     label: PD
     components: {controller: {component: pd}}
 
+notes:                  # printed under the table, kept in run.json and the report
+  - "CMAC with signed distance matches PD here: at the paper's Table II learning rates its
+    weights barely move in 10 s (components/cmac_sd/readme.md). scenarios/learning.yaml runs
+    it with 1e4 times faster learning, scenarios/tuned.yaml with gains from cosim tune (mse
+    10 times below PD's)."
+
 metrics:
   # Tables III and IV: e = q_ref - q per joint (eq. 12), mean and mean square
-  e_A: {mean: reference.q1_ref - plant.q1, scale: 1e-3}
-  mse_A: {mean_square: reference.q1_ref - plant.q1, scale: 1e-3}
-  e_B: {mean: reference.q2_ref - plant.q2, scale: 1e-3}
-  mse_B: {mean_square: reference.q2_ref - plant.q2, scale: 1e-3}
+  e_A: {mean: reference.q1_ref - plant.q1, unit: mrad}
+  mse_A: {mean_square: reference.q1_ref - plant.q1, unit: mrad^2}
+  e_B: {mean: reference.q2_ref - plant.q2, unit: mrad}
+  mse_B: {mean_square: reference.q2_ref - plant.q2, unit: mrad^2}
   # more: mean and max |e|, rms torque, chattering (total variation per second), path
-  mean_abs_e_A: {mean_abs: reference.q1_ref - plant.q1, scale: 1e-3, label: mean |e_A|, group: more}
-  max_abs_e_A: {max_abs: reference.q1_ref - plant.q1, scale: 1e-3, label: max |e_A|, group: more}
-  rms_tau_A: {rms: controller.tau1, label: rms tau_A, group: more}
-  chattering_A: {total_variation_rate: controller.tau1, label: chattering tau_A, group: more}
-  mean_abs_e_B: {mean_abs: reference.q2_ref - plant.q2, scale: 1e-3, label: mean |e_B|, group: more}
-  max_abs_e_B: {max_abs: reference.q2_ref - plant.q2, scale: 1e-3, label: max |e_B|, group: more}
-  rms_tau_B: {rms: controller.tau2, label: rms tau_B, group: more}
-  chattering_B: {total_variation_rate: controller.tau2, label: chattering tau_B, group: more}
-  rms_path_error: {rms: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", scale: 1e-3, label: rms path error, group: more}
-  max_path_error: {max: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", scale: 1e-3, label: max path error, group: more}
+  mean_abs_e_A: {mean_abs: reference.q1_ref - plant.q1, unit: mrad, label: mean |e_A|, group: more}
+  max_abs_e_A: {max_abs: reference.q1_ref - plant.q1, unit: mrad, label: max |e_A|, group: more}
+  rms_tau_A: {rms: controller.tau1, unit: N.m, label: rms tau_A, group: more}
+  chattering_A: {total_variation_rate: controller.tau1, unit: N.m/s, label: chattering tau_A, group: more}
+  mean_abs_e_B: {mean_abs: reference.q2_ref - plant.q2, unit: mrad, label: mean |e_B|, group: more}
+  max_abs_e_B: {max_abs: reference.q2_ref - plant.q2, unit: mrad, label: max |e_B|, group: more}
+  rms_tau_B: {rms: controller.tau2, unit: N.m, label: rms tau_B, group: more}
+  chattering_B: {total_variation_rate: controller.tau2, unit: N.m/s, label: chattering tau_B, group: more}
+  rms_path_error: {rms: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", unit: mm, label: rms path error, group: more}
+  max_path_error: {max: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", unit: mm, label: max path error, group: more}
 
 figures:
   joints:

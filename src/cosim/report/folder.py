@@ -69,6 +69,7 @@ def run_document(scenario, runs: Sequence, not_run: Sequence[str] = ()) -> dict:
         "engine": scenario.engine,
         "overrides": {o.name: o.value for o in scenario.overrides},
         "not_run": list(not_run),
+        "notes": list(scenario.metrics.notes),  # the scenario's notes:, printed under the table
         "variants": {
             r.name: {
                 "label": r.label,

@@ -6,20 +6,25 @@ A metric (:class:`~cosim.scenario.schema.MetricSpec`) is a reducer
 only inside a time window ``[from, to]`` (s)::
 
     metrics:
-      mse_A: {mean_square: reference.q1_ref - plant.q1, scale: 1e-3}
+      mse_A: {mean_square: reference.q1_ref - plant.q1, unit: mrad^2}
       chattering_A: {total_variation_rate: controller.tau1}
       e_A_after: {mean: reference.q1_ref - plant.q1, from: 4.0}
 
-Its unit is given (``unit:``) or follows from the expression's signals and the reducer.
-A run that stopped early is scored on what it recorded and marked incomplete; a window
-with no sample gives NaN.
+Its value is kept in the unit that follows from the expression's signals and the reducer
+(``rad^2``; SI for this project's signals), in ``metrics.json`` and the regression
+baselines alike; it is *shown* in one unit per metric (:func:`display_of`): the
+scenario's ``unit:`` (converted), else the engineering unit of the variants' median
+magnitude. A run that stopped early is scored on what it recorded and marked
+incomplete; a window with no sample gives NaN.
 
 The metrics document (``metrics.json``)::
 
     {"scenario": NAME,
-     "metrics": {NAME: {"reducer", "expression", "from", "to", "unit", "scale", "label", "group"}},
+     "metrics": {NAME: {"reducer", "expression", "from", "to", "unit", "scale", "label", "group",
+                        "display_unit", "display_factor"}},       # shown = value * display_factor
      "variants": {VARIANT: {"label", "completed", "end_time", ["failure"], ["ended_by"],
-                            "values": {NAME: value}}}}
+                            "values": {NAME: value}}},
+     ["notes": [LINE, ...]]}                                         # the scenario's notes:
 
 ``ended_by`` names the unit that ended the run itself before the stop time. A scenario
 that defines no metrics (a system of someone's FMUs, say) gets instead what it recorded:
@@ -30,17 +35,20 @@ at the last point; a String as its text), which the table lists.
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 
 from cosim.master import Recording
-from cosim.signals.reducers import reduce, reduce_symbolic, reduced_unit
+from cosim.signals.reducers import reduce, reduce_symbolic
+from cosim.scenario.metrics_section import metric_units, shown_units
 from cosim.scenario.schema import MetricSpec, MetricsSpec
+from cosim.units import UnitError, conversion_factor, engineering_unit, pretty
 
-__all__ = ["metric_value", "metric_row", "metric_units", "metrics_document", "write_metrics",
-           "flatten", "metric_symbolic"]
+__all__ = ["metric_value", "metric_row", "metric_units", "metric_definitions", "metrics_document",
+           "display_of", "pretty_unit", "write_metrics", "flatten", "metric_symbolic"]
 
 
 def _window(spec: MetricSpec, time: np.ndarray) -> slice:
@@ -94,30 +102,71 @@ def metric_row(spec: MetricsSpec, recording: Recording) -> dict[str, float]:
     return out
 
 
-def metric_units(spec: MetricsSpec, signal_units: Mapping[str, str]) -> dict[str, str]:
-    """Each metric's unit: the one given, else from its signals' units and its reducer."""
-    out: dict[str, str] = {}
+def display_of(definition: Mapping[str, Any], values: Iterable[float] = ()) -> tuple[str, float]:
+    """``(unit, factor)`` a metric is shown in (shown = value * factor), one for all its
+    values: the definition's ``display_unit`` (a metrics.json written now, or the
+    scenario's ``unit:``), else ``scale`` s of an older file (``"1e-3 rad"``, 1 / s), else
+    the engineering unit of the median magnitude of ``values`` (``rad^2`` at 3.4e-6:
+    ``mrad2``, 1e6); the metric's own unit where none of these applies or it is not
+    understood. The table, the HTML report and the sweep figures all call this."""
+    unit = definition.get("unit") or ""
+    if definition.get("display_unit") is not None:
+        shown = definition["display_unit"]
+        factor = definition.get("display_factor")
+        if factor is None:
+            factor = 1.0 if shown == unit else conversion_factor(unit, shown)
+        return shown, float(factor)
+    scale = float(definition.get("scale") or 1.0)
+    if scale != 1.0:
+        return f"{_scale_text(scale)} {pretty_unit(unit) or '1'}", 1.0 / scale
+    magnitudes = [abs(float(v)) for v in values if v is not None and math.isfinite(v) and v != 0]
+    if not unit or not magnitudes:
+        return unit, 1.0
+    try:
+        shown = engineering_unit(unit, float(np.median(magnitudes)))
+        return shown, conversion_factor(unit, shown)
+    except UnitError:  # a unit this project cannot convert: shown as it is
+        return unit, 1.0
+
+
+def _scale_text(scale: float) -> str:
+    exponent = math.log10(scale)
+    if abs(exponent - round(exponent)) < 1e-12:
+        return f"1e{int(round(exponent))}"
+    return f"{scale:g}"
+
+
+def pretty_unit(unit: str) -> str:
+    """``unit`` for a reader (:func:`cosim.units.pretty`: ``mrad^2``); a string outside
+    the unit grammar (``1e-3 rad^2``) as it is."""
+    try:
+        return pretty(unit)
+    except UnitError:
+        return unit
+
+
+def metric_definitions(spec: MetricsSpec, signal_units: Mapping[str, str]) -> dict[str, dict[str, Any]]:
+    """The ``metrics`` part of metrics.json before the values are known: each metric's
+    reducer, expression, window, unit (the values' own), scale, label, group and, where the
+    scenario gives ``unit:``, ``display_unit`` and ``display_factor``. Raises
+    :class:`~cosim.scenario.located.ScenarioError` for a ``unit:`` of another dimension."""
+    units = metric_units(spec, signal_units)
+    shown = shown_units(spec, signal_units)
+    out = {}
     for m in spec.metrics:
-        if m.unit is not None:
-            out[m.name] = m.unit
-        elif m.terms:
-            units = {out.get(n, "") for n, _ in m.terms}
-            out[m.name] = units.pop() if len(units) == 1 else ""
-        else:
-            out[m.name] = reduced_unit(m.reducer, m.expression.unit(signal_units))
+        d = {"reducer": m.reducer,
+             "expression": m.expression.text if not m.terms else " + ".join(f"{w!r} {n}" for n, w in m.terms),
+             "from": m.start, "to": m.stop,
+             "unit": units[m.name], "scale": m.scale, "label": m.label or m.name, "group": m.group}
+        if m.name in shown:
+            d["display_unit"], d["display_factor"] = shown[m.name]
+        out[m.name] = d
     return out
 
 
 def metrics_document(scenario_name: str, runs: Sequence, spec: MetricsSpec) -> dict[str, Any]:
     """The metrics JSON of a scenario run (see the module docstring)."""
-    units = metric_units(spec, runs[0].signal_units if runs else {})
-    definitions = {
-        m.name: {"reducer": m.reducer,
-                 "expression": m.expression.text if not m.terms else " + ".join(f"{w!r} {n}" for n, w in m.terms),
-                 "from": m.start, "to": m.stop,
-                 "unit": units[m.name], "scale": m.scale, "label": m.label or m.name, "group": m.group}
-        for m in spec.metrics
-    }
+    definitions = metric_definitions(spec, runs[0].signal_units if runs else {})
     variants = {}
     for r in runs:
         rec = r.recording
@@ -130,7 +179,11 @@ def metrics_document(scenario_name: str, runs: Sequence, spec: MetricsSpec) -> d
         if not spec.metrics:
             entry["final"] = _final_values(rec)
         variants[r.name] = entry
+    for name, d in definitions.items():  # one shown unit per metric, from every variant's value
+        d["display_unit"], d["display_factor"] = display_of(d, [v["values"][name] for v in variants.values()])
     doc: dict[str, Any] = {"scenario": scenario_name, "metrics": definitions, "variants": variants}
+    if spec.notes:
+        doc["notes"] = list(spec.notes)
     if not spec.metrics and runs:
         signal_units = runs[0].signal_units
         names = (*runs[0].recording.names, *runs[0].recording.text_names)

@@ -13,6 +13,7 @@ from typing import Callable
 from cosim.master import Recording
 from cosim.scenario.assembly import assemble
 from cosim.scenario.description import variant_of
+from cosim.scenario.metrics_section import check_metric_units
 from cosim.scenario.schema import Scenario, Variant
 
 __all__ = ["VariantRun", "run_variant", "run_scenario", "Interrupted"]
@@ -46,11 +47,12 @@ class VariantRun:
 def run_variant(
     scenario: Scenario, variant: Variant | str, progress: Callable[[int, int], None] | None = None
 ) -> VariantRun:
-    """Assemble and simulate ``variant`` (a :class:`Variant` or its name); an unknown name
-    and assembly problems raise ScenarioError."""
+    """Assemble and simulate ``variant`` (a :class:`Variant` or its name); an unknown name,
+    assembly problems and a metric ``unit:`` that cannot show its metric raise ScenarioError."""
     t0 = time.perf_counter()
     variant = variant_of(scenario, variant)
     a = assemble(scenario, variant)
+    check_metric_units(scenario.metrics, a.signal_units())  # a metric's unit: refused before any step
     rec = a.simulate(progress)
     settings = {u.name: v for u, v in zip(a.units, a.settings())}
     return VariantRun(variant, rec, a.backends, time.perf_counter() - t0,

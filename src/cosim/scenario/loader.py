@@ -40,10 +40,12 @@ Format (every key except ``components`` is optional; ``start_time``, ``stop_time
         components: {controller: {component: cmac_sd}}   # replaces the unit
         parameter_files: [tuned/cmac_sd.yaml]            # this variant's values
     tune: ...                       # cosim tune: see cosim.scenario.tune_section
+                                    # metrics, notes, units shown: cosim.scenario.metrics_section
     fit: ...                        # cosim fit: see cosim.scenario.fit_section
-    metrics:                        # NAME: {REDUCER: expression, [from, to, unit, scale, label, group]}
-      mse_A: {mean_square: reference.q1_ref - plant.q1, scale: 1e-3, label: mse_A}
+    metrics:                        # NAME: {REDUCER: expression, [from, to, unit, label, group]}
+      mse_A: {mean_square: reference.q1_ref - plant.q1, unit: mrad^2, label: mse_A}   # unit: shown in
       chattering_A: {total_variation_rate: controller.tau1, from: 4.0}
+    notes: [the untuned cmac_sd learns too slowly in 10 s: see learning.yaml]   # under the table
     figures:                        # default: one figure per unit of what is recorded
       joints:
         title: joint positions
@@ -76,8 +78,7 @@ from cosim.scenario.parameter_files import read_parameter_file
 from cosim.scenario.timeline import timeline_problem
 from cosim.scenario.fit_section import parse_fit
 from cosim.scenario.tune_section import parse_tune
-from cosim.signals.expressions import ExpressionError, parse_expression
-from cosim.signals.reducers import REDUCERS
+from cosim.scenario.metrics_section import parse_expression_node as _expression, parse_metrics, parse_notes
 from cosim.scenario.schema import (
     BACKENDS,
     FigureSpec,
@@ -110,6 +111,7 @@ _TOP = (
     "variants",
     "metrics",
     "figures",
+    "notes",
     "tune",
     "fit",
     "parameter_files",
@@ -290,55 +292,6 @@ def _variants(r: NodeReader, node: yaml.Node, base: Path) -> tuple[Variant, ...]
     return tuple(out)
 
 
-_METRIC_OPTIONS = ("from", "to", "unit", "scale", "label", "group")
-
-
-def _expression(r: NodeReader, node: yaml.Node, key: str):
-    text = r.value(node) if isinstance(node, yaml.ScalarNode) else None
-    if isinstance(text, (int, float)) and not isinstance(text, bool):
-        text = repr(text)
-    if not isinstance(text, str):
-        r.problem(node, key, f"expected a signal expression, got {r.kind(node)}")
-        return None
-    try:
-        return parse_expression(text)
-    except ExpressionError as exc:
-        r.problem(node, key, str(exc))
-        return None
-
-
-def _metrics(r: NodeReader, node: yaml.Node) -> MetricsSpec:
-    out = []
-    for name, (knode, vnode) in (r.mapping(node, "metrics") or {}).items():
-        key = f"metrics.{name}"
-        if not name.isidentifier():
-            r.problem(knode, key, f"metric names must be identifiers, got {name!r}")
-            continue
-        m = r.mapping(vnode, key, REDUCERS + _METRIC_OPTIONS)
-        if m is None:
-            continue
-        reducers = [k for k in m if k in REDUCERS]
-        if len(reducers) != 1:
-            r.problem(vnode, key, f"give exactly one reducer ({', '.join(REDUCERS)}) with its expression, "
-                                  f"got {len(reducers)}")
-            continue
-        red = reducers[0]
-        expr = _expression(r, m[red][1], f"{key}.{red}")
-        start = r.number(m["from"][1], f"{key}.from") if "from" in m else None
-        stop = r.number(m["to"][1], f"{key}.to") if "to" in m else None
-        unit = r.string(m["unit"][1], f"{key}.unit") if "unit" in m else None
-        scale = r.number(m["scale"][1], f"{key}.scale", True) if "scale" in m else 1.0
-        label = r.string(m["label"][1], f"{key}.label") if "label" in m else ""
-        group = r.string(m["group"][1], f"{key}.group") if "group" in m else ""
-        if start is not None and stop is not None and not stop >= start:
-            r.problem(m["to"][1], f"{key}.to", f"must not be before 'from' ({start!r}), got {stop!r}")
-            continue
-        if expr is None or scale is None or label is None or group is None:
-            continue
-        out.append(MetricSpec(name, red, expr, start, stop, unit, scale, label, group, r.where(knode, key)))
-    return MetricsSpec(tuple(out))
-
-
 def _expressions(r: NodeReader, node: yaml.Node, key: str) -> tuple:
     if isinstance(node, yaml.SequenceNode):
         items = [(_expression(r, n, f"{key}[{i}]")) for i, n in enumerate(node.value)]
@@ -475,7 +428,8 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
                 record.append((end, r.where(item, f"record[{i}]")))
         record = tuple(record)
     variants = _variants(r, m["variants"][1], base) if "variants" in m else ()
-    metrics = _metrics(r, m["metrics"][1]) if "metrics" in m else MetricsSpec()
+    notes = parse_notes(r, m["notes"][1]) if "notes" in m else ()
+    metrics = parse_metrics(r, m["metrics"][1], notes) if "metrics" in m else MetricsSpec((), notes)
     figures = _figures(r, m["figures"][1]) if "figures" in m else None
     tune = None
     if "tune" in m:
@@ -483,7 +437,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
         if tune is not None:  # cosim run reports the tune objective as a metric
             metrics = MetricsSpec(metrics.metrics + (MetricSpec(
                 "objective", "sum", None, unit="", label="tune objective", group="tune",
-                where=tune.where, terms=tune.objective),))
+                where=tune.where, terms=tune.objective),), metrics.notes)
     fit = parse_fit(r, m["fit"][1], base) if "fit" in m else None
     files = _parameter_files(r, m["parameter_files"][1], "parameter_files", base) if "parameter_files" in m else ()
     if None not in (start, stop, step) and (why := timeline_problem(start, stop, step)):

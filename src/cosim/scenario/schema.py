@@ -128,9 +128,11 @@ class Variant:
 class MetricSpec:
     """A named metric: ``reducer`` (see :mod:`cosim.signals.reducers`) of ``expression``
     (an :class:`~cosim.signals.expressions.Expression`) over the samples with
-    ``start <= t <= stop`` (s; None: unbounded). ``unit`` None: inferred from the
-    signals; ``scale``: the table shows value / scale in units of "scale unit";
-    ``group``: a rule separates groups in the table."""
+    ``start <= t <= stop`` (s; None: unbounded). ``unit``: the unit the value is shown
+    in, converted from the one inferred from the signals (None: chosen from the values;
+    see :mod:`cosim.scenario.metrics_section`); ``scale`` (older files; ``unit``
+    replaces it): the table shows value / scale in units of "scale unit"; ``group``: a
+    rule separates groups in the table."""
 
     name: str
     reducer: str
@@ -156,7 +158,10 @@ def _ends(expressions, where) -> list[tuple[Endpoint, Where]]:
 
 @dataclass(frozen=True)
 class MetricsSpec:
+    """The scenario's metrics and its ``notes:`` (lines printed under their table)."""
+
     metrics: tuple[MetricSpec, ...] = ()
+    notes: tuple[str, ...] = ()
 
     def signals(self) -> tuple[tuple[Endpoint, Where], ...]:
         """Every signal a metric reads, with where the metric was written."""
