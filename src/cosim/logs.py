@@ -4,8 +4,9 @@ A :class:`Log` is a strictly increasing, finite ``time`` (s) and named columns o
 same length (NaN allowed: a gap), with a unit per column ("" unknown) and the file it
 came from, named by every message.
 
-* CSV: a header row of names; an optional second row of units, recognised when none of
-  its cells is a number (``s,V,V``); an empty cell is NaN.
+* CSV: a header row of names, each with an optional unit in brackets (``time [s],v1 [V]``,
+  what ``cosim run`` writes), or without them an optional second row of units, recognised
+  when none of its cells is a number (``s,V,V``); an empty cell is NaN.
 * Parquet (pyarrow): one float column per name; units from the field metadata ``unit``.
 * MAT v5 (scipy.io): named vector variables (``time`` one of them), or one matrix
   ``variable`` whose rows (QUARC "To File" style: row 0 the time) are named by ``rows``.
@@ -29,7 +30,7 @@ import numpy as np
 from cosim.errors import CosimError
 
 __all__ = ["Log", "LogError", "read_log", "write_log", "FORMATS", "INTERPOLATIONS", "OUTSIDE",
-           "hold_indices", "linear_weights"]
+           "hold_indices", "linear_weights", "split_header"]
 
 FORMATS = (".csv", ".parquet", ".mat")
 INTERPOLATIONS = ("linear", "hold")
@@ -153,6 +154,17 @@ def _number(cell: str) -> float | None:
 
 # -- readers -----------------------------------------------------------------------------
 
+def split_header(cell: str) -> tuple[str, str]:
+    """``(name, unit)`` of a CSV header cell: ``"plant.q1 [rad]"`` -> ``("plant.q1",
+    "rad")`` (as :mod:`cosim.report.csv` writes it); ``"stack.y[2,1]"`` (no space before
+    its brackets) -> (itself, ``""``)."""
+    cell = cell.strip()
+    if cell.endswith("]") and " [" in cell:
+        name, unit = cell[:-1].rsplit(" [", 1)
+        return name.rstrip(), unit.strip()
+    return cell, ""
+
+
 def _read_csv(path: Path, source: str, time_name: str, columns):
     try:
         with open(path, newline="", encoding="utf-8") as f:
@@ -161,13 +173,14 @@ def _read_csv(path: Path, source: str, time_name: str, columns):
         raise LogError(f"{source}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     if not rows or not rows[0]:
         raise LogError(f"{source}: empty; a CSV log starts with a header row of names")
-    names = [c.strip() for c in rows[0]]
+    names, header_units = zip(*(split_header(c) for c in rows[0]))
+    names = list(names)
     if len(set(names)) != len(names):
         dup = next(n for n in names if names.count(n) > 1)
         raise LogError(f"{source}: column {dup!r} appears twice in the header")
-    units: dict[str, str] = {}
+    units = {n: u for n, u in zip(names, header_units) if u}
     first = 1
-    if len(rows) > 1 and all(_number(c) is None for c in rows[1]):
+    if not units and len(rows) > 1 and all(_number(c) is None for c in rows[1]):
         if len(rows[1]) != len(names):
             raise LogError(f"{source}: line 2 (units) has {len(rows[1])} cells, the header {len(names)}")
         units = {n: u.strip() for n, u in zip(names, rows[1])}

@@ -44,14 +44,20 @@ def test_a_nan_metric_reads_back_as_nan(short, tmp_path):
     assert cosim.load_results(tmp_path / "out") == ran
 
 
-def test_a_folder_without_signal_units_reads_with_empty_units(short, tmp_path):
+def test_a_folder_without_signal_units_reads_them_from_the_csv_header_or_empty(short, tmp_path):
     out = tmp_path / "out"
     ran = cosim.run(short, variants="pd", engine="python", out=out)
     info = json.loads((out / "run.json").read_text())
     del info["variants"]["pd"]["signal_units"]
     (out / "run.json").write_text(json.dumps(info))
+    assert cosim.load_results(out)["pd"].units == ran["pd"].units and ran["pd"].units["plant.q1"] == "rad"
+    # an older CSV: plain names, no units anywhere
+    lines = (out / "pd.csv").read_text().split("\n")
+    lines[0] = ",".join(c.split(" [")[0] for c in lines[0].split(","))
+    (out / "pd.csv").write_text("\n".join(lines))
     loaded = cosim.load_results(out)
     assert set(loaded["pd"].units.values()) == {""} and loaded["pd"].signals.keys() == ran["pd"].signals.keys()
+    assert np.array_equal(loaded["pd"].signals["plant.q1"], ran["pd"].signals["plant.q1"])
 
 
 def test_a_missing_folder_or_file_is_named(short, tmp_path):

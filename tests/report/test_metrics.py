@@ -90,12 +90,15 @@ def test_path_metrics():
     assert metric_value(_m("rms", "rms", d), rec) == pytest.approx(math.sqrt((0.004**2 + 0.003**2) / 3))
 
 
-def test_units_follow_signals_and_reducer_unless_given():
+def test_units_follow_signals_and_reducer_and_unit_is_the_one_shown():
     spec = MetricsSpec((_m("mse", "mean_square", E), _m("ch", "total_variation_rate", "c.tau"),
                         _m("i", "integral", "c.tau"), _m("mix", "mean", "p.q * c.tau"),
-                        _m("given", "mean", "p.q / c.tau", unit="rad/(N.m)")))
+                        _m("given", "mean", "p.q / c.tau", unit="mrad/N.m")))
     units = metric_units(spec, {"p.q": "rad", "r.q_ref": "rad", "c.tau": "N.m"})
-    assert units == {"mse": "rad^2", "ch": "N.m/s", "i": "N.m.s", "mix": "rad.N.m", "given": "rad/(N.m)"}
+    # the values' unit is the inferred one even where unit: is given (unit: is how it is shown)
+    assert units == {"mse": "rad^2", "ch": "N.m/s", "i": "N.m.s", "mix": "rad.N.m", "given": "rad/N.m"}
+    # signals without units: the unit written is the metric's own
+    assert metric_units(spec, {})["given"] == "mrad/N.m" and metric_units(spec, {})["mse"] == ""
     A, rec = _sine(101)
     run = VariantRun(Variant("v", "V"), rec, signal_units={"p.q": "rad", "r.q_ref": "rad", "c.tau": "N.m"})
     doc = metrics_document("s", [run], spec)

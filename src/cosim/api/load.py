@@ -2,7 +2,8 @@
 ``cosim.run(..., out=DIR)``) read back into :class:`~cosim.api.results.Results`, equal
 to what the run returned (the layout: :mod:`cosim.report.folder`).
 
-A folder from before ``run.json`` recorded signal units reads with empty units.
+Signal units come from ``run.json``; a folder from before it recorded them takes them from
+the CSV headers (``name [unit]``), and reads with empty units where those have none.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from pathlib import Path
 
 from cosim.api.results import Results, results_from_documents
 from cosim.errors import CosimError
-from cosim.report.csv import read_csv, read_text_columns
+from cosim.report.csv import read_csv, read_text_columns, read_units
 
 __all__ = ["load_results", "ResultsFolderError"]
 
@@ -54,4 +55,5 @@ def load_results(folder: "str | os.PathLike") -> Results:
             raise ResultsFolderError(f"{csv}: the first column is not 'time'")
         signals = {n: data[:, j] for j, n in enumerate(names) if j > 0}
         recorded[name] = (data[:, 0], signals, texts)
+        facts["variants"][name].setdefault("signal_units", {n: u for n, u in read_units(csv).items() if n != "time"})
     return results_from_documents(facts, metrics, recorded)

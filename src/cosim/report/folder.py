@@ -1,6 +1,6 @@
 """What a scenario run leaves: one results folder.
 
-    OUT/VARIANT.csv      recorded signals of each variant (time column first)
+    OUT/VARIANT.csv      recorded signals of each variant (time column first), header ``name [unit]``
     OUT/metrics.json     the scenario's metrics per variant, with their definitions and units
     OUT/table.txt        the terminal table (one row per metric)
     OUT/run.json         scenario file, engine asked for and used, --set overrides, backend
@@ -43,7 +43,7 @@ def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool =
     stage = staging_folder(out)
     try:
         for r in runs:
-            write_csv(r.recording, stage / f"{r.name}.csv")
+            write_csv(r.recording, stage / f"{r.name}.csv", r.signal_units)
         doc = metrics_document(scenario.name, runs, scenario.metrics)
         write_metrics(doc, stage / "metrics.json")
         (stage / "table.txt").write_text(format_table(doc, scenario_title(scenario)), encoding="utf-8")
