@@ -52,7 +52,7 @@ def test_run_writes_the_results_folder_and_prints_the_table(tmp_path, capsys):
     assert files == ["cmac_sd.csv", "figures/errors.png", "figures/joints.png", "figures/path.png",
                      "figures/torques.png", "metrics.json", "pd.csv", "run.json", "table.txt"]
     header = (out / "pd.csv").read_text().splitlines()[0].split(",")
-    assert header[0] == "time" and "plant.q1" in header and "controller.tau1" in header
+    assert header[0] == "time [s]" and "plant.q1 [rad]" in header and "controller.tau1 [N.m]" in header
     assert len((out / "pd.csv").read_text().splitlines()) == 1 + 201
     # run.json says what each unit was given (here the disturbance's onset time)
     info = json.loads((out / "run.json").read_text())
@@ -137,7 +137,7 @@ components:
     assert line.startswith("cosim: error: variant s: fuse: step from t = 0.49 s failed with fmi2Error: fuse blown")
     assert "kept 50 samples to t = 0.49 s" in line
     rows = (out / "s.csv").read_text().splitlines()
-    assert rows[0] == "time,fuse.z" and len(rows) == 1 + 50 and rows[-1].startswith("0.48999999999999999,")
+    assert rows[0] == "time [s],fuse.z" and len(rows) == 1 + 50 and rows[-1].startswith("0.48999999999999999,")
     assert '"completed": false' in (out / "metrics.json").read_text()
 
 

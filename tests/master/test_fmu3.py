@@ -186,7 +186,10 @@ def test_cosim_run_reports_array_elements(stack, tmp_path, capsys):
     path.write_text(SCENARIO.format(stack=stack["stack"], gain=gain, enabled="true"))
     assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 0
     header = (tmp_path / "out" / "r.csv").read_text().splitlines()[0]
-    assert header.startswith("time,stack.y[2,1],stack.y[3,2],stack.n,stack.positive,gain.y")
+    # a name holding a comma is quoted, so every CSV reader keeps one column per element
+    assert header.startswith('time [s],"stack.y[2,1]","stack.y[3,2]",stack.n,stack.positive,gain.y')
+    from cosim.report.csv import read_csv
+    assert read_csv(tmp_path / "out" / "r.csv")[0][:3] == ("time", "stack.y[2,1]", "stack.y[3,2]")
     # a failed step of an FMI 3.0 unit is reported with FMI 3.0's status names
     path.write_text(SCENARIO.format(stack=stack["stack"], gain=gain, enabled="true")
                     .replace("gains[2]: 5.0", "gains[2]: 5.0e4").replace("k: 0.5", "k: 500"))
