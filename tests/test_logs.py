@@ -46,6 +46,19 @@ def test_csv_units_row_is_recognised_only_without_numbers(tmp_path):
     assert np.array_equal(log.time, [0, 1]) and log.units["a"] == "rad"
 
 
+def test_csv_units_in_header_brackets_as_cosim_run_writes_them(tmp_path):
+    p = tmp_path / "h.csv"
+    p.write_text('time [s],a [V],"y[2,1] [m]",b\n0,1,2,3\n1,3,4,\n')
+    log = read_log(p)
+    assert log.units == {"time": "s", "a": "V", "y[2,1]": "m", "b": ""}
+    assert np.array_equal(log.column("y[2,1]"), [2, 4]) and math.isnan(log.column("b")[1])
+    # a column asked for by its name, without the unit; a duplicate name is one even with units
+    assert read_log(p, columns=["a"]).units == {"time": "s", "a": "V"}
+    p.write_text("time [s],a [V],a [mV]\n0,1,2\n")
+    with pytest.raises(LogError, match=r"column 'a' appears twice"):
+        read_log(p)
+
+
 def test_csv_problems_name_file_line_and_column(tmp_path):
     p = tmp_path / "bad.csv"
     p.write_text("time,a\n0,1\n0.001,x\n")
