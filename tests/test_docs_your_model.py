@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from cosim.cli import main
+from cosim.logs import split_header
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = (ROOT / "docs" / "your-model.md").read_text()
@@ -24,7 +25,7 @@ def _commands() -> list[list[str]]:
 def _column(path: Path, name: str) -> np.ndarray:
     with open(path) as f:
         rows = list(csv.reader(f))
-    k = rows[0].index(name)
+    k = [split_header(c)[0] for c in rows[0]].index(name)  # "motor.w [rad/s]" or "motor.w"
     return np.array([float(r[k]) for r in rows[1:] if r and r[0][:1].isdigit()])
 
 
