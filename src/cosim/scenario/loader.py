@@ -79,7 +79,7 @@ from cosim.scenario.timeline import timeline_problem
 from cosim.scenario.figures_section import parse_figures
 from cosim.scenario.fit_section import parse_fit
 from cosim.scenario.tune_section import parse_tune
-from cosim.scenario.metrics_section import parse_expression_node as _expression, parse_metrics, parse_notes
+from cosim.scenario.metrics_section import parse_metrics, parse_notes
 from cosim.scenario.schema import (
     BACKENDS,
     LinkSpec,
