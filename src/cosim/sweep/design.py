@@ -73,7 +73,11 @@ def sweep_variants(scenario: Scenario, spec: SweepSpec) -> tuple[str, ...]:
     for v in spec.variants:
         if v not in names:
             raise ScenarioError(Problem(spec.variants_where, f"no variant {v!r}; variants: {', '.join(names)}"))
-    return spec.variants or names
+    chosen = spec.variants or names
+    if spec.baseline is not None and spec.baseline not in chosen:
+        raise ScenarioError(Problem(spec.baseline_where, f"the baseline {spec.baseline!r} is not one of the "
+                                                         f"sweep's variants: {', '.join(chosen)}"))
+    return chosen
 
 
 def nominal_values(scenario: Scenario, variant: str, spec: SweepSpec,

@@ -5,6 +5,7 @@ In a scenario file (beside ``components:``), or in a sweep file that names a sce
     scenario: uncertain.yaml          # sweep file only; relative to this file
     sweep:
       variants: [cmac_sd, pd]         # default: every variant of the scenario
+      baseline: pd                    # paired differences against it (default: the first variant)
       samples: 250                    # Monte Carlo draws (per grid point)
       seed: 1                         # numpy Generator seed (default 0)
       parameters:                     # unit.parameter: one distribution each
@@ -185,6 +186,8 @@ class SweepSpec:
     bands: tuple[Band, ...] = ()
     where: Where = field(default=_NOWHERE, compare=False)
     variants_where: Where = field(default=_NOWHERE, compare=False)
+    baseline: str | None = None  # None: the first variant (cosim.sweep.ranking)
+    baseline_where: Where = field(default=_NOWHERE, compare=False)
 
     @property
     def grids(self) -> tuple[SweepParameter, ...]:
@@ -271,7 +274,7 @@ def _distribution(r: NodeReader, node: yaml.Node, key: str) -> Distribution | No
 
 def _sweep(r: NodeReader, node: yaml.Node, scenario_path: Path, knode: yaml.Node,
            samples_override: int | None) -> SweepSpec | None:
-    keys = ("variants", "parameters", "samples", "seed", "bands")
+    keys = ("variants", "baseline", "parameters", "samples", "seed", "bands")
     m = r.mapping(node, "sweep", keys, ("parameters",))
     if m is None or "parameters" not in m:
         return None
@@ -291,6 +294,7 @@ def _sweep(r: NodeReader, node: yaml.Node, scenario_path: Path, knode: yaml.Node
     if "variants" in m:
         items = r.sequence(m["variants"][1], "sweep.variants") or []
         variants = tuple(s for i, n in enumerate(items) if (s := r.string(n, f"sweep.variants[{i}]")))
+    baseline = r.string(m["baseline"][1], "sweep.baseline") if "baseline" in m else None
     samples = None
     if "samples" in m:
         samples = _count(r, m["samples"][1], "sweep.samples")

@@ -1,42 +1,81 @@
-"""The percentile table of a sweep: per variant and metric, over its ok runs.
+"""The tables of a sweep: ``summary.md`` in full, and the short summary for the terminal.
 
-Columns: the 5, 25, 50, 75 and 95th percentiles (numpy's default linear
-interpolation), the mean, the number of ok runs and of failed runs. Printed on the
-terminal and written to ``DIR/summary.md`` with the unit of each metric.
+* :func:`summarise`: per metric and variant over the ok runs, the 5, 25, 50, 75 and 95th
+  percentiles (numpy's linear interpolation), the mean, the ok and failed counts;
+* :func:`display_units`: one display unit per metric (the engineering prefix of the
+  median |value| over all ok rows) and the factor from the SI unit;
+* :func:`format_markdown`: ``summary.md``: the percentiles, the paired differences
+  against the baseline, the places (win rates, rank frequencies, modal order) and the
+  sensitivity ranking (:mod:`cosim.sweep.ranking`, :mod:`cosim.sweep.sensitivity`);
+* :func:`short_summary`: at most 15 lines: the ranking with win rates on the scenario's
+  first metric group, the baseline comparison, the top parameters, where the files are.
+
+Numbers are fixed-point with the decimals that give 3 significant figures to the
+largest value of the row (one metric in one unit), never mixed with exponents.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
 
 from cosim.scenario.schema import Scenario
+from cosim.sweep.ranking import Paired, Ranking
+from cosim.sweep.sensitivity import Sensitivity, ranked
+from cosim.units import conversion_factor, engineering_unit, pretty
 
-__all__ = ["PERCENTILES", "Summary", "summarise", "format_summary", "write_summary", "metric_units"]
+__all__ = ["PERCENTILES", "SHORT_LINES", "Summary", "Overview", "summarise", "display_units", "metric_units",
+           "signal_units", "format_markdown", "write_summary", "short_summary", "fixed"]
 
 PERCENTILES = (5, 25, 50, 75, 95)
+SHORT_LINES = 15
 
 
-def metric_units(scenario: Scenario, names: Sequence[str]) -> dict[str, str]:
-    """The unit of each metric column: the scenario's metric definitions with the units
-    of the signals they read (from the first variant's description: nothing is built,
-    loaded or run)."""
+def signal_units(scenario: Scenario) -> dict[str, str]:
+    """The units of the recorded signals, from the first variant's description (nothing is
+    built, loaded or run)."""
     import dataclasses
 
-    from cosim.report.metrics import metric_units as units_of
     from cosim.scenario.description import describe
 
     d = describe(dataclasses.replace(scenario, engine="python", backend="inprocess"), scenario.comparison()[0])
-    units = units_of(scenario.metrics, d.signal_units())
+    return d.signal_units()
+
+
+def metric_units(scenario: Scenario, names: Sequence[str], signals: Mapping[str, str] | None = None) -> dict[str, str]:
+    """The SI unit of each metric column: the scenario's metric definitions with the units
+    of the signals they read."""
+    from cosim.report.metrics import metric_units as units_of
+
+    units = units_of(scenario.metrics, signal_units(scenario) if signals is None else signals)
     return {n: units.get(n, "") for n in names}
+
+
+def display_units(rows: Sequence[dict], columns: Sequence[str], units: Mapping[str, str]) -> dict[str, tuple[str, float]]:
+    """``column -> (display unit, factor from the SI unit)``: the engineering unit of the
+    median |value| over the ok rows (the one place that chooses; per-metric display units
+    from the metric definitions replace it when they exist)."""
+    out = {}
+    for c in columns:
+        si = units.get(c, "")
+        x = np.abs(np.array([r[c] for r in rows if r["status"] == "ok"], dtype=float))
+        x = x[np.isfinite(x) & (x > 0)]
+        shown = engineering_unit(si, float(np.median(x))) if si and len(x) else si
+        try:
+            out[c] = (shown, conversion_factor(si, shown) if shown != si else 1.0)
+        except ValueError:  # a unit this module cannot convert: shown as it is
+            out[c] = (si, 1.0)
+    return out
 
 
 @dataclass(frozen=True)
 class Summary:
-    """``stats[variant][metric]`` = {"p5": .., ..., "mean": .., "ok": n}; ``failed[variant]``."""
+    """``stats[variant][metric]`` = {"p5": .., ..., "mean": ..} in SI units; ``failed[variant]``,
+    ``ok[variant]``; ``units`` SI, ``display[metric]`` = (unit, factor)."""
 
     variants: tuple[str, ...]
     metrics: tuple[str, ...]
@@ -44,6 +83,10 @@ class Summary:
     stats: Mapping[str, Mapping[str, Mapping[str, float]]]
     failed: Mapping[str, int]
     ok: Mapping[str, int]
+    display: Mapping[str, tuple[str, float]] = field(default_factory=dict)
+
+    def shown(self, metric: str) -> tuple[str, float]:
+        return self.display.get(metric, (self.units.get(metric, ""), 1.0))
 
 
 def summarise(rows: Sequence[dict], variants: Sequence[str], metrics: Sequence[str],
@@ -61,27 +104,175 @@ def summarise(rows: Sequence[dict], variants: Sequence[str], metrics: Sequence[s
                 stats[v][m] = {**{f"p{p}": float(val) for p, val in zip(PERCENTILES, q)}, "mean": float(x.mean())}
             else:
                 stats[v][m] = {**{f"p{p}": float("nan") for p in PERCENTILES}, "mean": float("nan")}
-    return Summary(tuple(variants), tuple(metrics), dict(units), stats, failed, ok)
+    return Summary(tuple(variants), tuple(metrics), dict(units), stats, failed, ok,
+                   display_units(rows, metrics, units))
 
 
-def format_summary(s: Summary, title: str = "") -> str:
-    """The table as Markdown (also readable on a terminal)."""
-    head = ["metric", "unit", *(f"p{p}" for p in PERCENTILES), "mean"]
-    lines = [f"# {title}", ""] if title else []
-    for v in s.variants:
-        lines += [f"## {v}: {s.ok[v]} ok, {s.failed[v]} failed", "",
-                  "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-        for m in s.metrics:
-            st = s.stats[v][m]
-            cells = [m, s.units.get(m, ""), *(f"{st[f'p{p}']:.4g}" for p in PERCENTILES), f"{st['mean']:.4g}"]
-            lines.append("| " + " | ".join(cells) + " |")
-        lines.append("")
+@dataclass(frozen=True)
+class Overview:
+    """Everything the sweep's report shows, as data: the percentiles, the paired
+    differences against ``baseline``, each metric's places, the rank correlations, and
+    ``primary``: the metrics of the scenario's first group (the terminal's ranking)."""
+
+    title: str
+    summary: Summary
+    baseline: str
+    paired: Mapping[str, Mapping[str, Paired]]
+    rankings: Mapping[str, Ranking]
+    sensitivity: Sequence[Sensitivity]
+    parameters: tuple[str, ...]
+    primary: tuple[str, ...]
+    samples: int
+    notes: tuple[str, ...] = ()
+
+
+def fixed(values: Sequence[float], digits: int = 3) -> list[str]:
+    """``values`` with one number of decimals: ``digits`` significant figures on the
+    largest |value|; NaN as ``-``."""
+    a = np.array(values, dtype=float)
+    finite = np.abs(a[np.isfinite(a)])
+    top = finite.max() if len(finite) else 0.0
+    decimals = 0 if top == 0 else int(min(9, max(0, digits - 1 - math.floor(math.log10(top)))))
+    return ["-" if not math.isfinite(x) else f"{x:.{decimals}f}" for x in a.tolist()]
+
+
+def _percent(x: float, signed: bool = False) -> str:
+    if not math.isfinite(x):
+        return "-"
+    return f"{100 * x:+.2g} %" if signed and abs(x) < 0.01 else (f"{100 * x:+.0f} %" if signed else f"{100 * x:.0f} %")
+
+
+def _table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
+    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head), *("| " + " | ".join(r) + " |" for r in rows)]
+
+
+def _unit_text(unit: str) -> str:
+    return f" ({pretty(unit)})" if unit else ""
+
+
+def _percentiles(s: Summary) -> list[str]:
+    lines = ["## Distributions", "",
+             "Over each variant's ok runs; percentiles p5..p95 and the mean, in the unit after the metric.", ""]
+    for m in s.metrics:
+        unit, f = s.shown(m)
+        lines += [f"### {m}{_unit_text(unit)}", ""]
+        cells = [[*(f * s.stats[v][m][f"p{p}"] for p in PERCENTILES), f * s.stats[v][m]["mean"]] for v in s.variants]
+        flat = fixed([x for row in cells for x in row])
+        width = len(PERCENTILES) + 1
+        body = [[v, *flat[i * width:(i + 1) * width], str(s.ok[v]), str(s.failed[v])] for i, v in enumerate(s.variants)]
+        lines += [*_table(["variant", *(f"p{p}" for p in PERCENTILES), "mean", "ok", "failed"], body), ""]
+    return lines
+
+
+def _paired(o: Overview) -> list[str]:
+    s = o.summary
+    lines = [f"## Paired differences against {o.baseline}", "",
+             f"Per sample (the same plant for every variant): variant - {o.baseline}. `median rel.`: the median "
+             f"of the difference over |{o.baseline}|; `better`: the share of samples where the variant is closer "
+             f"to zero than {o.baseline}.", ""]
+    body = []
+    for m in s.metrics:
+        unit, f = s.shown(m)
+        items = list(o.paired[m].values())
+        nums = [[f * float(np.percentile(p.differences, q)) if len(p.differences) else math.nan for q in (5, 50, 95)]
+                + [f * float(p.differences.mean()) if len(p.differences) else math.nan] for p in items]
+        flat = fixed([x for row in nums for x in row])
+        for i, p in enumerate(items):
+            body.append([m, pretty(unit), p.variant, *flat[4 * i:4 * i + 4], _percent(p.relative, True),
+                         _percent(p.better), str(len(p.differences))])
+    return [*lines, *_table(["metric", "unit", "variant", "p5", "median", "p95", "mean", "median rel.", "better", "n"],
+                            body), ""]
+
+
+def _places(o: Overview) -> list[str]:
+    k = len(o.summary.variants)
+    lines = ["## Places: win rates and rank frequencies", "",
+             "Per metric, on the samples where every variant ran ok: the share of samples in which each variant "
+             "took each place (closer to zero is better; equal values share the better place), its mean place, and "
+             "the most frequent full order with its share.", ""]
+    body = []
+    for m, r in o.rankings.items():
+        shares, mean = r.shares(), r.mean_ranks
+        modal = f"{' > '.join(r.modal_order)} ({_percent(r.modal_count / r.samples)})" if r.samples else "-"
+        for i, v in enumerate(r.variants):
+            body.append([m if i == 0 else "", v, *(_percent(x) for x in shares[i]), f"{mean[v]:.2f}",
+                         modal if i == 0 else ""])
+    places = [f"{j + 1}{'st' if j == 0 else 'nd' if j == 1 else 'rd' if j == 2 else 'th'}" for j in range(k)]
+    return [*lines, *_table(["metric", "variant", *places, "mean place", "modal order (share)"], body), ""]
+
+
+def _sensitivity(o: Overview) -> list[str]:
+    variants = o.summary.variants
+    threshold = o.sensitivity[0].threshold if o.sensitivity else math.nan
+    lines = ["## Sensitivity: rank correlations of the sampled parameters", "",
+             f"Spearman's rho / PRCC (partial rank correlation) per variant over its ok runs; parameters by "
+             f"decreasing |rho|; `n.s.`: not significant (p >= {threshold:.2g}, 0.05 over the "
+             f"{len(o.parameters)} parameters) at this sample size.", ""]
+    by = {(s.metric, s.variant, s.parameter): s for s in o.sensitivity}
+    for m in o.summary.metrics:
+        body = []
+        for p in ranked(o.sensitivity, m):
+            cells = []
+            for v in variants:
+                s = by.get((m, v, p))
+                if s is None or not math.isfinite(s.spearman):
+                    cells.append("-")
+                else:
+                    pr = f"{s.prcc:+.2f}" if math.isfinite(s.prcc) else "-"
+                    cells.append(f"{s.spearman:+.2f} / {pr}{'' if s.significant else ' n.s.'}")
+            body.append([p, *cells])
+        lines += [f"### {m}", "", *_table(["parameter", *variants], body), ""]
+    return lines
+
+
+def format_markdown(o: Overview) -> str:
+    """``summary.md``: every table of the overview."""
+    s = o.summary
+    runs = ", ".join(f"{v}: {s.ok[v]} ok, {s.failed[v]} failed" for v in s.variants)
+    lines = [f"# {o.title}", "", f"Runs: {runs}.", "", *_percentiles(s), *_paired(o), *_places(o), *_sensitivity(o)]
+    if o.notes:
+        lines += ["## Notes", "", *o.notes, ""]
     return "\n".join(lines)
 
 
-def write_summary(s: Summary, path: Path, title: str = "", notes: Sequence[str] = ()) -> Path:
-    text = format_summary(s, title)
-    if notes:
-        text += "\n" + "\n".join(notes) + "\n"
-    Path(path).write_text(text, encoding="utf-8")
+def write_summary(o: Overview, path: Path) -> Path:
+    Path(path).write_text(format_markdown(o), encoding="utf-8")
     return Path(path)
+
+
+def short_summary(o: Overview, folder: Path, files: Sequence[str] = ()) -> str:
+    """The terminal's summary (at most :data:`SHORT_LINES` lines)."""
+    s = o.summary
+    ok, failed = sum(s.ok.values()), sum(s.failed.values())
+    lines = [f"{o.title}: {o.samples} samples x {len(s.variants)} variants, {ok} ok, {failed} failed"]
+    metrics = o.primary[:5]
+    if metrics:
+        lines.append("places (win rate = share of samples best; 'same order': share of samples in that order):")
+    for m in metrics:
+        r = o.rankings[m]
+        if not r.samples:
+            lines.append(f"  {m}: no sample where every variant ran ok")
+            continue
+        win, order = r.win_rates, r.order()
+        lines.append(f"  {m}: {' > '.join(f'{v} {_percent(win[v])}' for v in order)}; "
+                     f"this order in {_percent(r.order_share(order))}")
+    if metrics:
+        m = metrics[0]
+        parts = [f"{v} {_percent(p.relative, True)} (better in {_percent(p.better)})" for v, p in o.paired[m].items()]
+        if parts:
+            lines.append(f"against {o.baseline}, {m} (median paired difference): {', '.join(parts)}")
+        lines.append("top parameters (Spearman rho, largest |rho| over the variants; n.s. left out):")
+    by = {(x.metric, x.variant, x.parameter): x for x in o.sensitivity}
+    for m in metrics[:3]:
+        tops = []
+        for p in ranked(o.sensitivity, m)[:3]:
+            found = [by[(m, v, p)] for v in s.variants if (m, v, p) in by and math.isfinite(by[(m, v, p)].spearman)]
+            best = max(found, key=lambda x: abs(x.spearman), default=None)
+            if best is not None and best.significant:
+                tops.append(f"{p} {best.spearman:+.2f} ({best.variant})")
+        lines.append(f"  {m}: {', '.join(tops) if tops else 'none significant'}")
+    shown = ", ".join(files) if files else "summary.md"
+    lines.append(f"results in {folder}/ ({shown})")
+    if len(lines) > SHORT_LINES:  # the folder's line always stays
+        lines = lines[:SHORT_LINES - 1] + lines[-1:]
+    return "\n".join(lines) + "\n"
