@@ -1,11 +1,13 @@
 """`cosim sweep FILE`: a parameter sweep or Monte Carlo over a scenario, on Dask.
 
     cosim sweep scenarios/montecarlo.yaml [--samples N] [--out DIR] [--scheduler ADDRESS]
-                [--workers N] [--batch N] [--no-figures] [--quiet]
+                [--workers N] [--batch N] [--no-figures] [--figure-format png,svg,pdf]
+                [--dpi N] [--quiet]
 
 FILE is a scenario with a ``sweep:`` section or a sweep file naming a scenario (see
 :mod:`cosim.sweep.spec`). Results go to ``results/<scenario name>-sweep/``: runs.parquet,
-bands.parquet, summary.md and the figures; a rerun skips the runs already there. Without
+bands.parquet, summary.md and the figures (overview, bands, sensitive); the terminal
+gets a short summary (the ranking with win rates, the top parameters); a rerun skips the runs already there. Without
 ``--scheduler`` a local Dask cluster of ``--workers`` processes runs the tasks. The exit
 status is 1 when a run failed. Ctrl-C writes the runs finished so far and says how many;
 the same command resumes (130 is the exit status).
@@ -61,8 +63,32 @@ def _positive(text: str) -> int:
     return n
 
 
+def _formats(text: str) -> tuple[str, ...]:
+    import argparse
+
+    from cosim.sweep.figures import FORMATS
+
+    got = tuple(dict.fromkeys(f.strip().lower() for f in text.split(",") if f.strip()))
+    bad = [f for f in got if f not in FORMATS]
+    if bad or not got:
+        raise argparse.ArgumentTypeError(f"expected formats from {', '.join(FORMATS)} separated by commas, got {text!r}")
+    return got
+
+
+def _dpi(text: str) -> float:
+    import argparse
+
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not 0 < value < 10000:
+        raise argparse.ArgumentTypeError(f"expected a positive number of dots per inch (< 10000), got {text!r}")
+    return value
+
+
 def _sweep(args) -> int:
-    from cosim.sweep import format_summary, load_sweep, run_sweep, write_report
+    from cosim.sweep import load_sweep, run_sweep, short_summary, write_report
 
     from cosim.sweep.execute import SweepInterrupted
 
@@ -77,12 +103,12 @@ def _sweep(args) -> int:
         print(f"cosim: sweep interrupted: {stop.saved} of {stop.total} runs saved in {stop.folder}/; "
               f"rerun the same command to resume", file=sys.stderr)
         return 130
-    summary = write_report(scenario, spec, result, out, figures=not args.no_figures)
-    failed = sum(summary.failed.values())
+    report = write_report(scenario, spec, result, out, figures=not args.no_figures,
+                          formats=args.figure_format, dpi=args.dpi)
+    failed = sum(report.summary.failed.values())
     if not args.quiet:
-        print(format_summary(summary, f"Sweep of {scenario.name}"), end="")
-        print(f"results in {out}/  ({result.executed} runs now, {result.skipped} found done, "
-              f"{failed} failed; wall time {result.wall_time:.1f} s)")
+        note = f"{result.executed} runs now, {result.skipped} found done, wall time {result.wall_time:.1f} s"
+        print(short_summary(report.overview, out, [p.name for p in report.files], note), end="")
     if failed:
         print(f"cosim: sweep: {failed} run(s) failed; see status and message in {out / 'runs.parquet'}",
               file=sys.stderr)
@@ -99,6 +125,9 @@ def register(subparsers) -> None:
     p.add_argument("--workers", type=_positive, default=DEFAULT_WORKERS,
                    help=f"local worker processes (default {DEFAULT_WORKERS}; ignored with --scheduler)")
     p.add_argument("--batch", type=_positive, metavar="N", help="runs per task (default 25 fused, 2 otherwise)")
-    p.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+    p.add_argument("--figure-format", type=_formats, default=("png",), metavar="png,svg,pdf",
+                   help="figure file formats, comma-separated (default png)")
+    p.add_argument("--dpi", type=_dpi, metavar="N", help="figure resolution in dots per inch (default 90)")
     p.add_argument("--quiet", action="store_true", help="no progress bar and no table")
     p.set_defaults(func=_sweep)

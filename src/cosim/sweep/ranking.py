@@ -50,7 +50,8 @@ def matched(rows: Sequence[dict], variants: Sequence[str], metric: str) -> tuple
 @dataclass(frozen=True)
 class Paired:
     """``differences``: ``variant - baseline`` on each sample both ran ok (sample order);
-    ``relative``: the median of ``differences / |baseline|``; ``better``: the share of
+    ``relative``: the median of ``(|variant| - |baseline|) / |baseline|`` (negative: the
+    variant is better); ``better``: the share of
     those samples where the variant was better (``|variant| < |baseline|``)."""
 
     metric: str
@@ -72,8 +73,8 @@ def paired_differences(rows: Sequence[dict], variants: Sequence[str], metrics: S
                 continue
             _, pairs = matched(rows, (v, baseline), m)
             d = pairs[:, 0] - pairs[:, 1]
-            with np.errstate(divide="ignore", invalid="ignore"):
-                rel = d / np.abs(pairs[:, 1])
+            with np.errstate(divide="ignore", invalid="ignore"):  # of |value|: signed means too
+                rel = (np.abs(pairs[:, 0]) - np.abs(pairs[:, 1])) / np.abs(pairs[:, 1])
             rel = rel[np.isfinite(rel)]
             out[m][v] = Paired(m, v, baseline, d, float(np.median(rel)) if len(rel) else math.nan,
                                float(np.mean(np.abs(pairs[:, 0]) < np.abs(pairs[:, 1]))) if len(d) else math.nan)

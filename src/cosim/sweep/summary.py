@@ -28,8 +28,8 @@ from cosim.sweep.ranking import Paired, Ranking
 from cosim.sweep.sensitivity import Sensitivity, ranked
 from cosim.units import conversion_factor, engineering_unit, pretty
 
-__all__ = ["PERCENTILES", "SHORT_LINES", "Summary", "Overview", "summarise", "display_units", "metric_units",
-           "signal_units", "format_markdown", "write_summary", "short_summary", "fixed"]
+__all__ = ["PERCENTILES", "SHORT_LINES", "Summary", "Overview", "summarise", "display_unit", "display_units", "metric_units",
+           "signal_units", "format_markdown", "write_summary", "short_summary", "fixed", "percent"]
 
 PERCENTILES = (5, 25, 50, 75, 95)
 SHORT_LINES = 15
@@ -55,21 +55,22 @@ def metric_units(scenario: Scenario, names: Sequence[str], signals: Mapping[str,
     return {n: units.get(n, "") for n in names}
 
 
+def display_unit(unit: str, values) -> tuple[str, float]:
+    """``(display unit, factor from unit)``: the engineering unit of the median |value| of
+    ``values`` (in ``unit``); the one place that chooses (per-metric display units from
+    the metric definitions replace it when they exist)."""
+    x = np.abs(np.asarray(values, dtype=float).ravel())
+    x = x[np.isfinite(x) & (x > 0)]
+    shown = engineering_unit(unit, float(np.median(x))) if unit and len(x) else unit
+    try:
+        return shown, (conversion_factor(unit, shown) if shown != unit else 1.0)
+    except ValueError:  # a unit this module cannot convert: shown as it is
+        return unit, 1.0
+
+
 def display_units(rows: Sequence[dict], columns: Sequence[str], units: Mapping[str, str]) -> dict[str, tuple[str, float]]:
-    """``column -> (display unit, factor from the SI unit)``: the engineering unit of the
-    median |value| over the ok rows (the one place that chooses; per-metric display units
-    from the metric definitions replace it when they exist)."""
-    out = {}
-    for c in columns:
-        si = units.get(c, "")
-        x = np.abs(np.array([r[c] for r in rows if r["status"] == "ok"], dtype=float))
-        x = x[np.isfinite(x) & (x > 0)]
-        shown = engineering_unit(si, float(np.median(x))) if si and len(x) else si
-        try:
-            out[c] = (shown, conversion_factor(si, shown) if shown != si else 1.0)
-        except ValueError:  # a unit this module cannot convert: shown as it is
-            out[c] = (si, 1.0)
-    return out
+    """:func:`display_unit` of each column over the ok rows."""
+    return {c: display_unit(units.get(c, ""), [r[c] for r in rows if r["status"] == "ok"]) for c in columns}
 
 
 @dataclass(frozen=True)
@@ -136,10 +137,12 @@ def fixed(values: Sequence[float], digits: int = 3) -> list[str]:
     return ["-" if not math.isfinite(x) else f"{x:.{decimals}f}" for x in a.tolist()]
 
 
-def _percent(x: float, signed: bool = False) -> str:
+def percent(x: float, signed: bool = False) -> str:
+    """A share or relative difference in %: whole percent, 2 significant figures below 10 %."""
     if not math.isfinite(x):
         return "-"
-    return f"{100 * x:+.2g} %" if signed and abs(x) < 0.01 else (f"{100 * x:+.0f} %" if signed else f"{100 * x:.0f} %")
+    sign = "+" if signed else ""
+    return f"{100 * x:{sign}.0f} %" if abs(x) >= 0.1 or not signed else f"{100 * x:{sign}.2g} %"
 
 
 def _table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
@@ -168,7 +171,7 @@ def _paired(o: Overview) -> list[str]:
     s = o.summary
     lines = [f"## Paired differences against {o.baseline}", "",
              f"Per sample (the same plant for every variant): variant - {o.baseline}. `median rel.`: the median "
-             f"of the difference over |{o.baseline}|; `better`: the share of samples where the variant is closer "
+             f"of (|variant| - |{o.baseline}|) / |{o.baseline}| (negative: better than {o.baseline}); `better`: the share of samples where the variant is closer "
              f"to zero than {o.baseline}.", ""]
     body = []
     for m in s.metrics:
@@ -178,8 +181,8 @@ def _paired(o: Overview) -> list[str]:
                 + [f * float(p.differences.mean()) if len(p.differences) else math.nan] for p in items]
         flat = fixed([x for row in nums for x in row])
         for i, p in enumerate(items):
-            body.append([m, pretty(unit), p.variant, *flat[4 * i:4 * i + 4], _percent(p.relative, True),
-                         _percent(p.better), str(len(p.differences))])
+            body.append([m, pretty(unit), p.variant, *flat[4 * i:4 * i + 4], percent(p.relative, True),
+                         percent(p.better), str(len(p.differences))])
     return [*lines, *_table(["metric", "unit", "variant", "p5", "median", "p95", "mean", "median rel.", "better", "n"],
                             body), ""]
 
@@ -193,9 +196,9 @@ def _places(o: Overview) -> list[str]:
     body = []
     for m, r in o.rankings.items():
         shares, mean = r.shares(), r.mean_ranks
-        modal = f"{' > '.join(r.modal_order)} ({_percent(r.modal_count / r.samples)})" if r.samples else "-"
+        modal = f"{' > '.join(r.modal_order)} ({percent(r.modal_count / r.samples)})" if r.samples else "-"
         for i, v in enumerate(r.variants):
-            body.append([m if i == 0 else "", v, *(_percent(x) for x in shares[i]), f"{mean[v]:.2f}",
+            body.append([m if i == 0 else "", v, *(percent(x) for x in shares[i]), f"{mean[v]:.2f}",
                          modal if i == 0 else ""])
     places = [f"{j + 1}{'st' if j == 0 else 'nd' if j == 1 else 'rd' if j == 2 else 'th'}" for j in range(k)]
     return [*lines, *_table(["metric", "variant", *places, "mean place", "modal order (share)"], body), ""]
@@ -240,27 +243,29 @@ def write_summary(o: Overview, path: Path) -> Path:
     return Path(path)
 
 
-def short_summary(o: Overview, folder: Path, files: Sequence[str] = ()) -> str:
-    """The terminal's summary (at most :data:`SHORT_LINES` lines)."""
+def short_summary(o: Overview, folder: Path, files: Sequence[str] = (), run_note: str = "") -> str:
+    """The terminal's summary (at most :data:`SHORT_LINES` lines); ``run_note`` ends the
+    first line (runs made now, wall time)."""
     s = o.summary
     ok, failed = sum(s.ok.values()), sum(s.failed.values())
-    lines = [f"{o.title}: {o.samples} samples x {len(s.variants)} variants, {ok} ok, {failed} failed"]
+    lines = [f"{o.title}: {o.samples} samples x {len(s.variants)} variants, {ok} ok, {failed} failed"
+             + (f" ({run_note})" if run_note else "")]
     metrics = o.primary[:5]
     if metrics:
-        lines.append("places (win rate = share of samples best; 'same order': share of samples in that order):")
+        lines.append("places by mean place (win rate: share of samples where best; then how often that order holds):")
     for m in metrics:
         r = o.rankings[m]
         if not r.samples:
             lines.append(f"  {m}: no sample where every variant ran ok")
             continue
         win, order = r.win_rates, r.order()
-        lines.append(f"  {m}: {' > '.join(f'{v} {_percent(win[v])}' for v in order)}; "
-                     f"this order in {_percent(r.order_share(order))}")
+        lines.append(f"  {m}: {' > '.join(f'{v} {percent(win[v])}' for v in order)}; "
+                     f"this order in {percent(r.order_share(order))}")
     if metrics:
         m = metrics[0]
-        parts = [f"{v} {_percent(p.relative, True)} (better in {_percent(p.better)})" for v, p in o.paired[m].items()]
+        parts = [f"{v} {percent(p.relative, True)} (better in {percent(p.better)})" for v, p in o.paired[m].items()]
         if parts:
-            lines.append(f"against {o.baseline}, {m} (median paired difference): {', '.join(parts)}")
+            lines.append(f"against {o.baseline}, |{m}| (median paired change): {', '.join(parts)}")
         lines.append("top parameters (Spearman rho, largest |rho| over the variants; n.s. left out):")
     by = {(x.metric, x.variant, x.parameter): x for x in o.sensitivity}
     for m in metrics[:3]:
