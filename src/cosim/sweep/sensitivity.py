@@ -5,8 +5,7 @@ Per metric and variant, over that variant's ok runs:
 * Spearman's rho: the Pearson correlation of the ranks (ties share their mean rank),
   monotone dependence on one parameter whatever the others do;
 * PRCC, the partial rank correlation: the same after the linear effect of the other
-  parameters' ranks is taken out of both (from the inverse of the rank correlation
-  matrix), which separates parameters that move together with the metric only through
+  parameters' ranks is taken out of both (least-squares residuals), which separates parameters that move together with the metric only through
   another one.
 
 Both get a two-sided p-value from Student's t with n - 2 (Spearman) or n - 1 - k (PRCC,
@@ -92,10 +91,14 @@ def prcc(x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     used = int(ok.sum())
     if not used or n <= used + 1 or not np.ptp(y) > 0:
         return out, np.full(k, np.nan)
-    c = np.corrcoef(np.column_stack([_ranks(x[:, ok]), _ranks(y)]), rowvar=False)
-    p = np.linalg.pinv(c)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        out[ok] = np.clip(-p[:-1, -1] / np.sqrt(p.diagonal()[:-1] * p[-1, -1]), -1.0, 1.0)
+    rx, ry = _ranks(x[:, ok]), _ranks(y)
+    cols = np.flatnonzero(ok)
+    for j in range(used):  # residuals of both after a least-squares fit on the other ranks
+        others = np.column_stack([np.ones(n), np.delete(rx, j, axis=1)])
+        ex = rx[:, j] - others @ np.linalg.lstsq(others, rx[:, j], rcond=None)[0]
+        ey = ry - others @ np.linalg.lstsq(others, ry, rcond=None)[0]
+        denom = math.sqrt(float(ex @ ex) * float(ey @ ey))
+        out[cols[j]] = float(np.clip(ex @ ey / denom, -1.0, 1.0)) if denom > 1e-12 * n ** 3 else math.nan
     return out, _p_value(out, n - 1 - used)
 
 
