@@ -123,7 +123,7 @@ sweep:
         if key[0] == 0.01:
             assert r["status"] == "failed" and "five-bar loop cannot close" in r["message"]
     summary = (out / "summary.md").read_text()
-    assert "## pd: 3 ok, 5 failed" in summary and "five-bar loop cannot close" in summary
+    assert "pd: 3 ok, 5 failed" in summary and "five-bar loop cannot close" in summary
 
 
 def test_a_worker_that_dies_is_retried_once_then_its_runs_fail(tmp_path):

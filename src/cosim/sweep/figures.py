@@ -103,7 +103,7 @@ def _boxes(ax, data: Sequence[np.ndarray], colour: Sequence[str], dots: bool = T
     k = len(data)
     pos = np.arange(k)[::-1]
     shown = [d if len(d) else np.array([np.nan]) for d in data]
-    b = ax.boxplot(shown, positions=pos, vert=False, whis=(5, 95), showfliers=False, widths=0.6,
+    b = ax.boxplot(shown, positions=pos, orientation="horizontal", whis=(5, 95), showfliers=False, widths=0.6,
                    patch_artist=True, manage_ticks=False)
     for i, c in enumerate(colour):
         b["boxes"][i].set(facecolor=c, alpha=0.35, edgecolor=c)
