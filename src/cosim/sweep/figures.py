@@ -98,12 +98,19 @@ def _ok(rows, variant, column) -> np.ndarray:
     return np.array([r[column] for r in rows if r["variant"] == variant and r["status"] == "ok"], dtype=float)
 
 
+def _horizontal() -> dict:
+    import matplotlib
+
+    new = tuple(int(x) for x in matplotlib.__version__.split(".")[:2]) >= (3, 10)  # vert= deprecated there
+    return {"orientation": "horizontal"} if new else {"vert": False}
+
+
 def _boxes(ax, data: Sequence[np.ndarray], colour: Sequence[str], dots: bool = True) -> None:
     """Horizontal boxes, top to bottom in the order given; every value a dot."""
     k = len(data)
     pos = np.arange(k)[::-1]
     shown = [d if len(d) else np.array([np.nan]) for d in data]
-    b = ax.boxplot(shown, positions=pos, orientation="horizontal", whis=(5, 95), showfliers=False, widths=0.6,
+    b = ax.boxplot(shown, positions=pos, **_horizontal(), whis=(5, 95), showfliers=False, widths=0.6,
                    patch_artist=True, manage_ticks=False)
     for i, c in enumerate(colour):
         b["boxes"][i].set(facecolor=c, alpha=0.35, edgecolor=c)

@@ -326,6 +326,7 @@ def _sweep(r: NodeReader, node: yaml.Node, scenario_path: Path, knode: yaml.Node
     return SweepSpec(
         scenario_path, _fingerprint(scenario_path), tuple(params), variants, samples, seed, tuple(bands),
         r.where(knode, "sweep"), r.where(m["variants"][0], "sweep.variants") if "variants" in m else r.where(knode, "sweep"),
+        baseline, r.where(m["baseline"][1], "sweep.baseline") if "baseline" in m else r.where(knode, "sweep"),
     )
 
 
