@@ -40,7 +40,7 @@ def test_display_unit_is_the_engineering_unit_of_the_median():
 def test_fixed_gives_one_number_of_decimals_and_no_exponent():
     assert fixed([3.4567, 12.3, 0.0004]) == ["3.5", "12.3", "0.0"]  # 3 figures on the largest
     assert fixed([1234.4, 2.0]) == ["1234", "2"]
-    assert fixed([math.nan, 0.5]) == ["-", "0.500"]
+    assert fixed([math.nan, 0.5, -1e-9]) == ["-", "0.500", "0.000"]
 
 
 def test_markdown_has_percentiles_in_display_units_and_the_new_tables():
