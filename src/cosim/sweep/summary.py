@@ -135,7 +135,7 @@ def fixed(values: Sequence[float], digits: int = 3) -> list[str]:
     top = finite.max() if len(finite) else 0.0
     decimals = 0 if top == 0 else int(min(9, max(0, digits - 1 - math.floor(math.log10(top)))))
     text = ["-" if not math.isfinite(x) else f"{x:.{decimals}f}" for x in a.tolist()]
-    return [t[1:] if t.startswith("-") and not t.strip("-0.") else t for t in text]  # no "-0.000"
+    return [t[1:] if len(t) > 1 and t[0] == "-" and not t.strip("-0.") else t for t in text]  # no "-0.000"
 
 
 def percent(x: float, signed: bool = False) -> str:
