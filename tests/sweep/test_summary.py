@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from cosim.sweep.report import sweep_overview
-from cosim.sweep.summary import SHORT_LINES, display_unit, fixed, format_markdown, short_summary
+from cosim.sweep.summary import SHORT_LINES, display_unit, display_units, fixed, format_markdown, short_summary
 
 VARIANTS = ("fast", "slow", "mid")
 
@@ -41,6 +41,15 @@ def test_fixed_gives_one_number_of_decimals_and_no_exponent():
     assert fixed([3.4567, 12.3, 0.0004]) == ["3.5", "12.3", "0.0"]  # 3 figures on the largest
     assert fixed([1234.4, 2.0]) == ["1234", "2"]
     assert fixed([math.nan, 0.5, -1e-9]) == ["-", "0.500", "0.000"]
+
+
+def test_a_metric_is_shown_in_the_scenarios_unit_where_it_gives_one():
+    rows = [{"status": "ok", "mse": 3.4e-6, "e": 2e-3}, {"status": "ok", "mse": 2e-6, "e": 1e-3},
+            {"status": "failed", "mse": 9.0, "e": 9.0}]
+    definitions = {"mse": {"unit": "rad^2", "display_unit": "urad2", "display_factor": 1e12}}
+    shown = display_units(rows, ["mse", "e"], {"mse": "rad^2", "e": "rad"}, definitions)
+    assert shown["mse"] == ("urad2", 1e12)          # chosen once in the scenario, not by the values
+    assert shown["e"] == ("mrad", pytest.approx(1e3))  # no definition: the median's engineering unit
 
 
 def test_markdown_has_percentiles_in_display_units_and_the_new_tables():

@@ -12,9 +12,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Sequence
+from typing import Mapping, Sequence
 
 from cosim.master.experiment import Experiment
+from cosim.report.metrics import metric_definitions
 from cosim.scenario.schema import Scenario
 from cosim.sweep.design import nominal_values, sweep_variants
 from cosim.sweep.execute import SweepRun
@@ -22,12 +23,15 @@ from cosim.sweep.figures import band_figure, overview_figure, save, scaled, sens
 from cosim.sweep.ranking import baseline_of, paired_differences, rankings
 from cosim.sweep.sensitivity import sensitivities
 from cosim.sweep.spec import SweepSpec
-from cosim.sweep.summary import Overview, display_unit, metric_units, signal_units, summarise, write_summary
+from cosim.sweep.summary import (
+    Overview, display_unit, metric_units, signal_units, summarise, summary_blocks, write_summary,
+)
 from cosim.sweep.tasks import band_stride
 
-__all__ = ["SweepReport", "sweep_overview", "write_report", "SUMMARY_FILE", "TOP_PARAMETERS"]
+__all__ = ["SweepReport", "sweep_overview", "write_report", "SUMMARY_FILE", "REPORT_FILE", "TOP_PARAMETERS"]
 
 SUMMARY_FILE = "summary.md"
+REPORT_FILE = "report.html"
 TOP_PARAMETERS = 3  # columns of the ``sensitive`` figure
 
 
@@ -52,12 +56,14 @@ def _primary(scenario: Scenario, metrics: Sequence[str]) -> tuple[str, ...]:
 
 def sweep_overview(rows: Sequence[dict], variants: Sequence[str], parameters: Sequence[str],
                    metrics: Sequence[str], units, baseline: str | None = None, title: str = "",
-                   primary: Sequence[str] = (), notes: Sequence[str] = ()) -> Overview:
+                   primary: Sequence[str] = (), notes: Sequence[str] = (),
+                   definitions: Mapping | None = None) -> Overview:
     """The overview of ``rows`` (the runs' table): percentiles, paired differences against
-    ``baseline`` (default the first variant), places and rank correlations."""
+    ``baseline`` (default the first variant), places and rank correlations; each metric
+    shown in its ``definitions``' unit (metrics.json's, the scenario's ``unit:``)."""
     base = baseline_of(variants, baseline)
     samples = len({r["sample"] for r in rows})
-    return Overview(title, summarise(rows, variants, metrics, units), base,
+    return Overview(title, summarise(rows, variants, metrics, units, definitions), base,
                     paired_differences(rows, variants, metrics, base), rankings(rows, variants, metrics),
                     sensitivities(rows, variants, parameters, metrics), tuple(parameters),
                     tuple(primary) or tuple(metrics[:4]), samples, tuple(notes))
@@ -99,8 +105,9 @@ def write_report(scenario: Scenario, spec: SweepSpec, result: SweepRun, out: Pat
     notes += [f"- failed: {m}" for m in failures]
     params = [p.name for p in spec.parameters]
     primary = _primary(scenario, store.metrics)
+    definitions = metric_definitions(scenario.metrics, signals)
     o = sweep_overview(rows, variants, params, store.metrics, units, spec.baseline, f"Sweep of {scenario.name}",
-                       primary, notes)
+                       primary, notes, definitions)
     files = [write_summary(o, out / SUMMARY_FILE)]
     if figures and rows:
         render = {"dpi": dpi} if dpi else {}
@@ -125,4 +132,42 @@ def write_report(scenario: Scenario, spec: SweepSpec, result: SweepRun, out: Pat
             fig = sensitive_figure(rows, variants, primary, top, o.summary.display, axes,
                                    scenario.name, **render)
             files += save(fig, out, "sensitive", formats, dpi)
+    failed = [f"{r['variant']} sample {r['sample']}: {r['message']}" for r in rows if r["status"] != "ok"]
+    files.append(write_report_html(out / REPORT_FILE, o, [spec.where.file, spec.scenario_path],
+                                   [("samples", o.samples), ("seed", spec.seed), ("baseline", o.baseline),
+                                    ("runs", len(rows))], [f for f in files if f.suffix in (".png", ".svg")],
+                                   failed))
     return SweepReport(o, tuple(files))
+
+
+def write_report_html(path: Path, o: Overview, inputs: Sequence, facts: Sequence[tuple[str, object]],
+                      figures: Sequence[Path], warnings: Sequence[str]) -> Path:
+    """The sweep's ``report.html``: what ran, the overview's tables (the same blocks as
+    summary.md: places first, the question a sweep asks), its figures, failed runs."""
+    from cosim.report.html import Section, figures_section, table_html, warnings_section, write_report
+    from cosim.report.html.document import escape, element_id
+    from cosim.report.html.studies import inputs_section
+
+    sections = [inputs_section([str(i) for i in inputs if i], facts)]
+    title, body = "Summary", []
+
+    def close():
+        if body:
+            sections.append(Section(element_id("sweep", len(sections), title), title, "".join(body)))
+
+    for b in summary_blocks(o):
+        if b.kind == "heading" and b.level == 2:
+            close()
+            title, body = b.text, []
+        elif b.kind == "heading":
+            body.append(f"<h3>{escape(b.text)}</h3>")
+        elif b.kind == "text":
+            body.append(f"<p>{escape(b.text)}</p>")
+        else:
+            body.append(table_html(b.head, b.rows))
+    close()
+    shown = figures_section((), figures)
+    sections += [x for x in (shown, warnings_section(list(warnings[:50]))) if x is not None]
+    if o.notes:
+        sections.append(Section("notes", "Notes", "".join(f"<p>{escape(n)}</p>" for n in o.notes)))
+    return write_report(path, o.title, sections)

@@ -23,12 +23,13 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from cosim.report.metrics import display_of
 from cosim.scenario.schema import Scenario
 from cosim.sweep.ranking import Paired, Ranking
 from cosim.sweep.sensitivity import Sensitivity, ranked
-from cosim.units import conversion_factor, engineering_unit, pretty
+from cosim.units import pretty
 
-__all__ = ["PERCENTILES", "SHORT_LINES", "Summary", "Overview", "summarise", "display_unit", "display_units", "metric_units",
+__all__ = ["Block", "summary_blocks", "PERCENTILES", "SHORT_LINES", "Summary", "Overview", "summarise", "display_unit", "display_units", "metric_units",
            "signal_units", "format_markdown", "write_summary", "short_summary", "fixed", "percent"]
 
 PERCENTILES = (5, 25, 50, 75, 95)
@@ -56,21 +57,23 @@ def metric_units(scenario: Scenario, names: Sequence[str], signals: Mapping[str,
 
 
 def display_unit(unit: str, values) -> tuple[str, float]:
-    """``(display unit, factor from unit)``: the engineering unit of the median |value| of
-    ``values`` (in ``unit``); the one place that chooses (per-metric display units from
-    the metric definitions replace it when they exist)."""
-    x = np.abs(np.asarray(values, dtype=float).ravel())
-    x = x[np.isfinite(x) & (x > 0)]
-    shown = engineering_unit(unit, float(np.median(x))) if unit and len(x) else unit
-    try:
-        return shown, (conversion_factor(unit, shown) if shown != unit else 1.0)
-    except ValueError:  # a unit this module cannot convert: shown as it is
-        return unit, 1.0
+    """``(display unit, factor from unit)`` of values in ``unit`` with no metric
+    definition (a parameter, a band): :func:`cosim.report.metrics.display_of`, the one
+    rule (the engineering unit of the median magnitude)."""
+    return display_of({"unit": unit}, np.asarray(values, dtype=float).ravel().tolist())
 
 
-def display_units(rows: Sequence[dict], columns: Sequence[str], units: Mapping[str, str]) -> dict[str, tuple[str, float]]:
-    """:func:`display_unit` of each column over the ok rows."""
-    return {c: display_unit(units.get(c, ""), [r[c] for r in rows if r["status"] == "ok"]) for c in columns}
+def display_units(rows: Sequence[dict], columns: Sequence[str], units: Mapping[str, str],
+                  definitions: Mapping[str, Mapping] | None = None) -> dict[str, tuple[str, float]]:
+    """The unit each metric column is shown in over the ok rows: its definition's
+    (the scenario's ``unit:``, :func:`cosim.report.metrics.display_of`) where given, else
+    :func:`display_unit` of its SI unit."""
+    out = {}
+    for c in columns:
+        values = [r[c] for r in rows if r["status"] == "ok"]
+        d = (definitions or {}).get(c) or {"unit": units.get(c, "")}
+        out[c] = display_of(d, values)
+    return out
 
 
 @dataclass(frozen=True)
@@ -91,7 +94,7 @@ class Summary:
 
 
 def summarise(rows: Sequence[dict], variants: Sequence[str], metrics: Sequence[str],
-              units: Mapping[str, str]) -> Summary:
+              units: Mapping[str, str], definitions: Mapping[str, Mapping] | None = None) -> Summary:
     stats, failed, ok = {}, {}, {}
     for v in variants:
         mine = [r for r in rows if r["variant"] == v]
@@ -106,7 +109,7 @@ def summarise(rows: Sequence[dict], variants: Sequence[str], metrics: Sequence[s
             else:
                 stats[v][m] = {**{f"p{p}": float("nan") for p in PERCENTILES}, "mean": float("nan")}
     return Summary(tuple(variants), tuple(metrics), dict(units), stats, failed, ok,
-                   display_units(rows, metrics, units))
+                   display_units(rows, metrics, units, definitions))
 
 
 @dataclass(frozen=True)
@@ -146,34 +149,63 @@ def percent(x: float, signed: bool = False) -> str:
     return f"{100 * x:{sign}.0f} %" if abs(x) >= 0.1 or not signed else f"{100 * x:{sign}.2g} %"
 
 
-def _table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
-    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head), *("| " + " | ".join(r) + " |" for r in rows)]
+@dataclass(frozen=True)
+class Block:
+    """One piece of the summary, for markdown (``summary.md``) and the HTML report alike:
+    a heading (``level`` 2 or 3), a paragraph, or a table of final text cells."""
+
+    kind: str  # "heading", "text" or "table"
+    text: str = ""
+    level: int = 2
+    head: tuple[str, ...] = ()
+    rows: tuple[tuple[str, ...], ...] = ()
+
+
+def _h(text: str, level: int = 2) -> Block:
+    return Block("heading", text, level)
+
+
+def _p(text: str) -> Block:
+    return Block("text", text)
+
+
+def _table(head: Sequence[str], rows: Sequence[Sequence[str]]) -> Block:
+    return Block("table", head=tuple(head), rows=tuple(tuple(r) for r in rows))
+
+
+def _markdown(b: Block) -> list[str]:
+    if b.kind == "heading":
+        return ["#" * b.level + " " + b.text, ""]
+    if b.kind == "text":
+        return [b.text, ""]
+    return ["| " + " | ".join(b.head) + " |", "|" + "---|" * len(b.head),
+            *("| " + " | ".join(r) + " |" for r in b.rows), ""]
 
 
 def _unit_text(unit: str) -> str:
     return f" ({pretty(unit)})" if unit else ""
 
 
-def _percentiles(s: Summary) -> list[str]:
-    lines = ["## Distributions", "",
-             "Over each variant's ok runs; percentiles p5..p95 and the mean, in the unit after the metric.", ""]
+def _percentiles(s: Summary) -> list[Block]:
+    lines = [_h("Distributions"),
+             _p("Over each variant's ok runs; percentiles p5..p95 and the mean, in the unit after the metric.")]
     for m in s.metrics:
         unit, f = s.shown(m)
-        lines += [f"### {m}{_unit_text(unit)}", ""]
+        lines.append(_h(f"{m}{_unit_text(unit)}", 3))
         cells = [[*(f * s.stats[v][m][f"p{p}"] for p in PERCENTILES), f * s.stats[v][m]["mean"]] for v in s.variants]
         flat = fixed([x for row in cells for x in row])
         width = len(PERCENTILES) + 1
         body = [[v, *flat[i * width:(i + 1) * width], str(s.ok[v]), str(s.failed[v])] for i, v in enumerate(s.variants)]
-        lines += [*_table(["variant", *(f"p{p}" for p in PERCENTILES), "mean", "ok", "failed"], body), ""]
+        lines.append(_table(["variant", *(f"p{p}" for p in PERCENTILES), "mean", "ok", "failed"], body))
     return lines
 
 
-def _paired(o: Overview) -> list[str]:
+def _paired(o: Overview) -> list[Block]:
     s = o.summary
-    lines = [f"## Paired differences against {o.baseline}", "",
-             f"Per sample (the same plant for every variant): variant - {o.baseline}. `median rel.`: the median "
+    lines = [_h(f"Paired differences against {o.baseline}"),
+             _p(f"Per sample (the same plant for every variant): variant - {o.baseline}. `median rel.`: the median "
              f"of (|variant| - |{o.baseline}|) / |{o.baseline}| (negative: better than {o.baseline}); `better`: the share of samples where the variant is closer "
-             f"to zero than {o.baseline}.", ""]
+             f"to zero than {o.baseline}.")]
     body = []
     for m in s.metrics:
         unit, f = s.shown(m)
@@ -184,16 +216,16 @@ def _paired(o: Overview) -> list[str]:
         for i, p in enumerate(items):
             body.append([m, pretty(unit), p.variant, *flat[4 * i:4 * i + 4], percent(p.relative, True),
                          percent(p.better), str(len(p.differences))])
-    return [*lines, *_table(["metric", "unit", "variant", "p5", "median", "p95", "mean", "median rel.", "better", "n"],
-                            body), ""]
+    return [*lines, _table(["metric", "unit", "variant", "p5", "median", "p95", "mean", "median rel.", "better", "n"],
+                           body)]
 
 
-def _places(o: Overview) -> list[str]:
+def _places(o: Overview) -> list[Block]:
     k = len(o.summary.variants)
-    lines = ["## Places: win rates and rank frequencies", "",
-             "Per metric, on the samples where every variant ran ok: the share of samples in which each variant "
+    lines = [_h("Places: win rates and rank frequencies"),
+             _p("Per metric, on the samples where every variant ran ok: the share of samples in which each variant "
              "took each place (closer to zero is better; equal values share the better place), its mean place, and "
-             "the most frequent full order with its share.", ""]
+             "the most frequent full order with its share.")]
     body = []
     for m, r in o.rankings.items():
         shares, mean = r.shares(), r.mean_ranks
@@ -202,16 +234,16 @@ def _places(o: Overview) -> list[str]:
             body.append([m if i == 0 else "", v, *(percent(x) for x in shares[i]), f"{mean[v]:.2f}",
                          modal if i == 0 else ""])
     places = [f"{j + 1}{'st' if j == 0 else 'nd' if j == 1 else 'rd' if j == 2 else 'th'}" for j in range(k)]
-    return [*lines, *_table(["metric", "variant", *places, "mean place", "modal order (share)"], body), ""]
+    return [*lines, _table(["metric", "variant", *places, "mean place", "modal order (share)"], body)]
 
 
-def _sensitivity(o: Overview) -> list[str]:
+def _sensitivity(o: Overview) -> list[Block]:
     variants = o.summary.variants
     threshold = o.sensitivity[0].threshold if o.sensitivity else math.nan
-    lines = ["## Sensitivity: rank correlations of the sampled parameters", "",
-             f"Spearman's rho / PRCC (partial rank correlation) per variant over its ok runs; parameters by "
+    lines = [_h("Sensitivity: rank correlations of the sampled parameters"),
+             _p(f"Spearman's rho / PRCC (partial rank correlation) per variant over its ok runs; parameters by "
              f"decreasing |rho|; `n.s.`: not significant (p >= {threshold:.2g}, 0.05 over the "
-             f"{len(o.parameters)} parameters) at this sample size.", ""]
+             f"{len(o.parameters)} parameters) at this sample size.")]
     by = {(s.metric, s.variant, s.parameter): s for s in o.sensitivity}
     for m in o.summary.metrics:
         body = []
@@ -225,15 +257,22 @@ def _sensitivity(o: Overview) -> list[str]:
                     pr = f"{s.prcc:+.2f}" if math.isfinite(s.prcc) else "-"
                     cells.append(f"{s.spearman:+.2f} / {pr}{'' if s.significant else ' n.s.'}")
             body.append([p, *cells])
-        lines += [f"### {m}", "", *_table(["parameter", *variants], body), ""]
+        lines += [_h(m, 3), _table(["parameter", *variants], body)]
     return lines
+
+
+def summary_blocks(o: Overview) -> list[Block]:
+    """Every table of the overview, in order (``summary.md`` and the sweep's report.html)."""
+    s = o.summary
+    runs = ", ".join(f"{v}: {s.ok[v]} ok, {s.failed[v]} failed" for v in s.variants)
+    return [_p(f"Runs: {runs}."), *_places(o), *_paired(o), *_sensitivity(o), *_percentiles(s)]
 
 
 def format_markdown(o: Overview) -> str:
     """``summary.md``: every table of the overview."""
-    s = o.summary
-    runs = ", ".join(f"{v}: {s.ok[v]} ok, {s.failed[v]} failed" for v in s.variants)
-    lines = [f"# {o.title}", "", f"Runs: {runs}.", "", *_percentiles(s), *_paired(o), *_places(o), *_sensitivity(o)]
+    lines = [f"# {o.title}", ""]
+    for b in summary_blocks(o):
+        lines += _markdown(b)
     if o.notes:
         lines += ["## Notes", "", *o.notes, ""]
     return "\n".join(lines)
