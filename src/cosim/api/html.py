@@ -13,6 +13,8 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
+from cosim.report.table import table_cells
+
 __all__ = ["results_html", "variant_html"]
 
 _STYLE = "border-collapse:collapse;font-size:90%"  # inline: a notebook may strip <style>
@@ -52,10 +54,18 @@ def results_html(results) -> str:
              + "; ".join(f"{escape(v.name)}: {escape(v.engine)}, {_status(v)}" for v in variants) + "</p>")
     head = ["", *map(escape, names)]
     metric_names = list(dict.fromkeys(m for v in variants for m in v.metrics))
-    units = variants[0].metric_units if variants else {}
-    metrics = _table(["metric", "unit", *head[1:]],
-                     ([escape(m), escape(units.get(m, "")), *(_number(v.metrics.get(m, "")) for v in variants)]
-                      for m in metric_names)) if metric_names else "<p>no metrics</p>"
+    document = getattr(results, "metrics_document", None) or {}
+    if metric_names and document.get("metrics"):  # the terminal's cells: engineering units, one format a row
+        cells = table_cells(document)
+        metrics = _table(list(map(escape, cells.header)), ([escape(c) for c in r] for r in cells.rows if r))
+        metrics += "".join(f"<p>{escape(n)}</p>" for n in cells.notes)
+    elif metric_names:
+        units = variants[0].metric_units if variants else {}
+        metrics = _table(["metric", "unit", *head[1:]],
+                         ([escape(m), escape(units.get(m, "")), *(_number(v.metrics.get(m, "")) for v in variants)]
+                          for m in metric_names))
+    else:
+        metrics = "<p>no metrics</p>"
     signal_names = list(dict.fromkeys(s for v in variants for s in v.signals))
     signal_units = {s: u for v in variants for s, u in v.units.items()}
     signals = _table(["signal", "unit", *(f"{n} (final)" for n in head[1:])],

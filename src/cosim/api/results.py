@@ -144,6 +144,7 @@ class Results(_Compared, Mapping[str, VariantResult]):
     overrides: Mapping[str, Any]
     variants: Mapping[str, VariantResult]
     not_run: tuple[str, ...] = ()
+    metrics_document: Mapping[str, Any] = field(default_factory=dict, compare=False)  # metrics.json: the table
 
     def __getitem__(self, name: str) -> VariantResult:
         try:
@@ -211,4 +212,4 @@ def results_from_documents(run: Mapping[str, Any], metrics: Mapping[str, Any],
         start_time=float(run.get("start_time", 0.0)), stop_time=float(run["stop_time"]),
         step_size=float(run["step_size"]), algorithm=run.get("algorithm", ""),
         engine=run.get("engine", ""), overrides=dict(run.get("overrides", {})),
-        variants=variants, not_run=tuple(run.get("not_run", ())))
+        variants=variants, not_run=tuple(run.get("not_run", ())), metrics_document=metrics)
