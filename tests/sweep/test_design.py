@@ -65,7 +65,8 @@ def test_unknown_variant_and_unrecorded_band_signal(tmp_path):
                                          "  parameters: {plant.m1: {relative: 0.1}}\n")
     with pytest.raises(ScenarioError, match=r"sweep.variants: no variant 'lqr'; variants: cmac_sd"):
         design(*load_sweep(path))
-    path = scenario_with_sweep(tmp_path, "sweep:\n  samples: 2\n  parameters: {plant.m1: {relative: 0.1}}\n"
+    path = scenario_with_sweep(tmp_path, "record: [plant.q1, plant.q2]\n"  # a record list leaves plant.q3 out
+                                         "sweep:\n  samples: 2\n  parameters: {plant.m1: {relative: 0.1}}\n"
                                          "  bands: {q3: abs(plant.q3)}\n")
     with pytest.raises(ScenarioError, match=r"sweep.bands.q3: signal plant.q3 is not recorded"):
         design(*load_sweep(path))

@@ -39,8 +39,8 @@ def test_the_baseline_must_be_one_of_the_sweeps_variants(tmp_path):
 
 
 def test_bad_figure_formats_and_dpi_are_refused_on_the_command_line(tmp_path, capsys):
-    for bad in (["--figure-format", "png,gif"], ["--dpi", "0"]):
+    for bad, message in ((["--figure-format", "png,gif"], "--figure-format: 'gif' is not one of png, svg, pdf"),
+                         (["--dpi", "0"], "--dpi: expected a positive number of dots per inch (< 10000), got '0'")):
         with pytest.raises(SystemExit):
             main(["sweep", str(tmp_path / "x.yaml"), *bad])
-        err = capsys.readouterr().err
-        assert "'png,gif'" in err or "dots per inch (< 10000), got '0'" in err
+        assert message in capsys.readouterr().err  # the same words as cosim run's

@@ -21,7 +21,7 @@ import argparse
 import json
 from pathlib import Path
 
-from cosim.assignments import option_assignments, parse_assignments, parse_number, split_assignment
+from cosim.assignments import option_assignments, parse_assignments, parse_number
 from cosim.errors import CosimError
 
 __all__ = ["register", "LinearizeArgumentError"]

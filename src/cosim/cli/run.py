@@ -12,7 +12,6 @@ recorded; every failure is reported as one line and the exit status is 1.
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 
 import sys
@@ -21,6 +20,7 @@ import time
 from pathlib import Path
 
 from cosim.cli import one_line
+from cosim.cli.figure_options import add_figure_options
 from cosim.errors import CosimError
 from cosim.master import ALGORITHMS
 from cosim.master.engines.registry import ENGINE_NAMES
@@ -28,7 +28,7 @@ from cosim.scenario.overrides import RunOptions, apply_options
 from cosim.scenario import BACKENDS, Scenario, run_scenario
 from cosim.scenario.execute import Interrupted
 from cosim.report import format_table, scenario_title, write_results
-from cosim.report.figure_render import DEFAULT_DPI, FigureFormatError, parse_formats
+from cosim.report.figure_render import DEFAULT_DPI
 from cosim.ssp.systems import load_system
 
 __all__ = ["register", "ProgressBar", "RunOptionError", "apply_overrides", "run_options"]
@@ -123,23 +123,6 @@ def _run(args) -> int:
     return 1 if failed else 0
 
 
-def _formats(text: str) -> tuple[str, ...]:
-    try:
-        return parse_formats(text)
-    except FigureFormatError as exc:
-        raise argparse.ArgumentTypeError(str(exc).partition(": ")[2]) from None
-
-
-def _dpi(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not (value > 0 and value < 10000):
-        raise argparse.ArgumentTypeError(f"expected a positive number of dots per inch (< 10000), got {text!r}")
-    return value
-
-
 def register(subparsers) -> None:
     p = subparsers.add_parser(
         "run", help="run a scenario file: every variant, results folder, table",
@@ -160,9 +143,6 @@ def register(subparsers) -> None:
     p.add_argument("--step-size", type=float, metavar="H",
                    help="override step_size (s; a whole number of steps to stop_time, as in the file)")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
-    p.add_argument("--figure-format", type=_formats, default=("png",), metavar="png,svg,pdf",
-                   help="figure file formats, comma-separated (default png)")
-    p.add_argument("--dpi", type=_dpi, default=DEFAULT_DPI, metavar="N",
-                   help=f"figure resolution in dots per inch (default {DEFAULT_DPI})")
+    add_figure_options(p, DEFAULT_DPI)
     p.add_argument("--quiet", action="store_true", help="no progress bar and no table")
     p.set_defaults(func=_run)

@@ -19,6 +19,8 @@ import sys
 import time
 from pathlib import Path
 
+from cosim.cli.figure_options import add_figure_options
+
 DEFAULT_WORKERS = 2  # as cosim.sweep.execute.DEFAULT_WORKERS (checked by a test); kept here
 # so that building the command line does not import Dask and scipy (0.3 s for every command)
 
@@ -63,30 +65,6 @@ def _positive(text: str) -> int:
     return n
 
 
-def _formats(text: str) -> tuple[str, ...]:
-    import argparse
-
-    from cosim.sweep.figures import FORMATS
-
-    got = tuple(dict.fromkeys(f.strip().lower() for f in text.split(",") if f.strip()))
-    bad = [f for f in got if f not in FORMATS]
-    if bad or not got:
-        raise argparse.ArgumentTypeError(f"expected formats from {', '.join(FORMATS)} separated by commas, got {text!r}")
-    return got
-
-
-def _dpi(text: str) -> float:
-    import argparse
-
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not 0 < value < 10000:
-        raise argparse.ArgumentTypeError(f"expected a positive number of dots per inch (< 10000), got {text!r}")
-    return value
-
-
 def _sweep(args) -> int:
     from cosim.sweep import load_sweep, run_sweep, short_summary, write_report
 
@@ -126,8 +104,6 @@ def register(subparsers) -> None:
                    help=f"local worker processes (default {DEFAULT_WORKERS}; ignored with --scheduler)")
     p.add_argument("--batch", type=_positive, metavar="N", help="runs per task (default 25 fused, 2 otherwise)")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
-    p.add_argument("--figure-format", type=_formats, default=("png",), metavar="png,svg,pdf",
-                   help="figure file formats, comma-separated (default png)")
-    p.add_argument("--dpi", type=_dpi, metavar="N", help="figure resolution in dots per inch (default 90)")
+    add_figure_options(p, None)
     p.add_argument("--quiet", action="store_true", help="no progress bar and no table")
     p.set_defaults(func=_sweep)

@@ -24,11 +24,12 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from cosim.report.figure_render import FORMATS
 from cosim.units import pretty
 
 __all__ = ["FORMATS", "colours", "scaled", "overview_figure", "band_figure", "sensitive_figure", "save"]
 
-FORMATS = ("png", "svg", "pdf")
+# the formats cosim run draws, the same option (cosim.cli.figure_options)
 _META = {"png": {"Software": "cosim"}, "svg": {"Creator": "cosim"}, "pdf": {"Creator": "cosim"}}
 _PALETTE = ("#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf",
             "#7f7f7f", "#bcbd22")  # tab10, reordered so the first four differ most
