@@ -216,3 +216,12 @@ def test_ctrl_c_is_one_line_with_the_runs_saved_and_a_rerun_resumes(tmp_path):
     assert (again.skipped, again.executed) == (saved, 60 - saved)
     rows = _table(out).to_pylist()
     assert len(rows) == 60 and {r["status"] for r in rows} == {"ok"}
+
+
+def test_a_metric_unit_of_another_dimension_is_refused_before_any_run(tmp_path):
+    path = scenario_with_sweep(tmp_path)
+    path.write_text(path.read_text().replace("unit: mrad^2}", "unit: mm}", 1))
+    scenario, spec = load_sweep(path)
+    with pytest.raises(ValueError, match=r"tiny.yaml:\d+: metrics.mse_A.unit: .*'mm'"):
+        run_sweep(scenario, spec, tmp_path / "out")
+    assert not (tmp_path / "out" / "runs.parquet").exists()  # nothing ran, nothing written

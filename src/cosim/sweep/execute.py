@@ -30,10 +30,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Sequence
 
+from cosim.scenario.metrics_section import check_metric_units
 from cosim.scenario.schema import Scenario
 from cosim.sweep.design import Run, design, sweep_variants
 from cosim.sweep.results import LOST, ResultsStore
 from cosim.sweep.spec import SweepSpec
+from cosim.sweep.summary import signal_units
 from cosim.sweep.tasks import FAILED, RunResult, run_task, uses_fused
 
 __all__ = ["SweepRun", "SweepInterrupted", "run_sweep", "tasks_of", "metric_names", "DEFAULT_WORKERS"]
@@ -111,6 +113,7 @@ def run_sweep(scenario: Scenario, spec: SweepSpec, out: Path, *, scheduler: str 
     t0 = time.perf_counter()
     runs = tuple(design(scenario, spec))
     variants = sweep_variants(scenario, spec)
+    check_metric_units(scenario.metrics, signal_units(scenario))  # the report's units, refused before any run
     store = ResultsStore(out, [p.name for p in spec.parameters], metric_names(scenario),
                          [b.name for b in spec.bands], variants)
     done = store.done()
