@@ -101,6 +101,12 @@ figures:
     panels:
       - {signals: [reference.q1_ref - plant.q1], baseline: pd, unit: mrad, ylabel: "A: e - e_PD (mrad)"}
       - {signals: [reference.q2_ref - plant.q2], baseline: pd, unit: mrad, ylabel: "B: e - e_PD (mrad)"}
+  cmac_sd_minus_pd:
+    title: "CMAC with signed distance minus PD (urad): what its learning adds in 10 s"
+    variants: [cmac_sd, pd]
+    panels:
+      - {signals: [reference.q1_ref - plant.q1], baseline: pd, unit: urad, ylabel: "A: e - e_PD (urad)"}
+      - {signals: [reference.q2_ref - plant.q2], baseline: pd, unit: urad, ylabel: "B: e - e_PD (urad)"}
   torques:
     title: control torque, one column per controller, limits +-tau_max
     layout: columns
