@@ -62,6 +62,9 @@ Plot.prototype.buildLegend=function(){var self=this;this.legend.textContent="";
   self.legend.appendChild(s);});};
 Plot.prototype.draw=function(){var self=this,spec=this.spec;this.grid.textContent="";
  var total=this.grid.clientWidth||900,sum=spec.widths.reduce(function(a,b){return a+b;},0);
+ this.sharedY={};spec.axes.forEach(function(ax,k){if(!ax.sharey||self.views[k])return;
+  var xr=(spec.shared_x&&!ax.equal&&self.sharedX)?self.sharedX:(ax.xlim||null),d=dataRange(ax,self.hidden,xr),c=self.sharedY[ax.sharey];
+  self.sharedY[ax.sharey]=c?[Math.min(c[0],d[2]),Math.max(c[1],d[3])]:[d[2],d[3]];});
  spec.axes.forEach(function(ax,k){self.drawAxes(ax,k,Math.max(200,Math.floor(total*spec.widths[k%spec.cols]/sum)-4));});};
 Plot.prototype.drawAxes=function(ax,k,W){var self=this;
  if(ax.equal)W=Math.min(W,560);var H=ax.equal?W-40:(this.spec.cols>1?240:220);
@@ -69,6 +72,7 @@ Plot.prototype.drawAxes=function(ax,k,W){var self=this;
  this.grid.appendChild(svg);
  var xr=this.views[k]?null:(this.spec.shared_x&&!ax.equal&&this.sharedX)?this.sharedX:(ax.xlim||null);
  var r=this.views[k]||dataRange(ax,this.hidden,xr);if(!this.views[k]&&xr){r[0]=xr[0];r[1]=xr[1];}
+ if(!this.views[k]&&ax.sharey&&this.sharedY[ax.sharey]){r[2]=this.sharedY[ax.sharey][0];r[3]=this.sharedY[ax.sharey][1];}
  var pw=W-M.l-M.r,ph=H-M.t-M.b;
  if(ax.equal&&!this.views[k]){var sx=(r[1]-r[0])/pw,sy=(r[3]-r[2])/ph,s=Math.max(sx,sy),cx=(r[0]+r[1])/2,cy=(r[2]+r[3])/2;
   r=[cx-s*pw/2,cx+s*pw/2,cy-s*ph/2,cy+s*ph/2];}

@@ -84,7 +84,8 @@ def plot_json(plot) -> dict:
                          "ylabel": str(a.ylabel or ""), "traces": [_trace(t) for t in a.traces],
                          "lines": [d for d in (_line(x) for x in getattr(a, "lines", ())) if d],
                          "xlim": None if xlim is None else [float(xlim[0]), float(xlim[1])],
-                         "equal": bool(getattr(a, "equal_aspect", False))})
+                         "equal": bool(getattr(a, "equal_aspect", False)),
+                         "sharey": str(getattr(a, "sharey", "") or "")})
     real = [a for a in axes if a["traces"] or a["lines"]]
     # zooming time in one panel zooms its neighbours when they all share the same x axis
     # (axes above the bottom row often leave the x label out: an empty one does not count)
