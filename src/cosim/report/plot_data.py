@@ -72,7 +72,7 @@ class Line:
 
     value: float
     label: str
-    axis: str  # x | y
+    axis: str = "x"  # x (an event) | y (a limit)
 
 
 @dataclass(frozen=True, eq=False)

@@ -34,7 +34,7 @@ import yaml
 
 from cosim.scenario.located import NodeReader
 from cosim.scenario.schema import LAYOUTS, LINE_STYLES, FigureSpec, PanelSpec, TraceStyle, XYSpec, parse_endpoint
-from cosim.signals.expressions import ExpressionError, parse_expression
+from cosim.scenario.metrics_section import parse_expression_node as _expression
 from cosim.units import UnitError, dimension
 
 __all__ = ["parse_figures", "FIGURE_KEYS", "PANEL_KEYS", "XY_KEYS", "STYLE_KEYS"]
@@ -43,20 +43,6 @@ FIGURE_KEYS = ("title", "panels", "xy", "layout", "zoom", "events", "styles", "v
 PANEL_KEYS = ("signals", "reference", "ylabel", "title", "unit", "scale", "baseline", "limits", "optional")
 XY_KEYS = ("x", "y", "x_ref", "y_ref", "scale", "xlabel", "ylabel", "unit")
 STYLE_KEYS = ("order", "alpha", "width", "style")
-
-
-def _expression(r: NodeReader, node: yaml.Node, key: str):
-    text = r.value(node) if isinstance(node, yaml.ScalarNode) else None
-    if isinstance(text, (int, float)) and not isinstance(text, bool):
-        text = repr(text)
-    if not isinstance(text, str):
-        r.problem(node, key, f"expected a signal expression, got {r.kind(node)}")
-        return None
-    try:
-        return parse_expression(text)
-    except ExpressionError as exc:
-        r.problem(node, key, str(exc))
-        return None
 
 
 def _expressions(r: NodeReader, node: yaml.Node, key: str) -> tuple:

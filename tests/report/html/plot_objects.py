@@ -1,48 +1,13 @@
-"""Plot objects with exactly the field names of the figure contract
-(``cosim.report.plot_data``), made by hand so the renderer is tested on its own."""
+"""Hand-made plots of the figure contract (``cosim.report.plot_data``'s classes), so the
+renderer is tested apart from what a scenario's figures compute."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
+from cosim.report.plot_data import Axes, Line, Plot, Trace
 
-@dataclass(frozen=True)
-class Trace:
-    label: str
-    x: object
-    y: object
-    style: str = "solid"
-    color: str | None = None
-    width: float = 1.0
-    alpha: float = 1.0
-    order: int = 0
-
-
-@dataclass(frozen=True)
-class Line:
-    value: float
-    label: str
-    axis: str = "x"
-
-
-@dataclass(frozen=True)
-class Axes:
-    title: str
-    xlabel: str
-    ylabel: str
-    traces: tuple
-    lines: tuple = ()
-    xlim: tuple | None = None
-    equal_aspect: bool = False
-
-
-@dataclass(frozen=True)
-class Plot:
-    name: str
-    title: str
-    axes: tuple  # rows of columns of Axes
+__all__ = ["Axes", "Line", "Plot", "Trace", "time_plot", "path_plot"]
 
 
 def time_plot(name: str = "errors", n: int = 10001) -> Plot:
