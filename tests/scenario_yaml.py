@@ -4,7 +4,7 @@ Importable from any test below tests/ (pytest puts this folder on sys.path for t
 root conftest.py).
 """
 
-__all__ = ["short_loop", "tracking_connections", "tracking_metrics", "write_scenario"]
+__all__ = ["tiny_pd_loop", "short_loop", "tracking_connections", "tracking_metrics", "write_scenario"]
 
 _MEASURED = ("q1", "q2", "dq1", "dq2")
 _REFERENCE = ("q1_ref", "q2_ref", "dq1_ref", "dq2_ref", "ddq1_ref", "ddq2_ref")
@@ -78,3 +78,14 @@ connections:
   - disturbance.tau_d1 -> plant.tau_d1
   - disturbance.tau_d2 -> plant.tau_d2
 """ + rest
+
+
+def tiny_pd_loop(variants: str = "  pd: {label: PD}\n") -> str:
+    """A 0.05 s PD tracking loop without disturbance (plant, reference, pd), its
+    ``variants`` (YAML lines under ``variants:``) and joint A's metrics: what the
+    regress command and its report are tried on."""
+    return ("name: tiny\nstop_time: 0.05\nstep_size: 0.001\nbackend: inprocess\ncomponents:\n"
+            "  reference: {component: reference}\n  controller: {component: pd}\n"
+            "  plant: {component: fivebar, inputs: {tau_d1: 0.0, tau_d2: 0.0}}\n"
+            "initial:\n  - reference.q1_ref -> plant.q1_0\nconnections:\n" + tracking_connections()
+            + "variants:\n" + variants + tracking_metrics(joints=("A",), path=False))

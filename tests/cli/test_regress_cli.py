@@ -11,29 +11,16 @@ from cosim.cli import main
 from cosim.sweep import is_sweep_file
 from cosim.regression import DEFAULT_TOLERANCES
 from cosim.scenario import load_scenario
-from scenario_yaml import tracking_connections, tracking_metrics, write_scenario
+from scenario_yaml import tiny_pd_loop, write_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 
-TINY = """\
-name: tiny
-stop_time: 0.05
-step_size: 0.001
-backend: inprocess
-components:
-  reference: {component: reference}
-  controller: {component: pd}
-  plant: {component: fivebar, inputs: {tau_d1: 0.0, tau_d2: 0.0}}
-initial:
-  - reference.q1_ref -> plant.q1_0
-connections:
-""" + tracking_connections() + """\
-variants:
+TINY = tiny_pd_loop("""\
   pd: {label: PD}
   pd_soft:
     label: soft PD
     components: {controller: {component: pd, parameters: {Kp: 20}}}
-""" + tracking_metrics(joints=("A",), path=False)
+""")
 
 
 def _setup(tmp_path):

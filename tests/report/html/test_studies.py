@@ -11,24 +11,9 @@ from cosim.cli import main
 from cosim.report.html.studies import write_fit_report, write_tune_report
 
 from browser import open_report, require_browser
-from scenario_yaml import tracking_connections, tracking_metrics, write_scenario
+from scenario_yaml import tiny_pd_loop, write_scenario
 
-TINY = """\
-name: tiny
-stop_time: 0.05
-step_size: 0.001
-backend: inprocess
-components:
-  reference: {component: reference}
-  controller: {component: pd}
-  plant: {component: fivebar, inputs: {tau_d1: 0.0, tau_d2: 0.0}}
-initial:
-  - reference.q1_ref -> plant.q1_0
-connections:
-""" + tracking_connections() + """\
-variants:
-  pd: {label: PD}
-""" + tracking_metrics(joints=("A",), path=False)
+TINY = tiny_pd_loop()
 
 
 def test_regress_report_follows_the_verdict(tmp_path):
