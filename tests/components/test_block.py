@@ -85,7 +85,7 @@ def test_unit_options_set_signals_and_derive_parameters(name, options, expected)
     ("state_space", {"input_unit": ["V", "A"]}, "component 'state_space': option 'input_unit' has 2 units for 1"),
     ("pid", {"input_unit": "rad/s/s"}, "component 'pid': option 'input_unit': unit 'rad/s/s' is not"),
     ("pid", {"output_unit": ["V"]}, "component 'pid': option 'output_unit': a unit must be a string"),
-    ("noise", {"unit": "m^2"}, "component 'noise': option 'unit': unit 'm^2' is not"),
+    ("noise", {"unit": "m-2"}, "component 'noise': option 'unit': unit 'm-2' is not"),  # m^2 is m2
     ("unit_delay", {"channels": 3, "unit": ["V", "A"]},
      "component 'unit_delay': option 'unit' has 2 units for 3 channels"),
     ("zero_order_hold", {"unit": "N m"}, "component 'zero_order_hold': option 'unit': unit 'N m'"),
