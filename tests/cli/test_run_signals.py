@@ -1,9 +1,15 @@
 """`cosim run` interrupted: SIGKILL at any moment leaves the previous complete results
 folder or the new complete one; Ctrl-C (SIGINT) keeps every finished variant and says
-which were not run."""
+which were not run, and a Ctrl-C during the write lets it finish (exit 130).
 
+The write is stopped deterministically at each of its file-system operations by the test
+hook of :mod:`cosim.report.atomic` (:func:`arm_test_signal`), in a forked child that
+runs the command line, with the atomic exchange and with the two-rename fallback."""
+
+import itertools
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -12,7 +18,8 @@ from pathlib import Path
 
 import pytest
 
-from cosim.report.atomic import ResultsFolderError, staging_folder
+from cosim.cli import main
+from cosim.report.atomic import ResultsFolderError, arm_test_signal, recover, staging_folder
 from test_run_cli import SHORT, _scenario
 
 COSIM = [sys.executable, "-c", "import sys; from cosim.cli import main; sys.exit(main(sys.argv[1:]))"]
@@ -90,3 +97,75 @@ def test_a_folder_with_other_files_is_not_replaced(tmp_path):
     dead.mkdir()
     stage = staging_folder(tmp_path / "res")
     assert not dead.exists() and stage.name == f".res.staging-{os.getpid()}"
+
+
+def _fork_cosim(argv, n: int, signame: str, out: Path, err: Path, two_renames: bool) -> int:
+    """``cosim ARGV`` in a forked child that sends itself ``signame`` just before its
+    ``n``-th file-system operation on ``out`` (or its staging/aside siblings); its exit
+    status (minus the signal number when killed)."""
+    pid = os.fork()
+    if pid == 0:  # the child: never returns into pytest
+        code = 70
+        try:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            signal.signal(signal.SIGTERM, signal.SIG_DFL)
+            if two_renames:
+                os.environ["COSIM_TEST_NO_EXCHANGE"] = "1"
+            sys.stderr = open(err, "w", encoding="utf-8")
+            arm_test_signal(n, signame, out)
+            code = main(argv)
+            sys.stderr.flush()
+        finally:
+            os._exit(code)
+    return os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
+
+
+@pytest.mark.parametrize("two_renames", [False, True], ids=["exchange", "two-renames"])
+@pytest.mark.parametrize("signame", ["SIGKILL", "SIGINT"])
+def test_a_signal_at_every_step_of_the_write(tmp_path, signame, two_renames):
+    """SIGKILL before any one file operation of the write leaves exactly the old complete
+    folder or the new one (with two renames the old one may be left aside, and is put
+    back); SIGINT there lets the write finish: exit 130, the new folder, one line."""
+    path = _scenario(tmp_path)
+    out, ref, keep = tmp_path / "out", tmp_path / "ref", tmp_path / "keep"
+    base = ["run", str(path), "--quiet", "--no-figures", "--engine", "fused"]
+    change = ["--set", "disturbance.t_on=0.1"]
+    assert main([*base, "--out", str(out)]) == 0
+    assert main([*base, *change, "--out", str(ref)]) == 0
+    shutil.copytree(out, keep)
+    old, new = _contents(out), _contents(ref)
+    assert old != new
+    files = sorted(p.name for p in ref.iterdir())
+    seen = []
+    for n in itertools.count(1):
+        err = tmp_path / f"err-{n}.txt"
+        code = _fork_cosim([*base, *change, "--out", str(out)], n, signame, out, err, two_renames)
+        if code == 0:  # past the write's last operation: the hook did not fire
+            break
+        assert n < 200, "the hook fires on every operation"
+        if signame == "SIGKILL":
+            assert code == -signal.SIGKILL
+            if not out.exists():  # killed between the two renames: the old folder is aside
+                assert two_renames, f"no results folder after a kill before operation {n}"
+                assert recover(out)
+                seen.append("aside")
+            now = _contents(out)
+            assert now in (old, new), f"a mix after a kill before operation {n}"
+            assert sorted(p.name for p in out.iterdir()) == files
+            json.loads((out / "run.json").read_text())  # whole
+            seen.append("new" if now == new else "old")
+        else:
+            assert code == 130, err.read_text()
+            assert err.read_text().strip().splitlines()[-1] == (
+                f"cosim: interrupted: every variant had finished; kept pd, cmac_sd in {out}/")
+            assert _contents(out) == new and sorted(p.name for p in out.iterdir()) == files
+            seen.append("new")
+        if (out / "pd.csv").read_bytes() == new["pd.csv"]:  # the old folder back for the next point
+            shutil.rmtree(out)
+            shutil.copytree(keep, out)
+    # the kills landed inside the write: before it began, and after the new folder was in
+    assert n > len(files) + 2, n
+    if signame == "SIGKILL":
+        assert "old" in seen and "new" in seen and ("aside" in seen) == two_renames, seen
+    assert _contents(out) == new
+    assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".out.")]  # nothing left beside

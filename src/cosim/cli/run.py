@@ -28,6 +28,7 @@ from cosim.scenario.overrides import RunOptions, apply_options
 from cosim.scenario import BACKENDS, Scenario, run_scenario
 from cosim.scenario.execute import Interrupted
 from cosim.report import format_table, scenario_title, write_results
+from cosim.report.atomic import WriteInterrupted
 from cosim.report.figure_render import DEFAULT_DPI
 from cosim.ssp.systems import load_system
 
@@ -98,16 +99,24 @@ def _run(args) -> int:
     except Interrupted as stop:  # Ctrl-C: keep every variant that finished
         print(file=sys.stderr)
         if stop.runs:
-            write_results(scenario, stop.runs, out, figures=False, not_run=stop.not_run)
+            try:
+                write_results(scenario, stop.runs, out, figures=False, not_run=stop.not_run)
+            except WriteInterrupted:  # a second Ctrl-C: the folder is in all the same
+                pass
         kept = f"kept {', '.join(r.name for r in stop.runs)} in {out}/" if stop.runs else "nothing finished"
         print(f"cosim: interrupted: not run: {', '.join(stop.not_run)}; {kept}", file=sys.stderr)
         return 130
     noted = list(dict.fromkeys(one_line(f"{w.category.__name__}: {w.message}") for w in caught))
     for line in noted:
         print(f"cosim: warning: {line}", file=sys.stderr)
-    doc = write_results(scenario, runs, out, figures=not args.no_figures,
-                        figure_formats=args.figure_format, dpi=args.dpi, warnings=noted,
-                        warn=lambda line: print(one_line(f"cosim: warning: {line}"), file=sys.stderr))
+    try:
+        doc = write_results(scenario, runs, out, figures=not args.no_figures,
+                            figure_formats=args.figure_format, dpi=args.dpi, warnings=noted,
+                            warn=lambda line: print(one_line(f"cosim: warning: {line}"), file=sys.stderr))
+    except WriteInterrupted as stop:  # Ctrl-C while writing: the write was finished first
+        print(f"cosim: interrupted: every variant had finished; kept {', '.join(r.name for r in runs)} "
+              f"in {out}/", file=sys.stderr)
+        return stop.exit_status
     if not quiet:
         print(format_table(doc, scenario_title(scenario)), end="")
         walls = ", ".join(f"{r.name} {r.wall_time:.1f} s" for r in runs)

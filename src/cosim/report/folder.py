@@ -13,7 +13,8 @@
 The CSV and metrics files depend only on the scenario (bit-identical run to run);
 run.json and report.html also hold wall times. The folder is written whole beside ``OUT`` and swapped in
 atomically (:mod:`cosim.report.atomic`): a run killed at any moment leaves the previous
-complete folder or the new one.
+complete folder or the new one. Ctrl-C or SIGTERM during the write is held until the
+folder is in, then raised as :class:`~cosim.report.atomic.WriteInterrupted`.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ import shutil
 from pathlib import Path
 from typing import Callable, Sequence
 
-from cosim.report.atomic import staging_folder, swap_in
+from cosim.report.atomic import deferred_interrupts, staging_folder, swap_in
 from cosim.report.csv import write_csv
 from cosim.report.figures import figure_plots, render_plots
 from cosim.report.html.run_report import write_run_report
@@ -47,8 +48,14 @@ def write_results(scenario, runs: Sequence, out_dir: str | Path, figures: bool =
     interruption left out (listed in run.json); ``figure_formats`` (png, svg, pdf) and
     ``dpi``: the figures'; ``warnings``: lines collected while running (run.json and
     report.html, with a figure these runs cannot give, which is left out and passed to
-    ``warn`` too: the results are never lost to a figure)."""
+    ``warn`` too: the results are never lost to a figure). A SIGINT or SIGTERM meanwhile
+    is raised as :class:`~cosim.report.atomic.WriteInterrupted` once the folder is in."""
     out = Path(out_dir)
+    with deferred_interrupts():  # a Ctrl-C now waits for the folder to be in
+        return _write(scenario, runs, out, figures, not_run, figure_formats, dpi, warnings, warn)
+
+
+def _write(scenario, runs, out: Path, figures, not_run, figure_formats, dpi, warnings, warn) -> dict:
     stage = staging_folder(out)
     try:
         for r in runs:
