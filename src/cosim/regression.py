@@ -36,6 +36,7 @@ from typing import Iterator, Mapping, Sequence
 
 from cosim.errors import CosimError
 from cosim.report import flatten, metrics_document
+from cosim.report.atomic import write_text
 from cosim.signals.reducers import REGISTRY
 
 __all__ = ["DEFAULT_TOLERANCES", "BaselineError", "RegressionResult", "default_baseline_dir", "write_regress_report",
@@ -184,8 +185,7 @@ def write_baseline(path: Path | str, scenario_path: Path | str, tolerances: Mapp
     rel = Path(os.path.relpath(Path(scenario_path).resolve(), path.parent.resolve()))
     plain = {k: dict(v) for k, v in tolerances.items()}
     doc = {"scenario": rel.as_posix(), "tolerances": plain, "metrics": metrics}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
+    write_text(path, json.dumps(doc, indent=2) + "\n")  # whole; a Ctrl-C meanwhile waits for it
 
 
 def check_runs(name: str, runs: Sequence, metrics, baseline: Mapping) -> list[str]:

@@ -33,8 +33,16 @@ def _regress(args) -> int:
 
     failures: list[str] = []
     results = []
-    for bpath, spath in baseline_jobs(args.scenarios, args.baselines):
-        result = check_scenario(bpath, spath, update=args.update)
+    jobs = list(baseline_jobs(args.scenarios, args.baselines))
+    for bpath, spath in jobs:
+        try:
+            result = check_scenario(bpath, spath, update=args.update)
+        except KeyboardInterrupt as stop:  # Ctrl-C: the baselines written so far are whole
+            done = [str(r.baseline) for r in results if r.updated]
+            kept = f"updated {', '.join(done)}" if done else "no baseline updated"
+            left = len(jobs) - len(results)
+            print(one_line(f"cosim: interrupted: {left} scenario(s) not checked; {kept}"), file=sys.stderr)
+            return getattr(stop, "exit_status", 130)
         results.append(result)
         failures += result.problems
         if args.quiet:

@@ -68,6 +68,7 @@ def _positive(text: str) -> int:
 def _sweep(args) -> int:
     from cosim.sweep import load_sweep, run_sweep, short_summary, write_report
 
+    from cosim.report.atomic import WriteInterrupted, deferred_interrupts
     from cosim.sweep.execute import SweepInterrupted
 
     scenario, spec = load_sweep(args.file, args.samples)
@@ -81,8 +82,18 @@ def _sweep(args) -> int:
         print(f"cosim: sweep interrupted: {stop.saved} of {stop.total} runs saved in {stop.folder}/; "
               f"rerun the same command to resume", file=sys.stderr)
         return 130
-    report = write_report(scenario, spec, result, out, figures=not args.no_figures,
-                          formats=args.figure_format, dpi=args.dpi)
+    except WriteInterrupted as stop:  # during the last flush: the tables are whole
+        print(f"cosim: sweep interrupted: every run had finished; saved in {out}/; "
+              f"rerun the same command for the report", file=sys.stderr)
+        return stop.exit_status
+    try:
+        with deferred_interrupts():  # Ctrl-C waits for the summary, figures and report
+            report = write_report(scenario, spec, result, out, figures=not args.no_figures,
+                                  formats=args.figure_format, dpi=args.dpi)
+    except WriteInterrupted as stop:
+        print(f"cosim: sweep interrupted: every run had finished; kept the runs and the report in {out}/",
+              file=sys.stderr)
+        return stop.exit_status
     failed = sum(report.summary.failed.values())
     if not args.quiet:
         note = f"{result.executed} runs now, {result.skipped} found done, wall time {result.wall_time:.1f} s"

@@ -23,6 +23,7 @@ import json
 import sys
 from pathlib import Path
 
+from cosim.report.atomic import deferred_interrupts, write_text
 from cosim.report.html.studies import write_tune_report
 from cosim.ssp.systems import load_system
 from cosim.tune.spec import write_parameter_file
@@ -31,9 +32,8 @@ __all__ = ["register", "write_parameter_file"]
 
 
 def _tune(args) -> int:
-    from cosim.tune.optimise import derivative_free, tune
     from cosim.scenario.tune_section import check_tune_bounds
-    from cosim.tune.problem import TuneError, tune_problem
+    from cosim.tune.problem import TuneError
 
     scenario = load_system(args.scenario)
     if scenario.tune is None:
@@ -48,7 +48,26 @@ def _tune(args) -> int:
     out = Path(args.out) if args.out else Path("results") / f"{scenario.name}-tune"
     for v in variants:  # every variant's bounds before the first is tuned
         check_tune_bounds(scenario, v)
-    documents = []
+    documents: list = []
+    try:
+        _tune_each(scenario, variants, out, args, documents)
+    except KeyboardInterrupt as stop:  # Ctrl-C: the variants tuned so far are written whole
+        done = [d["variant"] for d in documents]
+        kept = f"kept {', '.join(done)} in {out}/" if done else "nothing finished"
+        print(f"cosim: interrupted: not tuned: {', '.join(v for v in variants if v not in done)}; {kept}",
+              file=sys.stderr)
+        return getattr(stop, "exit_status", 130)
+    if not args.quiet:
+        print(f"parameter files in {out}/")
+    return 0
+
+
+def _tune_each(scenario, variants, out: Path, args, documents: list) -> None:
+    """Tune and write each variant in turn (its files and the report under
+    :func:`~cosim.report.atomic.deferred_interrupts`); ``documents`` gets each result."""
+    from cosim.tune.optimise import derivative_free, tune
+    from cosim.tune.problem import tune_problem
+
     for v in variants:
         problem = tune_problem(scenario, v, args.stop_time)
         result = tune(problem, args.starts, args.evaluations, None if args.quiet else _progress)
@@ -59,11 +78,12 @@ def _tune(args) -> int:
                                                      args.derivative_free)
         comment = (f"cosim tune {scenario.path} --variant {v}: objective {result.objective_initial:.6g} -> "
                    f"{result.objective_final:.6g} in {result.evaluations} evaluations")
-        write_parameter_file(out / f"{v}.yaml", result.parameters, comment)
         path = Path(args.json) if args.json else out / f"{v}.json"
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(doc, indent=2) + "\n", encoding="utf-8")
-        documents.append(doc)
+        with deferred_interrupts():  # a Ctrl-C meanwhile waits for this variant's files and the report
+            write_parameter_file(out / f"{v}.yaml", result.parameters, comment)
+            write_text(path, json.dumps(doc, indent=2) + "\n")
+            documents.append(doc)
+            write_tune_report(out / "report.html", scenario.path, documents, f"{scenario.name}: tuning")
         if not args.quiet:
             values = ", ".join(f"{k} = {x:.6g}" for k, x in result.parameters.items())
             print(f"{v}: objective {result.objective_initial:.6g} -> {result.objective_final:.6g} "
@@ -81,10 +101,6 @@ def _tune(args) -> int:
                 reached = (f"reached it after {d['reached_after']} evaluations" if d["reached_after"]
                            else f"did not reach it in {d['evaluations']} (best {d['best']:.6g})")
                 print(f"  {d['method']} (no gradients): {reached}", file=sys.stdout)
-    write_tune_report(out / "report.html", scenario.path, documents, f"{scenario.name}: tuning")
-    if not args.quiet:
-        print(f"parameter files in {out}/")
-    return 0
 
 
 def _progress(line: str) -> None:

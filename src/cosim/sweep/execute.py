@@ -158,7 +158,10 @@ def run_sweep(scenario: Scenario, spec: SweepSpec, out: Path, *, scheduler: str 
     except KeyboardInterrupt:
         interrupted = True
     finally:
-        store.flush()
+        try:
+            store.flush()  # whole even if a Ctrl-C comes now (it is raised after the files)
+        except KeyboardInterrupt:
+            interrupted = True
         _close(client, cluster, quiet=interrupted)
     if interrupted:
         raise SweepInterrupted(len(store.done() & {r.run_id for r in runs}), len(runs), store.folder)

@@ -9,7 +9,8 @@
 :meth:`ResultsStore.flush` writes each file to a temporary name in the same folder and
 renames it over the old one (``os.replace``, atomic on POSIX), bands first: a kill at
 any moment leaves the previous or the new whole file, and every run in ``runs.parquet``
-has its bands (failed runs have none). Rows are sorted by variant and sample, so the
+has its bands (failed runs have none). Ctrl-C during a flush waits for both files
+(:func:`~cosim.report.atomic.deferred_interrupts`). Rows are sorted by variant and sample, so the
 bytes of the table do not depend on the order in which results arrived.
 
 A run that was lost with its worker (message starting with :data:`LOST`) is not
@@ -28,6 +29,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from cosim.errors import CosimError
+from cosim.report.atomic import deferred_interrupts
 from cosim.sweep.design import Run
 from cosim.sweep.tasks import RunResult
 
@@ -102,9 +104,10 @@ class ResultsStore:
         rows = self._sorted()
         bands = [self.band_rows[r["run_id"]] for r in rows if r["run_id"] in self.band_rows]
         band_schema = pa.schema([("run_id", pa.string())] + [(b, pa.list_(pa.float32())) for b in self.bands])
-        _write_atomic(pa.Table.from_pylist(bands, schema=band_schema), self.folder / BANDS_FILE)
-        _write_atomic(pa.Table.from_pylist(rows, schema=self._schema()), self.folder / RUNS_FILE)
-        self._dirty = False
+        with deferred_interrupts():  # a Ctrl-C meanwhile waits for both files
+            _write_atomic(pa.Table.from_pylist(bands, schema=band_schema), self.folder / BANDS_FILE)
+            _write_atomic(pa.Table.from_pylist(rows, schema=self._schema()), self.folder / RUNS_FILE)
+            self._dirty = False
 
     def _schema(self) -> pa.Schema:
         types = {"run_id": pa.string(), "variant": pa.string(), "sample": pa.int64(),
