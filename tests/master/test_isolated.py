@@ -108,6 +108,33 @@ def test_isolation_refuses_what_it_cannot_be(tmp_path, fault_fmu):
     with pytest.raises(ScenarioError, match=r"bad.yaml:\d+: components.fault.isolate.timeout: must be positive"):
         load_scenario(tmp_path / "bad.yaml")
 
+    for bad, msg in (("{startup_timeout: 0}", "isolate.startup_timeout: must be positive"),
+                     ("{timeout: 1, startup: 5}", r"isolate.startup: unknown key .startup.; allowed: timeout, startup_timeout")):
+        (tmp_path / "bad.yaml").write_text(text.replace("isolate: {timeout: -1}", "isolate: " + bad))
+        with pytest.raises(ScenarioError, match=msg):
+            load_scenario(tmp_path / "bad.yaml")
+
+
+def test_a_slow_start_up_is_not_held_to_the_step_timeout(tmp_path, fault_fmu, monkeypatch):
+    """The child sleeps 2.5 s before loading the FMU (the test hook): with a 1 s step
+    timeout the run still completes, because start-up has its own limit (60 s)."""
+    monkeypatch.setenv("COSIM_TEST_ISOLATED_STARTUP_DELAY", "2.5")
+    scenario = load_scenario(_scenario(tmp_path, fault_fmu, 0, "{timeout: 1}"))
+    assert scenario.units[0].isolate == 1.0 and scenario.units[0].isolate_startup is None
+    (run,) = run_scenario(scenario)
+    assert run.recording.completed and len(run.recording.time) == 21
+
+
+def test_the_start_up_limit_fires_with_its_own_message(tmp_path, fault_fmu, monkeypatch):
+    from cosim.master.units.isolated import IsolatedUnit
+
+    monkeypatch.setenv("COSIM_TEST_ISOLATED_STARTUP_DELAY", "30")
+    scenario = load_scenario(_scenario(tmp_path, fault_fmu, 0, "{timeout: 20, startup_timeout: 1.5}"))
+    assert scenario.units[0].isolate_startup == 1.5
+    with pytest.raises(UnitError, match=r"^fault: no answer within the 1.5 s start-up limit \(__init__\); "
+                                        r"its process was killed$"):
+        IsolatedUnit(fault_fmu, "fault", 20, 1.5)
+
 
 # -- the whole contract through the pipe ---------------------------------------------------
 

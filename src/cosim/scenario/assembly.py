@@ -98,7 +98,9 @@ def _load(unit: UnitDescription) -> Unit:
         if unit.isolated:
             from cosim.master.units.isolated import IsolatedUnit
 
-            return IsolatedUnit(path, unit.name, unit.spec.isolate)
+            from cosim.master.units.isolated import STARTUP_TIMEOUT
+
+            return IsolatedUnit(path, unit.name, unit.spec.isolate, unit.spec.isolate_startup or STARTUP_TIMEOUT)
         from cosim.master.units.fmi import open_fmu
 
         return open_fmu(path, unit.name)

@@ -23,7 +23,8 @@ Format (every key except ``components`` is optional; ``start_time``, ``stop_time
         start: {x: 2.0}             # start value of any variable FMI 2.0 lets an importer
                                     # set (initial exact or approx; inputs)
         backend: inprocess          # per-unit override
-        isolate: {timeout: 10}      # or true: the FMU in a child process (a crash or hang fails the run)
+        isolate: {timeout: 10}      # or true: the FMU in a child process (a crash or hang fails the run);
+                                    # timeout: s a call (60), startup_timeout: s to start and initialise (60)
       other:
         fmu: ../fmus/other.fmu      # any FMI 2.0 or 3.0 CS FMU, relative to this file
         parameters: {mode: drive, label: "left"}   # Enumeration items by name; Strings
@@ -212,7 +213,7 @@ def _unit(r: NodeReader, name: str, knode: yaml.Node, node: yaml.Node, key: str,
             wheres.append(("options", r.where(m["options"][0], f"{key}.options")))
     if "backend" in m and component is not None:
         backend = r.string(m["backend"][1], f"{key}.backend", BACKENDS)
-    isolate = _isolate(r, m["isolate"][1], f"{key}.isolate") if "isolate" in m else None
+    isolate, isolate_startup = _isolate(r, m["isolate"][1], f"{key}.isolate") if "isolate" in m else (None, None)
     if "isolate" in m and isolate is not None and backend == "inprocess":
         r.problem(m["isolate"][0], f"{key}.isolate", "an isolated unit runs as an FMU; drop backend: inprocess")
     params, inputs, start = (_values(r, m[k][1], f"{key}.{k}", wheres) if k in m else () for k in _VALUES)
@@ -220,7 +221,7 @@ def _unit(r: NodeReader, name: str, knode: yaml.Node, node: yaml.Node, key: str,
         return None
     return UnitSpec(
         name, component, fmu, options, params, inputs, backend, r.where(knode, key), tuple(wheres),
-        start=start, isolate=isolate, base=base.resolve() if component is not None and ":" in component else None,
+        start=start, isolate=isolate, isolate_startup=isolate_startup, base=base.resolve() if component is not None and ":" in component else None,
     )
 
 
@@ -234,16 +235,19 @@ def _file_option(component: str | None, key: str, value, base: Path):
     return value
 
 
-def _isolate(r: NodeReader, node: yaml.Node, key: str) -> float | None:
-    """``isolate: true`` (the default timeout), ``false``, or ``{timeout: S}``."""
+def _isolate(r: NodeReader, node: yaml.Node, key: str) -> tuple[float | None, float | None]:
+    """``isolate: true`` (the default limits), ``false``, or ``{timeout: S, startup_timeout:
+    S0}`` (either or both): (timeout per call, start-up limit or None for the default)."""
     from cosim.master.units.isolated import DEFAULT_TIMEOUT
 
     if isinstance(node, yaml.ScalarNode) and isinstance(r.value(node), bool):
-        return DEFAULT_TIMEOUT if r.value(node) else None
-    m = r.mapping(node, key, ("timeout",), ("timeout",))
-    if m is None or "timeout" not in m:
-        return None
-    return r.number(m["timeout"][1], f"{key}.timeout", True)
+        return (DEFAULT_TIMEOUT if r.value(node) else None), None
+    m = r.mapping(node, key, ("timeout", "startup_timeout"))
+    if m is None:
+        return None, None
+    timeout = r.number(m["timeout"][1], f"{key}.timeout", True) if "timeout" in m else DEFAULT_TIMEOUT
+    startup = r.number(m["startup_timeout"][1], f"{key}.startup_timeout", True) if "startup_timeout" in m else None
+    return timeout, startup
 
 
 def _units(r: NodeReader, node: yaml.Node, key: str, base: Path) -> tuple[UnitSpec, ...]:

@@ -73,6 +73,7 @@ class UnitSpec:
     key_where: tuple[tuple[str, Where], ...] = field(default=(), compare=False)
     start: tuple[tuple[str, float | str], ...] = ()
     isolate: float | None = None  # run the FMU in a child process; the timeout per call (s)
+    isolate_startup: float | None = None  # its start-up limit (s; None: the default)
     ssp: Path | None = None  # the SSP archive the FMU was imported from
     base: Path | None = None  # the folder a ``module:function`` is found in (None: the working directory)
 

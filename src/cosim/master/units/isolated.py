@@ -14,24 +14,31 @@ instance lives in the other process).
 Every call is a message over a pipe; one communication step is one round trip (the
 inputs set, the doStep and the outputs read in the child; a value refused on the way
 out is reported by ``pull``, a value refused on the way in by ``step``, its message
-starting with ``inputs:``). Each answer is awaited at most ``timeout`` seconds (starting
-the child and loading the FMU at most :data:`STARTUP_TIMEOUT` s, or ``timeout`` if
-longer: a fresh interpreter imports numpy and fmpy first). When the child dies (a
+starting with ``inputs:``). Each answer is awaited at most ``timeout`` seconds. The
+start-up has its own limit, ``startup_timeout`` (default :data:`STARTUP_TIMEOUT`): starting
+the child (a fresh interpreter imports numpy and fmpy first, slow on a loaded machine),
+loading the FMU and every call until it is initialised, so a short step timeout never
+expires there; its expiry says "start-up limit". When the child dies (a
 segmentation fault, an abort) or does not answer in time (it is then killed), the call
 fails with the Fatal status and a message saying which, so the run stops there with
 what it recorded, naming unit and time like any failed step; the master goes on (other
 variants, sweeps).
 
 The cost is one pipe round trip a step (see ``bench/bench_isolation.py``).
+
+Test hook: ``COSIM_TEST_ISOLATED_STARTUP_DELAY=S`` in the environment makes the child
+sleep S seconds before it loads the FMU (a slow start-up, for the tests).
 """
 
 from __future__ import annotations
 
 import multiprocessing
+import os
 import pickle
 import shutil
 import signal
 import tempfile
+import time
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -42,7 +49,7 @@ from cosim.master.unit import Port, TextPort, Unit, UnitError, UnitVariable, sta
 __all__ = ["IsolatedUnit", "DEFAULT_TIMEOUT", "STARTUP_TIMEOUT"]
 
 DEFAULT_TIMEOUT = 60.0  # s an isolated FMU may take to answer one call
-STARTUP_TIMEOUT = 60.0  # s the child may take to start and load the FMU (at least)
+STARTUP_TIMEOUT = 60.0  # s the child may take to start, load the FMU and initialise it
 _FATAL = 4
 #: the status codes whose names the child reports once (FMI 2.0 has 0..5, FMI 3.0 0..4)
 _CODES = range(0, 8)
@@ -77,6 +84,7 @@ def _serve(conn, path: str, name: str, scratch: str) -> None:
     Everything it extracts goes into ``scratch``, a folder the parent removes, so a
     child that crashes or is killed leaves nothing behind."""
     tempfile.tempdir = scratch
+    time.sleep(float(os.environ.get("COSIM_TEST_ISOLATED_STARTUP_DELAY", 0)))  # the test hook
     from cosim.master.units.fmi import open_fmu
 
     try:
@@ -230,10 +238,13 @@ class IsolatedUnit(Unit):
 
     backend = "fmu"
 
-    def __init__(self, path: str | Path, name: str, timeout: float = DEFAULT_TIMEOUT) -> None:
+    def __init__(self, path: str | Path, name: str, timeout: float = DEFAULT_TIMEOUT,
+                 startup_timeout: float = STARTUP_TIMEOUT) -> None:
         self.name = name
         self.path = Path(path)
         self.timeout = float(timeout)
+        self.startup_timeout = float(startup_timeout)
+        self._starting = True  # until initialised: calls wait up to startup_timeout
         self._message = ""
         ctx = multiprocessing.get_context("spawn")
         self._conn, child = ctx.Pipe()
@@ -241,7 +252,7 @@ class IsolatedUnit(Unit):
         self._proc = ctx.Process(target=_serve, args=(child, str(path), name, self._scratch), daemon=True)
         self._proc.start()
         child.close()
-        got = self._call("__init__", None, startup=True)
+        got = self._call("__init__", None, first=True)
         self._variables: Mapping[str, UnitVariable] = got["variables"]
         self._deps: Mapping[str, tuple[str, ...]] = got["dependencies"]
         self.backend = got["backend"]
@@ -249,7 +260,7 @@ class IsolatedUnit(Unit):
         self._recordable: Mapping[str, str | None] = got["recordable"]
 
     # -- the pipe ----------------------------------------------------------------------
-    def _call(self, method: str, args, failing: bool = False, startup: bool = False):
+    def _call(self, method: str, args, failing: bool = False, first: bool = False):
         """Send one call and wait for its answer; an error raised in the child is raised
         here. A dead or silent child: with ``failing`` the message is kept and None
         returned (the step fails with the Fatal status); otherwise :class:`UnitError`."""
@@ -257,10 +268,11 @@ class IsolatedUnit(Unit):
             if failing:
                 return None
             raise UnitError(f"{self.name}: its process has ended ({self._message})")
+        starting = self._starting
         try:
-            if not startup:
+            if not first:
                 self._conn.send((method, args))
-            ready = self._conn.poll(max(self.timeout, STARTUP_TIMEOUT) if startup else self.timeout)
+            ready = self._conn.poll(self.startup_timeout if starting else self.timeout)
             if ready:
                 status, value = self._conn.recv()
             else:
@@ -270,13 +282,13 @@ class IsolatedUnit(Unit):
         if status == "ok":
             return value
         if status == "error":
-            if startup:
+            if first:
                 self._stop()
             raise value
         if status == "silent":
             what = f"{self._fmi()}DoStep" if method == "exchange" else method
-            self._message = (f"no answer within the {self.timeout:g} s timeout ({what}); "
-                             "its process was killed")
+            limit = f"{self.startup_timeout:g} s start-up limit" if starting else f"{self.timeout:g} s timeout"
+            self._message = f"no answer within the {limit} ({what}); its process was killed"
         else:
             self._proc.join(5)
             self._message = f"the FMU's process died ({_signal_name(self._proc.exitcode)}) during {method}"
@@ -322,6 +334,7 @@ class IsolatedUnit(Unit):
 
     def initialize(self) -> None:
         self._call("initialize", ())
+        self._starting = False  # started: from here on each call has ``timeout``
 
     def read(self, names: Sequence[str]) -> np.ndarray:
         return np.asarray(self._call("read", (list(names),)))
