@@ -1,7 +1,8 @@
 """Shared test configuration: the ``needs_cc`` marker skips where no C compiler exists
-(the same rule as building: :func:`cosim.build.builder.have_c_compiler`); FMUs built by the
-tests go to a temporary folder (``COSIM_FMU_DIR``), never into the checkout's fmus/; the
-catalog's FMUs are compiled once per session (``catalog_fmu``)."""
+(the same rule as building: :func:`cosim.toolchain.have_c_compiler`); with ``CI=true`` a
+missing compiler is an error and a skip is a failure unless tests/ci_skips.py allows it;
+FMUs built by the tests go to a temporary folder (``COSIM_FMU_DIR``), never into the
+checkout's fmus/; the catalog's FMUs are compiled once per session (``catalog_fmu``)."""
 
 import os
 
@@ -16,6 +17,8 @@ settings.register_profile("long", max_examples=1000, deadline=None,
                           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 
+from ci_skips import (pytest_configure, pytest_make_collect_report,  # noqa: F401 (hooks)
+                      pytest_report_header, pytest_runtest_makereport)
 from cosim.toolchain import have_c_compiler
 
 

@@ -16,7 +16,6 @@ OUTPUTS = ["q1", "q2", "q3", "q4", "dq1", "dq2", "x", "y"]
 
 
 def test_libcosim_steps_the_plant_like_fmpy(fivebar_fmu):
-    pytest.importorskip("libcosimpy")
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level

@@ -187,7 +187,6 @@ def jacobi_loop(system, grid, record: tuple[str, ...]) -> np.ndarray:
 
 def run_libcosim(system, record: tuple[str, ...]) -> dict[str, np.ndarray]:
     """The same system through libcosim's fixed-step algorithm; values at t_1..t_N."""
-    pytest.importorskip("libcosimpy")
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level

@@ -111,7 +111,6 @@ def _vrs(path: Path, unit: str) -> dict[str, int]:
 
 
 def test_libcosim_runs_the_export_like_our_jacobi_master(exported, ours):
-    pytest.importorskip("libcosimpy")
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
