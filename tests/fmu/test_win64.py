@@ -10,7 +10,10 @@
   bit; measured: see the assertion).
 
 Skips without x86_64-w64-mingw32-gcc (Debian: gcc-mingw-w64-x86-64) or without wine
-(Debian: wine64), saying which.
+(Debian: wine64), saying which (allowed in CI: tests/ci_skips.py). Wine that is installed
+but cannot run a trivial win64 program here (no usable prefix, no display server it
+insists on...) skips with wine's last line, and fails in CI; once that probe has run, any
+failure of our host or DLL under wine, with or without output, is a failure.
 """
 
 from __future__ import annotations
@@ -49,6 +52,57 @@ def wine() -> str:
         if candidate and Path(candidate).is_file():
             return candidate
     pytest.skip("no wine (Debian package wine64)")
+
+
+@pytest.fixture(scope="module")
+def wine_env(tmp_path_factory) -> tuple[str, dict]:
+    """(wine, environment with a fresh prefix) once wine has run a trivial win64 program:
+    this separates "wine cannot start here" (a skip) from "our DLL failed" (a failure)."""
+    cc_win, wine_exe = mingw(), wine()
+    tmp = tmp_path_factory.mktemp("wine")
+    env = dict(os.environ, WINEPREFIX=str(tmp / "wineprefix"), WINEDEBUG="-all",
+               WINEDLLOVERRIDES="mscoree,mshtml=")  # no Mono/Gecko prompts in a fresh prefix
+    (tmp / "probe.c").write_text('#include <stdio.h>\nint main(void) { puts("wine runs"); return 0; }\n')
+    subprocess.run([cc_win, str(tmp / "probe.c"), "-o", str(tmp / "probe.exe")], check=True)
+    try:
+        proc = subprocess.run([wine_exe, str(tmp / "probe.exe")], capture_output=True, text=True,
+                              env=env, timeout=300)
+    except subprocess.TimeoutExpired:
+        pytest.skip("wine cannot start here: a trivial win64 program did not finish in 300 s")
+    if proc.returncode != 0 or proc.stdout.strip() != "wine runs":
+        last = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+        pytest.skip(f"wine cannot start here: a trivial win64 program exited {proc.returncode}: {last}")
+    return wine_exe, env
+
+
+def run_on_wine(wine_env: tuple[str, dict], args: list[str]) -> str:
+    """stdout of ``args`` run under wine; wine is known to run here (``wine_env``), so a
+    non-zero exit, even without output (a crash, a DLL that does not load), fails."""
+    wine_exe, env = wine_env
+    proc = subprocess.run([wine_exe, *args], capture_output=True, text=True, env=env, timeout=300)
+    if proc.returncode != 0:
+        last = (proc.stderr.strip().splitlines() or ["no output"])[-1]
+        pytest.fail(f"{Path(args[0]).name} failed under wine (exit {proc.returncode}; wine itself runs "
+                    f"here): {last}")
+    return proc.stdout
+
+
+@pytest.fixture(scope="module")
+def hosts(tmp_path_factory) -> tuple[Path, Path]:
+    """fmi2_plan_host.c built natively and with MinGW-w64: (host, host.exe)."""
+    cc_win, cc = mingw(), find_c_compiler()
+    tmp = tmp_path_factory.mktemp("hosts")
+    src = HERE / "fmi2_plan_host.c"
+    native, windows = tmp / "host", tmp / "host.exe"
+    flags = ["-std=c99", "-O2", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror",
+             f"-I{FMI_HEADERS}"]
+    subprocess.run([cc, *flags, str(src), "-o", str(native), "-ldl"], check=True)
+    subprocess.run([cc_win, *flags, str(src), "-o", str(windows)], check=True)
+    return native, windows
+
+
+def _wine_path(path: Path) -> str:
+    return "Z:" + str(path).replace("/", "\\")
 
 
 def fmi_functions() -> set[str]:
@@ -142,16 +196,8 @@ def _values(stdout: str) -> list[list[float]]:
             for line in stdout.splitlines()]
 
 
-def test_wine_runs_the_win64_binaries_like_linux64(both, tmp_path):
-    cc_win, wine_exe, cc = mingw(), wine(), find_c_compiler()
-    src = HERE / "fmi2_plan_host.c"
-    native, windows = tmp_path / "host", tmp_path / "host.exe"
-    flags = ["-std=c99", "-O2", "-ffp-contract=off", "-Wall", "-Wextra", "-Werror",
-             f"-I{FMI_HEADERS}"]
-    subprocess.run([cc, *flags, str(src), "-o", str(native), "-ldl"], check=True)
-    subprocess.run([cc_win, *flags, str(src), "-o", str(windows)], check=True)
-    env = dict(os.environ, WINEPREFIX=str(tmp_path / "wineprefix"), WINEDEBUG="-all",
-               WINEDLLOVERRIDES="mscoree,mshtml=")  # no Mono/Gecko prompts in a fresh prefix
+def test_wine_runs_the_win64_binaries_like_linux64(both, hosts, wine_env):
+    native, windows = hosts
     worst = {}
     for name, (_, folder) in both.items():
         plan = _plan(name, folder)
@@ -159,13 +205,8 @@ def test_wine_runs_the_win64_binaries_like_linux64(both, tmp_path):
         dll = folder / "binaries/win64" / f"{name}.dll"
         linux = subprocess.run([str(native), str(so), *plan], capture_output=True, text=True)
         assert linux.returncode == 0, linux.stderr
-        win = subprocess.run([wine_exe, str(windows), "Z:" + str(dll).replace("/", "\\"), *plan],
-                             capture_output=True, text=True, env=env, timeout=300)
-        if win.returncode != 0 and not win.stdout:
-            pytest.skip(f"wine could not run the host (exit {win.returncode}): "
-                        f"{win.stderr.strip().splitlines()[-1:] or ''}")
-        assert win.returncode == 0, win.stderr
-        a, b = _values(linux.stdout), _values(win.stdout)
+        win = run_on_wine(wine_env, [str(windows), _wine_path(dll), *plan])
+        a, b = _values(linux.stdout), _values(win)
         assert len(a) == len(b) == STEPS
         worst[name] = max(abs(x - y) for ra, rb in zip(a, b) for x, y in zip(ra, rb))
         moved = max(abs(x - y) for x, y in zip(a[0], a[-1]))
@@ -173,3 +214,23 @@ def test_wine_runs_the_win64_binaries_like_linux64(both, tmp_path):
     print(f"wine win64 vs linux64, max |difference| over {STEPS} steps: {worst}")
     # Equal to rounding: the same C and flags; only the C libraries' math functions differ.
     assert worst["fivebar"] <= 1e-12 and worst["cmac_sd"] <= 1e-12, worst
+
+
+BAD_DLLS = {  # what used to read as "wine could not run the host": exit code, no output
+    "crashes": "#include <windows.h>\nBOOL WINAPI DllMain(HINSTANCE h, DWORD why, LPVOID r) {\n"
+               "    (void)h; (void)r;\n    if (why == DLL_PROCESS_ATTACH) *(volatile int *)0 = 1;\n"
+               "    return TRUE;\n}\n",
+    "exports_nothing": "int cosim_not_fmi(void) { return 0; }\n",
+}
+
+
+@pytest.mark.parametrize("kind", sorted(BAD_DLLS))
+def test_a_win64_dll_that_fails_under_wine_is_a_failure_not_a_skip(hosts, wine_env, tmp_path, kind):
+    (tmp_path / "bad.c").write_text(BAD_DLLS[kind])
+    dll = tmp_path / "bad.dll"
+    subprocess.run([mingw(), "-shared", str(tmp_path / "bad.c"), "-o", str(dll)], check=True)
+    # the host exits 2 without output when the DLL does not load or lacks a function:
+    # what the test used to report as "wine could not run the host" and skip
+    with pytest.raises(pytest.fail.Exception, match=r"^host\.exe failed under wine \(exit 2; wine itself "
+                                                    r"runs here\): no output$"):
+        run_on_wine(wine_env, [str(hosts[1]), _wine_path(dll), "guid", str(STEPS), _bits(H)])
