@@ -1,7 +1,7 @@
 """A report opened in a real headless browser (Debian's chromium through Playwright),
 with the network cut: every request other than the report file itself is aborted and
-recorded. Where chromium or Playwright is missing the test is skipped with the reason,
-except in CI (``CI=true``), where that is a failure: CI installs both (.ci/run)."""
+recorded. Where chromium or Playwright is missing the test is skipped with the reason;
+in CI (``CI=true``) tests/ci_skips.py makes that skip a failure: CI installs both (.ci/run)."""
 
 from __future__ import annotations
 
@@ -32,11 +32,8 @@ def missing() -> str | None:
 
 def require_browser() -> None:
     problem = missing()
-    if problem is None:
-        return
-    if os.environ.get("CI") == "true":
-        pytest.fail(f"browser test in CI: {problem}")
-    pytest.skip(problem)
+    if problem is not None:
+        pytest.skip(problem)  # not on tests/ci_skips.py's allow-list: fails in CI
 
 
 @dataclass(frozen=True)
