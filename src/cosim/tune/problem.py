@@ -33,7 +33,14 @@ from cosim.scenario.overrides import RunOptions, apply_options
 from cosim.scenario.schema import Scenario, TuneParameter
 from cosim.scenario.tune_section import bounds_problem, check_tune_bounds, declared_values
 
-__all__ = ["TuneProblem", "TuneError", "tune_problem"]
+__all__ = ["TuneProblem", "TuneError", "tune_problem", "QUICK_COMPILE_STEPS"]
+
+
+#: rollouts of at most this many steps (over the cases) are compiled at -O0: at 400 steps
+#: -O2 took 19-36 s to compile against 2-6 s at -O0, for 15 against 38 ms an evaluation, with
+#: bit-identical results (bench/bench_tune_compile.py); longer tunes are dominated by their
+#: evaluations and keep -O2
+QUICK_COMPILE_STEPS = 2000
 
 
 class TuneError(CosimError, ValueError):
@@ -151,18 +158,24 @@ class TuneProblem:
         name = "tune_gradient" if with_gradient else "tune_forward"
         return ca.Function(name, [z], outs, ["z"], names)
 
+    def optimise(self) -> str:
+        """The compiler's optimisation level: ``-O0`` for rollouts of at most
+        :data:`QUICK_COMPILE_STEPS` steps over the cases (compiling dominates), else ``-O2``."""
+        steps = len(self.fv.system.experiment.times()) * len(self.case_P)
+        return "-O0" if steps <= QUICK_COMPILE_STEPS else "-O2"
+
     def function(self) -> ca.Function:
         """``z -> (J, J per case, g, failed per case, dJ/dz, dg/dz)``, compiled and cached."""
         if self._function is None:
             f = self._graph(True)
-            self._function = compiled_functions(f.name(), [f])[f.name()]
+            self._function = compiled_functions(f.name(), [f], optimise=self.optimise())[f.name()]
         return self._function
 
     def forward(self) -> ca.Function:
         """``z -> (J, J per case, g, failed per case)`` without derivatives."""
         if self._forward is None:
             f = self._graph(False)
-            self._forward = compiled_functions(f.name(), [f])[f.name()]
+            self._forward = compiled_functions(f.name(), [f], optimise=self.optimise())[f.name()]
         return self._forward
 
     def constraint_bounds(self) -> tuple[np.ndarray, np.ndarray]:
