@@ -95,8 +95,11 @@ def _client(scheduler: str | None, workers: int):
     previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
     try:
         with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+            # no dashboard; the scheduler's HTTP server (health checks) on a free port, so
+            # that two sweeps at once do not warn "Port 8787 is already in use"
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                   dashboard_address=None, silence_logs=logging.ERROR)
+                                   dashboard_address=None, silence_logs=logging.ERROR,
+                                   scheduler_kwargs={"dashboard_address": ":0"})
     finally:
         if main:
             signal.signal(signal.SIGINT, previous)
