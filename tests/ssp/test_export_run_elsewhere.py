@@ -48,8 +48,8 @@ def scenario(t_on: float = 4.0):
 @pytest.fixture(scope="module")
 def exported(tmp_path_factory):
     out = tmp_path_factory.mktemp("ssp")
-    return {t_on: export_ssp(scenario(t_on), "cmac_sd", out / f"uncertain_{t_on}.ssp")
-            for t_on in (4.0, 4.0005)}
+    # t_on = 4 s only: the 4.0005 s case is our own run (ours), compared with fmpy's
+    return {4.0: export_ssp(scenario(4.0), "cmac_sd", out / "uncertain.ssp")}
 
 
 @pytest.fixture(scope="module")
