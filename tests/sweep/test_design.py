@@ -2,6 +2,7 @@
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 from cosim.scenario.located import ScenarioError
@@ -117,3 +118,50 @@ def test_distributions_within_their_ranges_and_touching_the_bound_pass(tmp_path)
                                          "    plant.L1: {relative_normal: {sd: 0.3, bounds: 0.9}}\n")
     runs = design(*load_sweep(path))
     assert len(runs) == 4 and all(r.settings()["plant.J1"] >= 0 and r.settings()["plant.L1"] > 0 for r in runs)
+
+
+EVERY_KIND = """
+sweep:
+  variants: [pd]
+  samples: 8
+  seed: 11
+  parameters:
+    plant.m1: {uniform: [0.06, 0.07]}
+    plant.Lm1: {grid: [0.9, 1.1]}
+    plant.J1: {normal: {mean: 8.7e-5, sd: 5e-6, bounds: [8.0e-5, 1.0e-4]}}
+    controller.lambda: {log_uniform: [1, 100]}
+    plant.L1: {relative: 0.01}
+    plant.m2: {relative_normal: {sd: 0.05, bounds: 0.1}}
+"""
+
+
+def test_each_draw_is_its_own_uniform_column_through_its_inverse_cdf(tmp_path):
+    """The draws recomputed here from the documented recipe (numpy's Generator from the
+    seed, one column per random parameter in declaration order, grids excluded) with
+    independent inverse CDFs (scipy.stats for the truncated normals). Drawing every
+    parameter from one column, shifting the columns, or a wrong inverse fails this."""
+    from scipy import stats
+
+    scenario, spec = load_sweep(scenario_with_sweep(tmp_path, EVERY_KIND))
+    runs = design(scenario, spec)
+    assert len(runs) == 2 * 8
+    U = np.random.default_rng(11).random((8, 5))  # m1, J1, lambda, L1, m2
+    trunc = lambda u, mean, sd, lo, hi: stats.truncnorm.ppf(u, (lo - mean) / sd, (hi - mean) / sd,
+                                                             loc=mean, scale=sd)
+    m2 = 0.065  # the plant's default masses and lengths are the relative ones' nominal values
+    want = {
+        "plant.m1": 0.06 + 0.01 * U[:, 0],
+        "plant.J1": trunc(U[:, 1], 8.7e-5, 5e-6, 8.0e-5, 1.0e-4),
+        "controller.lambda": 1.0 * 100.0 ** U[:, 2],
+        "plant.L1": 0.127 * (0.99 + 0.02 * U[:, 3]),
+        "plant.m2": trunc(U[:, 4], m2, 0.05 * m2, 0.9 * m2, 1.1 * m2),
+    }
+    for g, lm1 in enumerate((0.9, 1.1)):  # the same draws at both grid points
+        rows = [r.settings() for r in runs if g * 8 <= r.sample < (g + 1) * 8]
+        assert [r["plant.Lm1"] for r in rows] == [lm1] * 8
+        for name, values in want.items():
+            np.testing.assert_allclose([r[name] for r in rows], values, rtol=1e-12, atol=0, err_msg=name)
+    # the columns are independent draws, not one column through five maps
+    got = np.array([[r.settings()[n] for n in want] for r in runs[:8]])
+    ranks = np.argsort(np.argsort(got, axis=0), axis=0)
+    assert len({tuple(c) for c in ranks.T}) == 5
