@@ -1,5 +1,6 @@
 """cosim tune: the section and parameter files, exact gradients of the objective against
-central differences, convergence through non-smooth loops (a saturating PD, cmac_smc's
+central differences (the raw function's and the scaled one the optimiser gets), fewer
+evaluations than Nelder-Mead, convergence through non-smooth loops (a saturating PD, cmac_smc's
 sign) against a dense scan, constraints, and the command line's files checked by
 running them."""
 
@@ -129,17 +130,41 @@ def test_converges_through_a_saturating_switching_loop(short):
     assert lo <= result.parameters["controller.K"] <= hi
 
 
-def test_two_parameters_and_the_derivative_free_baseline(short):
+def test_the_gradient_the_optimiser_receives_equals_differences_of_what_it_minimises(short):
+    """scipy gets ``_Counted``: the objective and its gradient in y = z / scale (log
+    parameters z = log p). Both chain-rule factors, dp/dz = p and dz/dy = scale, must be
+    in the gradient it is given; central differences of the value it is given check that
+    (Kp is log, scale 0.25; Kd linear, scale 0.19: a factor dropped is off 4 or 5 times)."""
+    from cosim.tune.optimise import _Counted
+
+    problem = tune_problem(load_scenario(short), "pd")
+    seen, plain = _Counted(problem, 10), _Counted(problem, 10, gradient=False)
+    assert not np.allclose(seen.scale, 1.0)
+    y = seen.y_of(problem.nominal_z() + np.array([-0.3, 0.0]))  # Kp 78: not saturating
+    value, grad = seen(y)
+    assert value == plain(y)
+    for i in range(len(y)):
+        d = 1e-5  # measured: agreement 1e-8 (Kp), 7e-8 (Kd); 1e-6 is rounding-limited on Kd
+        yp, ym = y.copy(), y.copy()
+        yp[i] += d
+        ym[i] -= d
+        fd = (plain(yp) - plain(ym)) / (2 * d)
+        assert grad[i] == pytest.approx(fd, rel=1e-6), problem.names[i]
+
+
+def test_exact_gradients_reach_the_best_in_fewer_evaluations_than_nelder_mead(short):
+    """From the same nominal point, L-BFGS-B with the exact gradient stops at its best
+    within 25 evaluations; Nelder-Mead, given twice that, needs more to reach it
+    (measured: 14 against 23; Powell does not reach it in 25)."""
     problem = tune_problem(load_scenario(short), "pd")
     result = tune(problem, starts=2, evaluations=25)
     assert result.objective_final < 0.5 * result.objective_initial
     assert len(result.starts) == 2 and result.evaluations <= 2 * 25 + 2
-    nm = derivative_free(problem, result.objective_final, 25, "Nelder-Mead")
-    assert nm["method"] == "Nelder-Mead" and 1 <= nm["evaluations"] <= 25  # the same budget, kept
-    if nm["reached_after"] is None:  # never reached the target: its best is above it
-        assert nm["best"] > result.objective_final
-    else:  # reached it: within the budget, and its best is at least as good
-        assert nm["reached_after"] <= nm["evaluations"] and nm["best"] <= result.objective_final
+    first = result.starts[0]  # from the nominal point, as Nelder-Mead starts
+    assert first["outcome"] == "best" and first["evaluations"] <= 25
+    nm = derivative_free(problem, result.objective_final, 2 * 25, "Nelder-Mead")
+    print(f"L-BFGS-B: {first['evaluations']} evaluations; Nelder-Mead reached it after {nm['reached_after']}")
+    assert nm["reached_after"] is None or nm["reached_after"] > first["evaluations"]
 
 
 def test_a_constraint_is_held(short, tmp_path):
