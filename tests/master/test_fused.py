@@ -134,13 +134,15 @@ def test_gradient_equals_central_finite_differences():
 
     assert J == pytest.approx(value(P), rel=1e-12)
     for i, name in enumerate(names):
-        d = 1e-6 * max(1.0, abs(P[system.index(name)]))
+        d = 1e-5 * max(1.0, abs(P[system.index(name)]))
         pp, pm = P.copy(), P.copy()
         pp[system.index(name)] += d
         pm[system.index(name)] -= d
         fd = (value(pp) - value(pm)) / (2 * d)
-        # central differences: truncation O(d^2), rounding O(eps J / d)
-        assert g[i] == pytest.approx(fd, rel=1e-6, abs=1e-9 * abs(J) / d), name
+        # central differences: truncation O(d^2) ~ 1e-10 relative, rounding O(eps J / d),
+        # at most 1.3e-9 of the smallest gradient (ctrl.c, 4.5e-4); measured 1e-11..1e-10
+        # at this d (d = 1e-6 gives 3e-11..3e-9, rounding-limited), so 1e-8 relative, no abs
+        assert g[i] == pytest.approx(fd, rel=1e-8, abs=0.0), name
     assert np.all(np.abs(g) > 0)
 
 
