@@ -11,13 +11,14 @@ from __future__ import annotations
 
 import contextlib
 import io
+import math
 import resource
 import signal
 from pathlib import Path
 
 import pytest
 import yaml
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from cosim.cli import main
@@ -191,14 +192,36 @@ def test_fuzz_arbitrary_bytes_are_refused_with_one_line(tmp_path_factory, data):
         _check(code, err, path)
 
 
-@given(text=st.text(max_size=40))
+# any text, and number texts (non-finite and overflowing ones included) on a known name
+SET_TEXTS = st.one_of(st.text(max_size=40),
+                      st.floats().map(lambda x: f"plant.m={x!r}"),
+                      st.floats().map(lambda x: f"plant.m = {x:.3e}9 "))  # 1.798e+3089: overflows
+
+
+@given(text=SET_TEXTS)
+@example(text="plant.m=1e999")
+@example(text="plant.m=-inf")
+@example(text="plant.m=NaN")
 def test_fuzz_set_values_parse_or_are_refused(text):
+    raw = text.partition("=")[2].strip()
+    try:
+        number = float(raw)
+    except ValueError:
+        number = None
     try:
         o = parse_override(text)
     except ScenarioError as exc:
         assert str(exc).startswith("command line: --set ") and "\n" not in str(exc)
+        if text.startswith("plant.m"):  # a known name: refused only for a non-finite number
+            assert number is not None and not math.isfinite(number), str(exc)
     else:
-        assert "=" in text and o.value == o.value  # a finite number was read
+        assert "=" in text
+        if isinstance(o.value, str):
+            assert number is None or raw.startswith(("'", '"'))  # a number text is read as one
+        else:
+            assert isinstance(o.value, float) and math.isfinite(o.value), o.value
+            if number is not None:
+                assert o.value == number
 
 
 @given(texts=st.lists(st.text(max_size=25), max_size=3))
