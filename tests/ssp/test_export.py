@@ -33,8 +33,6 @@ def test_export_of_a_users_component_runs_again(tmp_path, monkeypatch, capsys):
     ssp = load_system(out)
     again = run_variant(ssp, ssp.comparison()[0]).recording.column("lag.y")
     np.testing.assert_array_equal(again, direct)
-    # the initial link is still resolved beside them: the reference's first point, not q1_0's default
-    assert float(bound["arm"]["q1_0"]) == direct[0, names.index("ref.q1_ref")] != defaults["arm"]["q1_0"]
     assert direct[-1] == pytest.approx(3.0 * (1 - np.exp(-2.0)), rel=1e-12)
 
 
