@@ -14,6 +14,11 @@ from cosim.sweep import is_sweep_file
 
 pytestmark = pytest.mark.needs_cc
 
+# Every run is cut to CUT seconds: the four runs of a 10 s variant at full length cost
+# 6.7 s instead of 4.4 s here, some 75 s more for the 32 such variants (measured once at full
+# length: fused, c and the python loop on FMUs bit-identical on all 36 variants, 116 s).
+CUT = 5.0  # s
+
 SCENARIOS = sorted(p for p in (Path(__file__).resolve().parents[2] / "scenarios").glob("*.yaml")
                    if not is_sweep_file(p))  # a sweep file names one of these
 
@@ -27,7 +32,7 @@ def _cases():
 
 def _run(sc, variant, engine, backend="auto", algorithm=None):
     sc = dataclasses.replace(sc, engine=engine, backend=backend, algorithm=algorithm or sc.algorithm,
-                             stop_time=min(sc.stop_time, sc.start_time + 5.0))
+                             stop_time=min(sc.stop_time, sc.start_time + CUT))
     return run_variant(sc, sc.variant(variant)).recording
 
 
@@ -39,7 +44,7 @@ def test_fused_and_c_equal_the_python_loop(path, variant):
     fused = _run(sc, variant, "fused")
     c = _run(sc, variant, "c")
     assert fused.engine == "fused (compiled C)" and c.engine == "c"
-    steps = round(min(sc.stop_time - sc.start_time, 5.0) / sc.step_size)  # replay.yaml: 2 s
+    steps = round(min(sc.stop_time - sc.start_time, CUT) / sc.step_size)  # replay.yaml: 2 s
     assert py_inprocess.completed and len(py_inprocess.time) == steps + 1 and steps >= 2000
     assert np.array_equal(fused.values, py_inprocess.values)
     assert np.array_equal(c.values, py_fmu.values)
