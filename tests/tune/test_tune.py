@@ -13,7 +13,7 @@ import pytest
 from cosim.cli import main
 from cosim.scenario import ScenarioError, load_scenario, run_scenario
 from cosim.tune.optimise import derivative_free, tune
-from cosim.tune.problem import TuneError, tune_problem
+from cosim.tune.problem import QUICK_COMPILE_STEPS, TuneError, tune_problem
 
 ROOT = Path(__file__).resolve().parents[2]
 TUNE = """
@@ -294,3 +294,12 @@ def test_the_command_line_checks_every_variants_bounds_before_tuning_the_first(s
         f"cosim: error: {path}:{line}: tune.parameters.cmac_smc.controller.K: bounds -1..2 reach below the "
         f"declared minimum: controller.K must be >= 0 (variant 'cmac_smc')\n")
     assert not out.exists()  # pd was not tuned either
+
+
+def test_short_rollouts_compile_at_O0_and_long_ones_at_O2():
+    """The compile-or-evaluate trade (bench/bench_tune_compile.py): a rollout of at most
+    QUICK_COMPILE_STEPS steps over the cases is compiled at -O0, a longer one at -O2."""
+    s = load_scenario(ROOT / "scenarios" / "tuned_nominal.yaml")
+    short, full = tune_problem(s, "pd", 0.4), tune_problem(s, "pd")
+    assert len(short.fv.system.experiment.times()) * len(short.case_P) <= QUICK_COMPILE_STEPS
+    assert (short.optimise(), full.optimise()) == ("-O0", "-O2")
