@@ -147,3 +147,29 @@ def test_malformed_or_incomplete_baselines_are_one_line(tmp_path, capsys, text, 
     assert main(["regress", str(s), "--baselines", str(b)]) == 1
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("cosim: error: ") and message in err[0], err
+
+
+def test_ctrl_c_while_a_baseline_is_written_keeps_it_whole(tmp_path):
+    """SIGINT just before a file operation on the baselines folder (the test hook of
+    cosim.report.atomic): before the write (the folder's mkdir) nothing is written; inside
+    it (the temporary file's open) the write completes. Exit 130 and one true line either
+    way; the baseline written equals an uninterrupted update's."""
+    import os
+    import subprocess
+    import sys
+
+    s, b = _setup(tmp_path)
+    cmd = [sys.executable, "-c", "import sys; from cosim.cli import main; sys.exit(main(sys.argv[1:]))",
+           "regress", str(s), "--update", "--quiet", "--out", str(tmp_path / "report")]
+    ref = tmp_path / "ref"
+    subprocess.run([*cmd, "--baselines", str(ref)], check=True, capture_output=True, timeout=300)
+    for n, line in ((1, "1 scenario(s) not checked; no baseline updated"),
+                    (2, f"0 scenario(s) not checked; updated {b / 'tiny.json'}")):
+        env = {**os.environ, "COSIM_TEST_WRITE_SIGNAL": f"{n} SIGINT {b}"}
+        proc = subprocess.run([*cmd, "--baselines", str(b)], env=env, capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 130, proc.stderr
+        assert proc.stderr.strip().splitlines() == [f"cosim: interrupted: {line}"]
+        if n == 1:
+            assert not (b / "tiny.json").exists()
+    assert json.loads((b / "tiny.json").read_text()) == json.loads((ref / "tiny.json").read_text())
+    assert [p.name for p in b.iterdir()] == ["tiny.json"]  # no temporary file left beside it

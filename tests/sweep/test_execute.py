@@ -225,3 +225,23 @@ def test_a_metric_unit_of_another_dimension_is_refused_before_any_run(tmp_path):
     with pytest.raises(ValueError, match=r"tiny.yaml:\d+: metrics.mse_A.unit: .*'mm'"):
         run_sweep(scenario, spec, tmp_path / "out")
     assert not (tmp_path / "out" / "runs.parquet").exists()  # nothing ran, nothing written
+
+
+def test_ctrl_c_while_the_report_is_written_keeps_runs_and_report(tmp_path):
+    """SIGINT just before summary.md is opened (the test hook of cosim.report.atomic):
+    the summary, report.html and the run table are written whole, then exit 130 with one
+    line; a rerun runs nothing and writes the same summary."""
+    path = scenario_with_sweep(tmp_path, ONE_VARIANT)
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-c", "import sys; from cosim.cli import main; sys.exit(main(sys.argv[1:]))",
+           "sweep", str(path), "--out", str(out), "--workers", "1", "--no-figures", "--quiet"]
+    env = {**os.environ, "COSIM_TEST_WRITE_SIGNAL": f"1 SIGINT {out / 'summary.md'}"}
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr.strip().splitlines() == [
+        f"cosim: sweep interrupted: every run had finished; kept the runs and the report in {out}/"]
+    first = (out / "summary.md").read_text()
+    assert len(_table(out)) == 2 and (out / "report.html").stat().st_size > 0
+    again = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+    assert (out / "summary.md").read_text() == first

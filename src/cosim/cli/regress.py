@@ -30,6 +30,7 @@ def _regress(args) -> int:
     from pathlib import Path
 
     from cosim.regression import baseline_jobs, check_scenario, write_regress_report
+    from cosim.report.atomic import WriteInterrupted
 
     failures: list[str] = []
     results = []
@@ -39,8 +40,10 @@ def _regress(args) -> int:
             result = check_scenario(bpath, spath, update=args.update)
         except KeyboardInterrupt as stop:  # Ctrl-C: the baselines written so far are whole
             done = [str(r.baseline) for r in results if r.updated]
+            if isinstance(stop, WriteInterrupted):  # raised once this baseline was written whole
+                done.append(str(bpath))
             kept = f"updated {', '.join(done)}" if done else "no baseline updated"
-            left = len(jobs) - len(results)
+            left = len(jobs) - len(results) - isinstance(stop, WriteInterrupted)
             print(one_line(f"cosim: interrupted: {left} scenario(s) not checked; {kept}"), file=sys.stderr)
             return getattr(stop, "exit_status", 130)
         results.append(result)
