@@ -14,7 +14,9 @@ the rest of the toolkit needs of it:
   None for the default (:data:`cosim.regression.DEFAULT_TOLERANCES` is built from it);
 * ``formula``: the definition, for the table below and the docs.
 
-Adding a reducer is one entry in ``_BUILTIN``: the scenario loader (``REDUCERS``), the
+Numeric values are computed by the entry's accumulator (:mod:`cosim.signals.accumulate`):
+the same bits whether the samples come in one array or chunk by chunk from a streamed
+run. Adding a reducer is one entry in ``_BUILTIN``: the scenario loader (``REDUCERS``), the
 metrics (:mod:`cosim.report.metrics`), the symbolic metrics and ``cosim regress`` read it
 from here. With ``n`` samples and ``T = t[-1] - t[0]``:
 
@@ -33,6 +35,8 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
+from cosim.signals.accumulate import Accumulator, Extremum, Final, Kept, Std, SumOf
+
 __all__ = ["Reducer", "REGISTRY", "REDUCERS", "reducer", "reduce", "reduce_symbolic",
            "reduced_unit", "reducer_table"]
 
@@ -47,6 +51,13 @@ class Reducer:
     symbolic: Callable[[np.ndarray, Any], Any]
     unit: Callable[[str], str]
     tolerance: tuple[float, float] | None = None  # (rel, abs) for cosim regress; None: the default
+    # a fresh chunk-by-chunk state (cosim.signals.accumulate); None: the samples are kept
+    # and ``numeric`` called once at the end
+    accumulator: Callable[[], Accumulator] | None = None
+
+    def start(self) -> Accumulator:
+        """A fresh :class:`~cosim.signals.accumulate.Accumulator` of this reducer."""
+        return self.accumulator() if self.accumulator is not None else Kept(self.numeric)
 
 
 # -- unit rules (u: the signal's unit, "" when dimensionless) -----------------------------
@@ -73,10 +84,6 @@ def _duration(t: np.ndarray) -> float:
     return float(t[-1] - t[0]) if len(t) > 1 else 0.0
 
 
-def _integral(t, y) -> float:
-    return float(np.sum(0.5 * (y[1:] + y[:-1]) * np.diff(t))) if len(y) > 1 else 0.0
-
-
 def _integral_symbolic(t, y):
     import casadi as ca
 
@@ -87,11 +94,6 @@ def _tv_symbolic(t, y):
     import casadi as ca
 
     return ca.sum2(ca.fabs(y[:, 1:] - y[:, :-1])) if y.numel() > 1 else ca.MX(0)
-
-
-def _tv_rate(t, y) -> float:
-    duration = _duration(t) if len(y) > 1 else 0.0
-    return float(np.sum(np.abs(np.diff(y)))) / duration if duration > 0 else 0.0
 
 
 def _tv_rate_symbolic(t, y):
@@ -110,29 +112,62 @@ def _ca():
 _WIDE = (1e-4, 1e-12)       # extrema: one sample decides, libm differences show
 _SWITCHING = (1e-3, 1e-9)   # total variation: every switch of a sign() adds up
 
+def _acc(make: Callable[[], Accumulator]) -> Callable[[np.ndarray, np.ndarray], float]:
+    """The numeric form of an accumulator: every sample in one chunk (the same bits as
+    any chunking of them, :mod:`cosim.signals.accumulate`)."""
+    def numeric(t, y) -> float:
+        a = make()
+        a.add(np.asarray(t, dtype=float), np.asarray(y, dtype=float))
+        return a.value()
+    return numeric
+
+
+def _mean_of(terms):
+    return lambda: SumOf(terms, lambda s, a: s / a.n)
+
+
+def _pair_sum(terms, per_second: bool = False):
+    if per_second:
+        return lambda: SumOf(terms, lambda s, a: s / a.duration if a.duration > 0 else 0.0, pairs=True)
+    return lambda: SumOf(terms, lambda s, a: s, pairs=True)
+
+
+_MEAN = _mean_of(lambda t, y: y)
+_MEAN_ABS = _mean_of(lambda t, y: np.abs(y))
+_MEAN_SQUARE = _mean_of(lambda t, y: y ** 2)
+_RMS = lambda: SumOf(lambda t, y: y ** 2, lambda s, a: math.sqrt(s / a.n))  # noqa: E731
+_TRAPEZOIDS = _pair_sum(lambda t, y: 0.5 * (y[1:] + y[:-1]) * np.diff(t))
+_TV = _pair_sum(lambda t, y: np.abs(np.diff(y)))
+_TV_RATE = _pair_sum(lambda t, y: np.abs(np.diff(y)), per_second=True)
+_MAX = lambda: Extremum(np.maximum)  # noqa: E731
+_MIN = lambda: Extremum(np.minimum)  # noqa: E731
+_MAX_ABS = lambda: Extremum(np.maximum, np.abs)  # noqa: E731
+
 _BUILTIN = (
-    Reducer("mean", "sum(y) / n", lambda t, y: float(np.mean(y)),
-            lambda t, y: _ca().sum2(y) / y.numel(), _same),
-    Reducer("mean_abs", "sum(|y|) / n", lambda t, y: float(np.mean(np.abs(y))),
-            lambda t, y: _ca().sum2(_ca().fabs(y)) / y.numel(), _same),
-    Reducer("mean_square", "sum(y^2) / n", lambda t, y: float(np.mean(y ** 2)),
-            lambda t, y: _ca().sumsqr(y) / y.numel(), _squared),
-    Reducer("rms", "sqrt(sum(y^2) / n)", lambda t, y: float(math.sqrt(np.mean(y ** 2))),
-            lambda t, y: _ca().sqrt(_ca().sumsqr(y) / y.numel()), _same),
-    Reducer("std", "sqrt(mean((y - mean y)^2))", lambda t, y: float(np.std(y)),
-            lambda t, y: _ca().sqrt(_ca().sumsqr(y - _ca().sum2(y) / y.numel()) / y.numel()), _same),
-    Reducer("max", "largest sample", lambda t, y: float(np.max(y)),
-            lambda t, y: _ca().mmax(y), _same, _WIDE),
-    Reducer("min", "smallest sample", lambda t, y: float(np.min(y)),
-            lambda t, y: _ca().mmin(y), _same, _WIDE),
-    Reducer("max_abs", "max |y|", lambda t, y: float(np.max(np.abs(y))),
-            lambda t, y: _ca().mmax(_ca().fabs(y)), _same, _WIDE),
-    Reducer("integral", "trapezoidal integral over t", _integral, _integral_symbolic, _times_second),
-    Reducer("total_variation", "sum |y[k+1] - y[k]|", lambda t, y: float(np.sum(np.abs(np.diff(y)))),
-            _tv_symbolic, _same, _SWITCHING),
-    Reducer("total_variation_rate", "total_variation / T (0 for T = 0)", _tv_rate, _tv_rate_symbolic,
-            _per_second, _SWITCHING),
-    Reducer("final", "y[-1]", lambda t, y: float(y[-1]), lambda t, y: y[:, y.numel() - 1], _same),
+    Reducer("mean", "sum(y) / n", _acc(_MEAN),
+            lambda t, y: _ca().sum2(y) / y.numel(), _same, None, _MEAN),
+    Reducer("mean_abs", "sum(|y|) / n", _acc(_MEAN_ABS),
+            lambda t, y: _ca().sum2(_ca().fabs(y)) / y.numel(), _same, None, _MEAN_ABS),
+    Reducer("mean_square", "sum(y^2) / n", _acc(_MEAN_SQUARE),
+            lambda t, y: _ca().sumsqr(y) / y.numel(), _squared, None, _MEAN_SQUARE),
+    Reducer("rms", "sqrt(sum(y^2) / n)", _acc(_RMS),
+            lambda t, y: _ca().sqrt(_ca().sumsqr(y) / y.numel()), _same, None, _RMS),
+    Reducer("std", "sqrt(mean((y - mean y)^2))", _acc(Std),
+            lambda t, y: _ca().sqrt(_ca().sumsqr(y - _ca().sum2(y) / y.numel()) / y.numel()), _same,
+            None, Std),
+    Reducer("max", "largest sample", _acc(_MAX),
+            lambda t, y: _ca().mmax(y), _same, _WIDE, _MAX),
+    Reducer("min", "smallest sample", _acc(_MIN),
+            lambda t, y: _ca().mmin(y), _same, _WIDE, _MIN),
+    Reducer("max_abs", "max |y|", _acc(_MAX_ABS),
+            lambda t, y: _ca().mmax(_ca().fabs(y)), _same, _WIDE, _MAX_ABS),
+    Reducer("integral", "trapezoidal integral over t", _acc(_TRAPEZOIDS), _integral_symbolic,
+            _times_second, None, _TRAPEZOIDS),
+    Reducer("total_variation", "sum |y[k+1] - y[k]|", _acc(_TV),
+            _tv_symbolic, _same, _SWITCHING, _TV),
+    Reducer("total_variation_rate", "total_variation / T (0 for T = 0)", _acc(_TV_RATE), _tv_rate_symbolic,
+            _per_second, _SWITCHING, _TV_RATE),
+    Reducer("final", "y[-1]", _acc(Final), lambda t, y: y[:, y.numel() - 1], _same, None, Final),
 )
 
 _BY_NAME: dict[str, Reducer] = {r.name: r for r in _BUILTIN}
