@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Protocol, Sequence
 
 import numpy as np
 
@@ -11,7 +11,7 @@ from cosim.master.experiment import Experiment
 from cosim.master.schedule import Schedule
 from cosim.master.unit import StepError, UnitError
 
-__all__ = ["Recording", "Ended", "finish"]
+__all__ = ["Recording", "Ended", "finish", "Recorder", "Sink", "MemorySink", "Decimated"]
 
 
 class Ended(Exception):
@@ -41,10 +41,20 @@ class Recording:
     ended_by: str = ""
     text_names: tuple[str, ...] = ()
     text: tuple[tuple[str, ...], ...] = ()
+    streamed: tuple[int, float] | None = None  # (points, last time) of a run kept only in its sinks
 
     @property
     def completed(self) -> bool:
         return self.failure is None
+
+    @property
+    def points(self) -> int:
+        """The number of points recorded (in memory or streamed to the sinks)."""
+        return self.streamed[0] if self.streamed is not None else len(self.time)
+
+    @property
+    def last_time(self) -> float:
+        return self.streamed[1] if self.streamed is not None else float(self.time[-1])
 
     def column(self, name: str) -> np.ndarray:
         return self.values[:, self.names.index(name)]
@@ -73,3 +83,137 @@ def finish(schedule: Schedule, experiment: Experiment, data: np.ndarray, k_done:
                      schedule.text_record_names, tuple(text_rows[:kept]))
 
 
+
+
+class Sink(Protocol):
+    """Where a :class:`Recorder` puts its chunks: ``time`` (r,) and ``values`` (r, names),
+    consecutive points in time order (the arrays may be reused after the call)."""
+
+    def append(self, time: np.ndarray, values: np.ndarray) -> None: ...
+
+    def close(self) -> None: ...
+
+
+class MemorySink:
+    """Every point in one preallocated ``(capacity, columns)`` array."""
+
+    def __init__(self, capacity: int, columns: int) -> None:
+        self.data = np.zeros((capacity, columns))
+        self.time = np.empty(capacity)
+        self.count = 0
+
+    def append(self, time: np.ndarray, values: np.ndarray) -> None:
+        r = len(time)
+        self.data[self.count:self.count + r] = values
+        self.time[self.count:self.count + r] = time
+        self.count += r
+
+    def close(self) -> None:
+        pass
+
+
+class Decimated:
+    """Points ``k = 0, every, 2 every, ...`` to ``sink``, and the run's last point
+    whatever its index (a run that failed or ended early keeps where it stopped)."""
+
+    def __init__(self, sink: Sink, every: int) -> None:
+        if isinstance(every, bool) or int(every) != every or every < 1:
+            raise ValueError(f"record every {every!r} points: a whole number >= 1")
+        self.sink, self.every = sink, int(every)
+        self._k = 0  # index of the next point
+        self._last: tuple[np.ndarray, np.ndarray] | None = None  # the latest point, if not passed on
+
+    def append(self, time: np.ndarray, values: np.ndarray) -> None:
+        r = len(time)
+        if not r:
+            return
+        first = (-self._k) % self.every  # the first index of this chunk on the grid
+        if first < r:
+            self.sink.append(time[first::self.every], values[first::self.every])
+        on_grid = (self._k + r - 1) % self.every == 0
+        self._last = None if on_grid else (time[-1:].copy(), values[-1:].copy())
+        self._k += r
+
+    def close(self) -> None:
+        if self._last is not None:
+            self.sink.append(*self._last)
+            self._last = None
+        self.sink.close()
+
+
+class Recorder:
+    """The points of one run, handed to ``sinks`` (default: one :class:`MemorySink`)
+    in chunks of up to ``rows`` points. Engines write a point into :meth:`row` and
+    :meth:`commit` it, or :meth:`add` several rows at once (points in order);
+    :meth:`finish` closes the sinks and gives the :class:`Recording`."""
+
+    def __init__(self, schedule: Schedule, experiment: Experiment, sinks: Sequence[Sink] | None = None,
+                 rows: int = 1024) -> None:
+        self.schedule, self.experiment = schedule, experiment
+        m = len(schedule.record_slots)
+        if sinks is None:
+            self.memory: MemorySink | None = MemorySink(experiment.n_steps + 1, m)
+            self.sinks: list[Sink] = [self.memory]
+        else:
+            self.memory = next((s for s in sinks if isinstance(s, MemorySink)), None)
+            self.sinks = list(sinks)
+        self._buf = np.zeros((max(1, min(rows, experiment.n_steps + 1)), m))
+        self._fill = 0
+        self.count = 0  # points handed to the sinks
+        self.last_time = float("nan")
+
+    def row(self) -> np.ndarray:
+        """The row the next point goes into (call :meth:`commit` once it is written)."""
+        return self._buf[self._fill]
+
+    def commit(self) -> None:
+        self._fill += 1
+        if self._fill == len(self._buf):
+            self.flush()
+
+    def flush(self) -> None:
+        if self._fill:
+            self._emit(self._buf[:self._fill])
+            self._fill = 0
+
+    def add(self, rows: np.ndarray) -> None:
+        """The next ``len(rows)`` points (after any committed :meth:`row`)."""
+        self.flush()
+        if len(rows):
+            self._emit(rows)
+
+    def _emit(self, rows: np.ndarray, time: np.ndarray | None = None) -> None:
+        if time is None:  # t_k = t0 + k h element by element, the bits of Experiment.times
+            exp = self.experiment
+            time = exp.start_time + np.arange(self.count, self.count + len(rows)) * exp.step_size
+        for sink in self.sinks:
+            sink.append(time, rows)
+        self.count += len(rows)
+        self.last_time = float(time[-1])
+
+    def add_end(self, row: np.ndarray, time: float) -> None:
+        """The last point, at the time ``time`` a unit ended the run (off the grid)."""
+        self.flush()
+        self._emit(np.array(row, dtype=float)[None, :], np.array([float(time)]))
+
+    def finish(self, failure: StepError | None, engine: str = "python", ended: "Ended | None" = None,
+               text_rows: Sequence[tuple[str, ...]] = ()) -> Recording:
+        """Close the sinks and return the :class:`Recording`; ``failure`` is raised instead
+        when not even the first point was recorded."""
+        self.flush()
+        for sink in self.sinks:
+            sink.close()
+        if self.count == 0:
+            raise failure if failure is not None else UnitError("initialisation failed")
+        sch = self.schedule
+        ended_by = ended.unit if ended is not None else ""
+        texts = tuple(text_rows[:self.count])
+        mem = self.memory
+        if mem is not None:
+            n = mem.count
+            values = mem.data if n == len(mem.data) else mem.data[:n].copy()
+            time = mem.time if n == len(mem.time) else mem.time[:n].copy()
+            return Recording(sch.record_names, time, values, failure, engine, ended_by,
+                             sch.text_record_names, texts)
+        return Recording(sch.record_names, np.empty(0), np.empty((0, len(sch.record_names))), failure,
+                         engine, ended_by, sch.text_record_names, texts, streamed=(self.count, self.last_time))

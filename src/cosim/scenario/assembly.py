@@ -148,11 +148,15 @@ class Assembly:
             return [u.settings() for u in self.description.units]
         return [dict(v) for v in self.start_values]
 
-    def simulate(self, progress=None) -> Recording:
-        """Run the variant on its engine; the units are closed on return."""
+    def simulate(self, progress=None, sinks=None) -> Recording:
+        """Run the variant on its engine, the points to ``sinks`` (default: kept in
+        memory); the units are closed on return."""
         engine = self.engine or get_engine("python")
+        if sinks is None:  # engines of other packages may not take sinks
+            return engine.simulate(self.units, self.schedule, self.experiment, self.start_values,
+                                   self.initial_links, progress)
         return engine.simulate(self.units, self.schedule, self.experiment, self.start_values,
-                               self.initial_links, progress)
+                               self.initial_links, progress, sinks=sinks)
 
     def close(self) -> None:
         for u in self.units:

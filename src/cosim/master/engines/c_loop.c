@@ -69,7 +69,8 @@ typedef struct {
     double *values;            /* the slot array */
     long long n_record;
     const long long *record_slots;
-    double *data;              /* (n + 1) x n_record, row k = the point t_k */
+    double *data;              /* rows x n_record, row k - data_first = the point t_k */
+    long long data_first;      /* the point in row 0 (a buffer of one call's points) */
 } cosim_loop;
 
 /* Set or get segment x of unit u with the function of its version and family. */
@@ -186,7 +187,7 @@ long long cosim_loop_run(const cosim_loop *s, double t0, double h, long long k_b
     for (long long k = k_begin; k < k_end; k++) {
         double t = t0 + (double)k * h;
         if (one_step(s, t, h, fail_out) > 1) return k - k_begin;
-        double *row = s->data + (k + 1) * s->n_record;
+        double *row = s->data + (k + 1 - s->data_first) * s->n_record;
         for (long long r = 0; r < s->n_record; r++) row[r] = s->values[s->record_slots[r]];
     }
     return k_end - k_begin;

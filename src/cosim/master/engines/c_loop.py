@@ -35,7 +35,7 @@ import numpy as np
 from cosim.master.engines.compiled import cached_library
 from cosim.master.engines.registry import Engine, UnitKind
 from cosim.master.engines.start import Ended, call_failure, record_end, start
-from cosim.master.recording import Recording, finish
+from cosim.master.recording import Recorder, Recording
 from cosim.master.unit import NativeFmi, StepError, Unit, UnitError, value_family
 
 __all__ = ["CEngine", "c_loop_library"]
@@ -67,6 +67,7 @@ class _Loop(ctypes.Structure):
         ("version", _p), ("instances", _p), ("fns", _p),
         ("inp", _Exchange), ("out", _Exchange),
         ("values", _p), ("n_record", ctypes.c_longlong), ("record_slots", _p), ("data", _p),
+        ("data_first", ctypes.c_longlong),
     ]
 
 
@@ -197,10 +198,14 @@ class CEngine(Engine):
         return None
 
     def simulate(self, units, schedule, experiment, start_values=None, initial_links=(),
-                 progress=None) -> Recording:
+                 progress=None, sinks=None) -> Recording:
         h, n = experiment.step_size, experiment.n_steps
         rec = schedule.record_slots
-        data = np.zeros((n + 1, len(rec)))
+        recorder = Recorder(schedule, experiment, sinks)
+        every = max(1, n // 100)
+        # the loop writes the points of one call into this buffer (row 0: point k + 1),
+        # handed to the recorder after the call
+        data = np.zeros((min(every, max(n, 1)), len(rec)))
         k_done, failure, ended = -1, None, None
         try:
             lib = c_loop_library()
@@ -213,22 +218,25 @@ class CEngine(Engine):
             # last point of a run a unit ends
             ports, values = start(units, schedule, experiment, start_values, initial_links)
             natives = [self._native(u) for u in units]
-            data[0] = values[rec]
+            recorder.add(values[rec][None, :])
             k_done = 0
             keep, loop = self._loop(units, natives, schedule, values, data)
             fail = (ctypes.c_int * 4)()
-            every = max(1, n // 100)
             k = 0
             while k < n:
                 k_end = min(n, k + every)
+                loop.data_first = k + 1
                 done = lib.cosim_loop_run(ctypes.byref(loop), experiment.start_time, h, k, k_end, fail)
                 k_done = k + int(done)
+                recorder.add(data[:int(done)])
                 if k_done < k_end:
                     failure = self._failure(units, natives, keep, fail, experiment.time(k_done))
                     if isinstance(failure, Ended):
                         end, failure = failure, None
-                        record_end(ports, units, schedule, values, data[k_done + 1],
+                        last = np.empty(len(rec))
+                        record_end(ports, units, schedule, values, last,
                                    schedule.unit_names.index(end.unit), end.time)
+                        recorder.add_end(last, end.time)
                         ended = end
                         k_done += 1
                     break
@@ -240,7 +248,7 @@ class CEngine(Engine):
         finally:
             for unit in units:
                 unit.close()
-        return finish(schedule, experiment, data, k_done, failure, "c", ended)
+        return recorder.finish(failure, "c", ended)
 
     @staticmethod
     def _native(unit: Unit) -> NativeFmi:
@@ -275,7 +283,7 @@ class CEngine(Engine):
                     order=order, record=record, values=values, data=data)
         loop = _Loop(n_units, _ptr(order), int(schedule.algorithm == "jacobi"), _ptr(version),
                      ctypes.cast(instances, ctypes.c_void_p), ctypes.cast(fns, ctypes.c_void_p),
-                     ins.struct(), outs.struct(), _ptr(values), len(record), _ptr(record), _ptr(data))
+                     ins.struct(), outs.struct(), _ptr(values), len(record), _ptr(record), _ptr(data), 1)
         return keep, loop
 
     @staticmethod

@@ -52,7 +52,7 @@ from cosim.master.units.inprocess import (
 from cosim.master.schedule import Link, Schedule
 from cosim.master.engines.start import initialisation_order, start
 from cosim.master.experiment import Experiment
-from cosim.master.recording import Recording, finish
+from cosim.master.recording import Recorder, Recording, Sink
 from cosim.master.unit import StepError, Unit, UnitError, status_name
 
 __all__ = ["FusedEngine", "FusedSystem", "CHUNK", "fused_system"]
@@ -315,12 +315,14 @@ class FusedSystem:
 
     def run_batch(self, P: np.ndarray, UC: np.ndarray,
                   progress: Callable[[int, int], None] | None = None,
-                  init_failure: Callable[[int], BaseException] | None = None) -> list[Recording]:
+                  init_failure: Callable[[int], BaseException] | None = None,
+                  sinks: Sequence[Sequence[Sink] | None] | None = None) -> list[Recording]:
         """Roll out ``B`` runs at once: ``P`` (n_p x B) and ``UC`` (n_u x B) columns.
 
         Returns one :class:`Recording` per run, each stopping at its own first failing
         step. A run whose initialisation fails raises ``init_failure(b)`` (default: a
-        :class:`UnitError` naming the unit)."""
+        :class:`UnitError` naming the unit). ``sinks[b]``: where run ``b``'s points go,
+        chunk by chunk (default: kept in memory)."""
         P = np.asarray(P, dtype=float)
         # B from the columns given: with no parameters at all, -1 in a reshape is undefined
         B = P.shape[1] if P.ndim == 2 else P.size // max(1, len(self.parameters))
@@ -344,10 +346,13 @@ class FusedSystem:
         exp = self.experiment
         n = exp.n_steps
         rec = self.schedule.record_slots
-        data = np.empty((B, n + 1, len(rec)))
+        recorders = [Recorder(self.schedule, exp, sinks[b] if sinks is not None else None)
+                     for b in range(B)]
         # Column-major CasADi matrices (rows x B) are C-ordered numpy (B, rows) arrays.
         state = _Rollout(B, p_eff, X, V, UC, self.n_codes)
-        data[:, 0, :] = state.V[:, rec]
+        first = state.V[:, rec]
+        for b in range(B):
+            recorders[b].add(first[b:b + 1])
         k_done = np.full(B, n)
         failures: list[StepError | None] = [None] * B
         alive = np.ones(B, dtype=bool)
@@ -357,21 +362,24 @@ class FusedSystem:
         while k < n:
             m = CHUNK if n - k >= CHUNK else 1
             v_all, codes = calls[m](times[k:k + m])
-            data[:, k + 1:k + m + 1, :] = v_all[:, :, rec]
-            if codes.any():
-                for b in np.flatnonzero(alive & codes.any(axis=(1, 2))):
+            points = v_all[:, :, rec]
+            failing = alive & codes.any(axis=(1, 2)) if codes.any() else np.zeros(B, dtype=bool)
+            for b in np.flatnonzero(alive):
+                if failing[b]:  # the points before the first failing step
                     j = int(np.flatnonzero(codes[b].any(axis=1))[0])
+                    recorders[b].add(points[b, :j])
                     k_done[b] = k + j
                     failures[b] = self._failure(codes[b, j], times[k + j])
                     alive[b] = False
+                else:
+                    recorders[b].add(points[b])
             k += m
             if progress is not None and (k % CHUNK == 0 or k == n):
                 progress(k, n)
             if not alive.any():
                 break
         engine = f"fused ({fns.mode})"
-        return [finish(self.schedule, exp, data[b], int(k_done[b]), failures[b], engine)
-                for b in range(B)]
+        return [recorders[b].finish(failures[b], engine) for b in range(B)]
 
     def rollout_function(self) -> ca.Function:
         """(P, UC) -> (V at every point [n_slots x (n + 1)], codes [n_codes x n]): the whole
@@ -456,7 +464,7 @@ class FusedEngine(Engine):
         return None
 
     def simulate(self, units, schedule, experiment, start_values=None, initial_links=(),
-                 progress=None) -> Recording:
+                 progress=None, sinks=None) -> Recording:
         try:
             system = fused_system(units, schedule, experiment, initial_links)
             P, UC = system.values_of(start_values or [{} for _ in units])
@@ -469,7 +477,8 @@ class FusedEngine(Engine):
                     return exc
                 return UnitError("initialisation failed in the fused engine but not in the Python loop")
 
-            return system.run_batch(P[:, None], UC[:, None], progress, init_failure)[0]
+            return system.run_batch(P[:, None], UC[:, None], progress, init_failure,
+                                    None if sinks is None else [sinks])[0]
         finally:
             for u in units:
                 u.close()

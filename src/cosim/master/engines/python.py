@@ -17,7 +17,7 @@ import numpy as np
 from cosim.master.engines.registry import Engine, UnitKind
 from cosim.master.engines.start import Ended, call_failure, record_end, start
 from cosim.master.experiment import Experiment
-from cosim.master.recording import Recording, finish
+from cosim.master.recording import Recorder, Recording, Sink
 from cosim.master.schedule import Link, Schedule
 from cosim.master.unit import StepError, Unit
 
@@ -31,6 +31,7 @@ def simulate(
     start_values: Sequence[Mapping[str, float]] | None = None,
     initial_links: Sequence[Link] = (),
     progress: Callable[[int, int], None] | None = None,
+    sinks: Sequence[Sink] | None = None,
 ) -> Recording:
     """Run ``units`` (in the schedule's declaration order) through ``experiment`` with
     the Python loop.
@@ -38,11 +39,12 @@ def simulate(
     ``start_values[i]`` are parameters and input values set on unit ``i`` before
     initialisation; ``initial_links`` set a parameter from another unit's output at the
     start time (that unit is initialised first). ``progress(k, n)`` is called about a
-    hundred times. The units are closed on return.
+    hundred times. ``sinks``: where the points go in chunks (default: kept in memory,
+    :class:`~cosim.master.recording.Recorder`). The units are closed on return.
     """
     h = experiment.step_size
     n = experiment.n_steps
-    data = np.zeros((n + 1, len(schedule.record_slots)))
+    recorder = Recorder(schedule, experiment, sinks)
     rec = schedule.record_slots
     k_done = -1
     failure: StepError | None = None
@@ -52,7 +54,8 @@ def simulate(
     text_rows: list[tuple[str, ...]] = []
     try:
         ports, values = start(units, schedule, experiment, start_values, initial_links, texts)
-        values.take(rec, out=data[0])
+        values.take(rec, out=recorder.row())
+        recorder.commit()
         if text_rec:
             text_rows.append(tuple(texts[s] for s in text_rec))
         k_done = 0
@@ -63,10 +66,12 @@ def simulate(
         take = values.take
         exchange = _EXCHANGES[schedule.algorithm]
         time_of = experiment.time
+        row, commit = recorder.row, recorder.commit
         for k in range(n):
             t = time_of(k)
             exchange(plan, values, units, t, h)
-            take(rec, out=data[k + 1])
+            take(rec, out=row())
+            commit()
             if text_rec:
                 text_rows.append(tuple(texts[s] for s in text_rec))
             k_done = k + 1
@@ -75,8 +80,9 @@ def simulate(
     except Ended as exc:
         ended = exc
         try:
-            record_end(ports, units, schedule, values, data[k_done + 1],
-                       schedule.unit_names.index(exc.unit), exc.time)
+            last = np.empty(len(rec))
+            record_end(ports, units, schedule, values, last, schedule.unit_names.index(exc.unit), exc.time)
+            recorder.add_end(last, exc.time)
             if text_rec:
                 text_rows.append(tuple(texts[s] for s in text_rec))
             k_done += 1
@@ -87,7 +93,7 @@ def simulate(
     finally:
         for unit in units:
             unit.close()
-    return finish(schedule, experiment, data, k_done, failure, "python", ended, text_rows)
+    return recorder.finish(failure, "python", ended, text_rows)
 
 
 # One communication step [t, t + h] of every unit: ``plan`` is (port, input slots,
@@ -144,5 +150,5 @@ class PythonEngine(Engine):
         return None
 
     def simulate(self, units, schedule, experiment, start_values=None, initial_links=(),
-                 progress=None) -> Recording:
-        return simulate(units, schedule, experiment, start_values, initial_links, progress)
+                 progress=None, sinks=None) -> Recording:
+        return simulate(units, schedule, experiment, start_values, initial_links, progress, sinks)

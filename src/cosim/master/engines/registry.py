@@ -26,7 +26,7 @@ from typing import Callable, ClassVar, Mapping, Sequence
 from cosim.errors import CosimError
 from cosim.master.schedule import Link, Schedule
 from cosim.master.experiment import Experiment
-from cosim.master.recording import Recording
+from cosim.master.recording import Recording, Sink
 from cosim.master.unit import Unit
 
 __all__ = ["Engine", "EngineError", "ENGINE_NAMES", "AUTO_ORDER", "get_engine",
@@ -85,8 +85,10 @@ class Engine(ABC):
         start_values: Sequence[Mapping[str, float]] | None = None,
         initial_links: Sequence[Link] = (),
         progress: Callable[[int, int], None] | None = None,
+        sinks: Sequence[Sink] | None = None,
     ) -> Recording:
-        """Run the experiment; the units are closed on return (see
+        """Run the experiment, handing the points to ``sinks`` in chunks (default: kept in
+        memory); the units are closed on return (see
         :func:`cosim.master.engines.python.simulate` for the arguments)."""
 
 
