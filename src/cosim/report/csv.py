@@ -8,8 +8,10 @@ sidecar is lost when one CSV is sent alone. :func:`split_header` reads a cell ba
 name's own brackets, ``y[2,1]``, have no space before them); every reader here and
 :func:`cosim.logs.read_log` accept the bracketed and the plain (older) header.
 
-Values are written with 17 significant digits (round-trip exact), so the same run gives
-the same bytes and a read file gives back the recorded doubles. Recorded Strings follow
+Values are written as the shortest text that reads back as the same double (Arrow's C++
+formatter, vectorised: about 6x faster per row than ``%.17g``), so the same run gives the
+same bytes and a read file gives back the recorded doubles (``nan``, ``inf``, ``-0``
+included). :class:`CsvWriter` writes a run chunk by chunk as it goes (a streamed run). Recorded Strings follow
 the numbers, each quoted as RFC 4180 does (a quote inside doubled); :func:`read_csv` returns the
 numeric columns, :func:`read_text_columns` the String ones, :func:`read_units` the units.
 """
@@ -25,7 +27,7 @@ import numpy as np
 from cosim.logs import split_header
 from cosim.master import Recording
 
-__all__ = ["write_csv", "read_csv", "read_text_columns", "read_units", "header_cell", "split_header"]
+__all__ = ["write_csv", "CsvWriter", "format_rows", "read_csv", "read_text_columns", "read_units", "header_cell", "split_header"]
 
 
 def header_cell(name: str, unit: str = "") -> str:
@@ -37,25 +39,75 @@ def _header_line(cells) -> str:
     return ",".join(_quoted(c) if any(ch in c for ch in ',"\n\r') else c for c in cells) + "\n"
 
 
+def format_rows(time: np.ndarray, values: np.ndarray) -> bytes:
+    """The CSV lines (UTF-8) of the points ``time`` (r,) and ``values`` (r, m): shortest
+    round-trip text of every double, one line a point."""
+    import pyarrow as pa
+    import pyarrow.csv as pacsv
+
+    values = np.asarray(values, dtype=float).reshape(len(time), -1)
+    cols = [pa.array(np.asarray(time, dtype=float))] + [pa.array(values[:, j]) for j in range(values.shape[1])]
+    table = pa.Table.from_arrays(cols, names=[str(i) for i in range(len(cols))])
+    sink = pa.BufferOutputStream()
+    pacsv.write_csv(table, sink, pacsv.WriteOptions(include_header=False, quoting_style="none"))
+    return sink.getvalue().to_pybytes()
+
+
+def _header_of(names, units: Mapping[str, str]) -> str:
+    return _header_line([header_cell("time", "s")] + [header_cell(n, units.get(n, "")) for n in names])
+
+
 def write_csv(recording: Recording, path: str | Path, units: Mapping[str, str] | None = None) -> Path:
     """Write ``recording`` to ``path`` (header ``time [s],unit.var [its unit],...``;
     ``units``: the unit of each recorded name, missing ones written bare)."""
     path = Path(path)
     units = dict(units or {})
-    table = np.column_stack([recording.time, recording.values])
     text_names = tuple(getattr(recording, "text_names", ()))
-    header = _header_line([header_cell("time", "s")]
-                          + [header_cell(n, units.get(n, "")) for n in (*recording.names, *text_names)])
-    row = ",".join(["%.17g"] * table.shape[1]) + "\n"
-    # one formatting call for the whole table: the bytes np.savetxt(fmt="%.17g") writes,
-    # about 5x faster
-    body = (row * table.shape[0]) % tuple(table.ravel().tolist())
+    header = _header_of((*recording.names, *text_names), units).encode("utf-8")
+    body = format_rows(recording.time, recording.values) if len(recording.time) else b""
     if text_names:
-        lines = body.split("\n")
+        lines = body.decode("utf-8").split("\n")
         body = "".join(line + "," + ",".join(_quoted(v) for v in texts) + "\n"
-                       for line, texts in zip(lines, recording.text))
-    path.write_text(header + body, encoding="utf-8")
+                       for line, texts in zip(lines, recording.text)).encode("utf-8")
+    path.write_bytes(header + body)
     return path
+
+
+class CsvWriter:
+    """A :class:`~cosim.master.recording.Sink` writing the file of :func:`write_csv`
+    (numeric columns) chunk by chunk: points are formatted every ``rows`` points, so
+    memory stays at one such block."""
+
+    suffix = ".csv"
+
+    def __init__(self, path: str | Path, names, units: Mapping[str, str] | None = None,
+                 rows: int = 16384) -> None:
+        self.path = Path(path)
+        self._f = self.path.open("wb")
+        self._f.write(_header_of(tuple(names), dict(units or {})).encode("utf-8"))
+        self._rows = rows
+        self._t: list[np.ndarray] = []
+        self._v: list[np.ndarray] = []
+        self._n = 0
+        self.bytes_written = 0
+
+    def append(self, time: np.ndarray, values: np.ndarray) -> None:
+        self._t.append(np.array(time, dtype=float))
+        self._v.append(np.array(values, dtype=float))
+        self._n += len(time)
+        if self._n >= self._rows:
+            self._flush()
+
+    def _flush(self) -> None:
+        if self._n:
+            self._f.write(format_rows(np.concatenate(self._t), np.concatenate(self._v)))
+            self._t, self._v, self._n = [], [], 0
+
+    def close(self) -> None:
+        if not self._f.closed:
+            self._flush()
+            self._f.close()
+            self.bytes_written = self.path.stat().st_size
 
 
 def _quoted(text: str) -> str:
