@@ -1,7 +1,10 @@
 """Running a scenario: every variant of the comparison set through the master.
 
 A failed step does not stop the comparison: the variant keeps what it recorded and its
-:class:`~cosim.master.unit.StepError`; the other variants still run.
+:class:`~cosim.master.unit.StepError`; the other variants still run. Before the first
+step, the fused systems of all the variants are compiled together
+(:func:`compile_fused`: each component once, the compilers concurrent), which a fresh
+cache's first run needs and a warm one finds cached.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from cosim.scenario.description import variant_of
 from cosim.scenario.metrics_section import check_metric_units
 from cosim.scenario.schema import Scenario, Variant
 
-__all__ = ["VariantRun", "run_variant", "run_scenario", "Interrupted"]
+__all__ = ["VariantRun", "run_variant", "run_scenario", "Interrupted", "compile_fused"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -59,6 +62,31 @@ def run_variant(
                       a.schedule.order_names(), settings, a.signal_units())
 
 
+def compile_fused(scenario: Scenario, variants) -> None:
+    """Compile the fused systems of ``variants`` (of ``scenario``) into the cache at once
+    (:func:`cosim.master.engines.fused.prepare`). A variant that does not describe
+    cleanly or runs on another engine is left to its run, which reports it."""
+    from cosim.errors import CosimError
+    from cosim.master.engines.fused import FusedSystem, prepare
+    from cosim.scenario.description import describe
+    from cosim.toolchain import have_c_compiler
+
+    if not have_c_compiler():
+        return
+    systems = []
+    for v in variants:
+        try:
+            d = describe(scenario, v)
+            comps = [u.component for u in d.units]
+            if d.problems or d.engine is None or d.engine.name != "fused" or None in comps:
+                continue
+            systems.append(FusedSystem(comps, d.schedule, d.experiment, d.initial_links))
+        except CosimError:
+            continue
+    if systems:
+        prepare(systems)
+
+
 class Interrupted(KeyboardInterrupt):
     """Ctrl-C during a scenario run: ``runs`` finished, ``not_run`` names the rest (the
     variant that was running included)."""
@@ -84,6 +112,10 @@ def run_scenario(
     wanted = {variant_of(scenario, v).name for v in only}
     todo = [v for v in scenario.comparison() if not wanted or v.name in wanted]
     runs: list[VariantRun] = []
+    try:
+        compile_fused(scenario, todo)
+    except KeyboardInterrupt:
+        raise Interrupted((), tuple(x.name for x in todo)) from None
     for i, v in enumerate(todo):
         try:
             runs.append(run_variant(scenario, v, progress(v) if progress else None))

@@ -44,7 +44,10 @@ import casadi as ca
 import numpy as np
 
 from cosim.component import Component, all_finite, substep_count
-from cosim.master.engines.compiled import Compiled, compiled_functions
+from cosim.master.engines.compiled import (
+    Compiled, Part, compile_parts, compiled_functions, composed_functions, composed_library,
+    in_parallel,
+)
 from cosim.master.engines.registry import Engine, UnitKind
 from cosim.master.units.inprocess import (
     advance, is_sx, set_start_values, status_message, unit_variables,
@@ -55,7 +58,7 @@ from cosim.master.experiment import Experiment
 from cosim.master.recording import Recording, finish
 from cosim.master.unit import StepError, Unit, UnitError, status_name
 
-__all__ = ["FusedEngine", "FusedSystem", "CHUNK", "fused_system"]
+__all__ = ["FusedEngine", "FusedSystem", "CHUNK", "fused_system", "prepare"]
 
 #: communication steps per call of the compiled rollout
 CHUNK = 100
@@ -68,6 +71,21 @@ class _CodeRow:
     unit: int  # unit index (declaration order)
     substep: int
     n_substeps: int
+
+
+class _Compiled:
+    """A component whose step, output, status and initial state are its compiled
+    part's functions (everything else is the component's)."""
+
+    def __init__(self, component: Component, part: Part) -> None:
+        self._component = component
+        f = part.functions
+        self.initial_state, self.step, self.output, self.status = (
+            f[g.name()] for g in (component.initial_state, component.step, component.output,
+                                  component.status))
+
+    def __getattr__(self, name: str):
+        return getattr(self._component, name)
 
 
 class _Rollout:
@@ -137,10 +155,10 @@ class FusedSystem:
         )
         sx = all(is_sx(c) and c.initial_state.is_a("SXFunction") for c in components)
         self._sym = ca.SX if sx else ca.MX
-        self._init = self._init_function()
-        self._step = self._step_function()
-        self._chunk = self._chunk_function(CHUNK)
-        self._one = self._chunk_function(1)
+        self._init = self._init_function(self.components, self._sym)
+        self._step = self._step_function(self.components, self._sym)
+        self._chunk = self._chunk_function(self._step, CHUNK)
+        self._one = self._chunk_function(self._step, 1)
         self._compiled: Compiled | None = None
         self._variables: list | None = None  # each unit's UnitVariables, on first use
 
@@ -169,14 +187,14 @@ class FusedSystem:
         return self._step
 
     # -- the symbolic pieces ----------------------------------------------------------
-    def _unit_inputs(self, u: int, uc, v):
+    def _unit_inputs(self, u: int, uc, v, S):
         """Input column of unit ``u``: ``uc`` with the connected entries from slots ``v``."""
         c = self.components[u]
         entries = [uc[i] for i in range(c.nu)]
         index_u = {n: i for i, n in enumerate(c.names("inputs"))}
         for name, slot in zip(self.schedule.input_names[u], self.schedule.input_slots_of(u)):
             entries[index_u[name]] = v[int(slot)]
-        return ca.vertcat(*entries) if entries else self._sym(0, 1)
+        return ca.vertcat(*entries) if entries else S(0, 1)
 
     def _store(self, u: int, y, v: list) -> None:
         c = self.components[u]
@@ -184,8 +202,9 @@ class FusedSystem:
         for name, slot in zip(self.schedule.output_names[u], self.schedule.output_slots_of(u)):
             v[int(slot)] = y[index_y[name]]
 
-    def _init_function(self) -> ca.Function:
-        S, sch = self._sym, self.schedule
+    def _init_function(self, comps, S) -> ca.Function:
+        """``comps``: the components, or stand-ins calling their compiled functions."""
+        sch = self.schedule
         P = S.sym("P", int(self._offsets["np"][-1]))
         UC = S.sym("UC", int(self._offsets["nu"][-1]))
         t0 = self.experiment.start_time
@@ -195,14 +214,14 @@ class FusedSystem:
         x: list = [None] * sch.n_units
         codes: list = [None] * sch.n_units
         for i in initialisation_order(sch, self.initial_links):
-            c = self.components[i]
+            c = comps[i]
             links = [l for l in self.initial_links if index[l.target.unit] == i]
             if links:
                 entries = [p[i][k] for k in range(c.np)]
                 pnames = c.names("parameters")
                 for l in links:
                     s = index[l.source.unit]
-                    src = self.components[s]
+                    src = comps[s]
                     y = src.output(t0, x[s], uc[s], p[s])
                     entries[pnames.index(l.target.variable)] = y[src.names("outputs").index(l.source.variable)]
                 p[i] = ca.vertcat(*entries)
@@ -212,15 +231,15 @@ class FusedSystem:
         v = [S(0)] * sch.n_slots
         for _ in range(sch.init_passes):
             for u in (int(j) for j in sch.order):
-                ui = self._unit_inputs(u, uc[u], v)
-                self._store(u, self.components[u].output(t0, x[u], ui, p[u]), v)
+                ui = self._unit_inputs(u, uc[u], v, S)
+                self._store(u, comps[u].output(t0, x[u], ui, p[u]), v)
         return ca.Function(
             "fused_init", [P, UC],
             [ca.vertcat(*p), ca.vertcat(*x), ca.vertcat(*v), ca.vertcat(*codes)],
             ["P", "UC"], ["P_eff", "X0", "V0", "codes"])
 
-    def _step_function(self) -> ca.Function:
-        S, sch = self._sym, self.schedule
+    def _step_function(self, comps, S) -> ca.Function:
+        sch = self.schedule
         h = self.experiment.step_size
         t = S.sym("t")
         X = S.sym("X", int(self._offsets["nx"][-1]))
@@ -233,8 +252,8 @@ class FusedSystem:
         order = [int(j) for j in sch.order]
         if sch.algorithm == "gauss_seidel":
             for u in order:
-                c = self.components[u]
-                ui = self._unit_inputs(u, self._part("nu", UC, u), v)
+                c = comps[u]
+                ui = self._unit_inputs(u, self._part("nu", UC, u), v, S)
                 x[u], y, code = advance(c, t, x[u], ui, self._part("np", P, u), h)
                 self._store(u, y, v)
                 codes.append(code)
@@ -242,8 +261,8 @@ class FusedSystem:
             held = list(v)
             outs = []
             for u in order:
-                c = self.components[u]
-                ui = self._unit_inputs(u, self._part("nu", UC, u), held)
+                c = comps[u]
+                ui = self._unit_inputs(u, self._part("nu", UC, u), held, S)
                 x[u], y, code = advance(c, t, x[u], ui, self._part("np", P, u), h)
                 outs.append((u, y))
                 codes.append(code)
@@ -255,10 +274,10 @@ class FusedSystem:
             [ca.vertcat(*xs) if xs else S(0, 1), ca.vertcat(*v), ca.vertcat(*codes)],
             ["t", "X", "V", "P", "UC"], ["X_next", "V_next", "codes"])
 
-    def _chunk_function(self, m: int) -> ca.Function:
+    @staticmethod
+    def _chunk_function(f: ca.Function, m: int) -> ca.Function:
         """(X, V, T[1 x m], P, UC) -> (X after m steps, V after m steps, V at each of the
-        m points [n_slots x m], codes of each step [n_codes x m])."""
-        f = self._step
+        m points [n_slots x m], codes of each step [n_codes x m]), ``f`` the step."""
         roll = f.mapaccum(f"fused_roll{m}", m, [1, 2], [0, 1])
         X = ca.MX.sym("X", f.numel_in(1))
         V = ca.MX.sym("V", f.numel_in(2))
@@ -273,11 +292,48 @@ class FusedSystem:
     # -- evaluation ------------------------------------------------------------------
     def functions(self, compile: bool = True) -> Compiled:
         """The evaluated functions: compiled C where a compiler exists, else the VM
-        (``compile=False``: the VM in any case)."""
+        (``compile=False``: the VM in any case). Compiled, the system is composed of
+        its components' functions compiled once each (:meth:`composed`)."""
         if self._compiled is None or (self._compiled.compiled and not compile):
-            self._compiled = compiled_functions("fused", [self._init, self._chunk, self._one],
-                                                compile=compile)
+            composed = self.composed() if compile else None
+            self._compiled = composed or compiled_functions(
+                "fused", [self._init, self._chunk, self._one], compile=False)
         return self._compiled
+
+    # -- composed of compiled parts -------------------------------------------------------
+    def _component_functions(self) -> list[tuple[ca.Function, ...]]:
+        return [(c.initial_state, c.step, c.output, c.status) for c in self.components]
+
+    def _calling(self, comps) -> list[ca.Function]:
+        """init, chunk and one-step functions whose units call ``comps``' (compiled)
+        functions: an SX graph of the connections with a call node per unit function."""
+        step = self._step_function(comps, ca.SX)
+        return [self._init_function(comps, ca.SX), self._chunk_function(step, CHUNK),
+                self._chunk_function(step, 1)]
+
+    def is_compiled(self) -> bool:
+        """Whether the composed library is in the cache (False without a C compiler)."""
+        from cosim.toolchain import find_c_compiler
+
+        return find_c_compiler() is not None and composed_library("fused", self._own()).is_file()
+
+    def _own(self) -> list[ca.Function]:
+        # the functions with the components' own inside: they key the composed library
+        return [self._init, self._chunk, self._one]
+
+    def composed(self, parts: Sequence[Part] | None = None) -> Compiled | None:
+        """The functions as one library that calls each component's functions compiled
+        once into a :class:`~cosim.master.engines.compiled.Part` of their own (shared by
+        every system using the component, cached by content), called from the SX
+        graph instead of expanded into it: the same operations on the same values, so the recordings do
+        not change (tests/master/test_fused.py). ``parts``: compiled beforehand (one per
+        unit, see :func:`prepare`). None without a C compiler."""
+        def build():
+            got = parts if parts is not None else compile_parts(self._component_functions())
+            comps = [_Compiled(c, p) for c, p in zip(self.components, got)]
+            return self._calling(comps), got
+
+        return composed_functions("fused", self._own(), build)
 
     @property
     def mode(self) -> str:
@@ -420,6 +476,23 @@ class FusedSystem:
             return fn
         return compiled_functions("fused_gradient", [fn])["fused_gradient"]
 
+
+
+def prepare(systems: Sequence[FusedSystem]) -> None:
+    """Compile ``systems`` into the cache together, as their first runs would one after
+    the other, but each distinct component once and the compilers concurrent (one per
+    core): first every component's part, then every system's own code. Nothing is
+    compiled without a C compiler or for systems already cached."""
+    systems = [s for s in systems if not s.is_compiled()]
+    parts = compile_parts(g for s in systems for g in s._component_functions())
+    if parts is None:
+        return
+    jobs, i = [], 0
+    for s in systems:
+        mine = parts[i:i + len(s.components)]
+        i += len(s.components)
+        jobs.append(lambda s=s, mine=mine: s.composed(mine))
+    in_parallel(jobs)
 
 
 def fused_system(units: Sequence[Unit], schedule: Schedule, experiment: Experiment,
