@@ -1,0 +1,99 @@
+"""Compiled parts and composed systems (cosim.master.engines.compiled): a component's
+functions are compiled once and shared, parts of the same function names but other
+content link into one library, prepare compiles every system so that their runs compile
+nothing, and the composed libraries give the VM's values bit for bit."""
+
+import numpy as np
+import pytest
+import toys
+
+import cosim.master.engines.compiled as compiled
+from cosim.master import Endpoint as E, Experiment, InProcessUnit, Link, UnitInterface, build_schedule
+from cosim.master.engines.compiled import compile_parts, in_parallel
+from cosim.master.engines.fused import FusedSystem, prepare
+
+needs_cc = pytest.mark.needs_cc
+LINKS = [Link(E("plant", v), E("ctrl", v)) for v in ("q1", "q2", "dq1", "dq2")] + [
+    Link(E("ctrl", v), E("plant", v)) for v in ("tau1", "tau2")]
+
+
+@pytest.fixture
+def fresh_cache(tmp_path, monkeypatch):
+    """An empty cache, and the names of the C files compiled from here on."""
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.setattr(compiled, "_PARTS", {})
+    built: list[str] = []
+    real = compiled.compile_library
+
+    def counting(name, *args, **kwargs):
+        built.append(name)
+        return real(name, *args, **kwargs)
+
+    monkeypatch.setattr(compiled, "compile_library", counting)
+    return built
+
+
+def _system(h: float = 1e-3, n: int = 130) -> FusedSystem:
+    """The toys' loop; another step ``h`` is another system of the same components."""
+    comps = [toys.oscillator(), toys.spring()]
+    units = [InProcessUnit(c, name) for c, name in zip(comps, ("plant", "ctrl"))]
+    schedule = build_schedule([UnitInterface.of(u) for u in units], LINKS, "gauss_seidel",
+                              [E("plant", "q1"), E("ctrl", "tau1")])
+    system = FusedSystem(comps, schedule, Experiment(0.0, h, n))
+    system.start = [{"q1_0": 0.2}, {"k": 4.0}]
+    return system
+
+
+def _run(system: FusedSystem, compile: bool = True) -> np.ndarray:
+    system.functions(compile=compile)
+    P, UC = system.values_of(system.start)
+    return system.run_batch(P, UC)[0].values
+
+
+@needs_cc
+def test_parts_named_alike_with_other_content_link_into_one_library(fresh_cache):
+    # every toy names its functions step, output, status: the content tags keep them apart
+    system = _system()
+    parts = compile_parts(system._component_functions())
+    assert len({p.tag for p in parts}) == 2 and len({p.object for p in parts}) == 2
+    assert all(p.object.is_file() for p in parts)
+    values = _run(system)
+    assert system.mode == "compiled C"
+    assert np.array_equal(values, _run(_system(), compile=False))
+    assert np.ptp(values[:, 0]) > 1e-3  # the plant moved
+
+
+@needs_cc
+def test_a_component_is_compiled_once_for_every_system_that_uses_it(fresh_cache):
+    _run(_system(1e-3))
+    assert len(fresh_cache) == 5  # two parts (object, library each) and the system's own code
+    fresh_cache.clear()
+    _run(_system(1e-3, n=170))  # the same system, run longer: nothing to compile
+    assert fresh_cache == []
+    _run(_system(2e-3))  # another step: another system of the same components
+    assert fresh_cache == ["fused"]
+
+
+@needs_cc
+def test_prepare_compiles_every_system_and_their_runs_compile_nothing(fresh_cache):
+    systems = [_system(1e-3), _system(2e-3), _system(5e-4)]
+    prepare(systems)
+    assert sorted(fresh_cache).count("fused") == 3
+    assert len(fresh_cache) == 3 + 4  # each part once, though three systems use them
+    fresh_cache.clear()
+    again = [_system(1e-3, 130), _system(2e-3, 170), _system(5e-4, 210)]
+    prepare(again)  # all cached: nothing
+    values = [_run(s) for s in again]
+    assert fresh_cache == []
+    assert [len(v) for v in values] == [131, 171, 211]
+    assert np.array_equal(values[1], _run(_system(2e-3, 170), compile=False))
+
+
+def test_in_parallel_keeps_the_order_and_raises_the_first_failure():
+    assert in_parallel([lambda i=i: i * i for i in range(7)]) == [i * i for i in range(7)]
+
+    def broken():
+        raise compiled.CompileError("compiling x.c failed: boom")
+
+    with pytest.raises(compiled.CompileError, match="boom"):
+        in_parallel([lambda: 1, broken, lambda: 3])
