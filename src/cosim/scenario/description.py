@@ -30,7 +30,6 @@ stays there. :func:`cosim.scenario.assembly.assemble` loads units from a descrip
 from __future__ import annotations
 
 import dataclasses
-import importlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Mapping, Sequence

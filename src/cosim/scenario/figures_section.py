@@ -35,7 +35,6 @@ import yaml
 from cosim.scenario.located import NodeReader
 from cosim.scenario.schema import LAYOUTS, LINE_STYLES, FigureSpec, PanelSpec, TraceStyle, XYSpec, parse_endpoint
 from cosim.scenario.metrics_section import parse_expression_node as _expression
-from cosim.units import UnitError, dimension
 
 __all__ = ["parse_figures", "FIGURE_KEYS", "PANEL_KEYS", "XY_KEYS", "STYLE_KEYS"]
 
@@ -51,32 +50,13 @@ def _expressions(r: NodeReader, node: yaml.Node, key: str) -> tuple:
     return (_expression(r, node, key),)
 
 
-def _unit(r: NodeReader, node: yaml.Node, key: str) -> str | None:
-    """A unit :mod:`cosim.units` knows (its dimension is checked against the signal's
-    when the figure is drawn)."""
-    text = r.string(node, key)
-    if text is None:
-        return None
-    try:
-        dimension(text)
-    except UnitError as exc:
-        r.problem(node, key, str(exc))
-        return None
-    return text
-
-
 def _number_or_parameter(r: NodeReader, node: yaml.Node, key: str, extra: tuple[str, ...] = (),
                          negative: bool = False) -> float | str | None:
     """A number, or ``unit.parameter`` (``-unit.parameter`` where ``negative``), or one
     of the words ``extra``."""
-    v = r.value(node) if isinstance(node, yaml.ScalarNode) else None
-    if isinstance(v, str) and node.style is None:
-        try:
-            v = float(v)
-        except ValueError:
-            pass
-    if isinstance(v, (int, float)) and not isinstance(v, bool):
+    if r.is_number(node):
         return r.number(node, key)
+    v = r.value(node) if isinstance(node, yaml.ScalarNode) else None
     if isinstance(v, str):
         name = v[1:] if negative and v.startswith("-") else v
         if v in extra or parse_endpoint(name) is not None:
@@ -103,7 +83,7 @@ def _panel(r: NodeReader, node: yaml.Node, key: str, variants: tuple[str, ...]) 
     ref = _expressions(r, m["reference"][1], f"{key}.reference") if "reference" in m else ()
     ylabel = r.string(m["ylabel"][1], f"{key}.ylabel") if "ylabel" in m else ""
     title = r.string(m["title"][1], f"{key}.title") if "title" in m else ""
-    unit = _unit(r, m["unit"][1], f"{key}.unit") if "unit" in m else None
+    unit = r.unit(m["unit"][1], f"{key}.unit", known_dimension=True) if "unit" in m else None
     scale = r.number(m["scale"][1], f"{key}.scale", True) if "scale" in m else 1.0
     baseline = _variant(r, m["baseline"][1], f"{key}.baseline", variants) if "baseline" in m else None
     limits: tuple = ("declared",)
@@ -139,7 +119,7 @@ def _xy(r: NodeReader, node: yaml.Node, key: str) -> XYSpec | None:
         return None
     ex = {k: _expression(r, m[k][1], f"{key}.{k}") for k in ("x", "y", "x_ref", "y_ref") if k in m}
     scale = r.number(m["scale"][1], f"{key}.scale", True) if "scale" in m else 1.0
-    unit = _unit(r, m["unit"][1], f"{key}.unit") if "unit" in m else None
+    unit = r.unit(m["unit"][1], f"{key}.unit", known_dimension=True) if "unit" in m else None
     labels = [r.string(m[k][1], f"{key}.{k}") if k in m else "" for k in ("xlabel", "ylabel")]
     ok = True
     if ("x_ref" in ex) != ("y_ref" in ex):

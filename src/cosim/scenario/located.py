@@ -16,6 +16,7 @@ from typing import Any
 import yaml
 
 from cosim.errors import CosimError
+from cosim.units import UnitError, dimension, unit_factors
 
 __all__ = ["Where", "Problem", "ScenarioError", "NodeReader", "compose_file", "printable"]
 
@@ -218,13 +219,36 @@ class NodeReader:
             return None
         return v
 
-    def number(self, node: yaml.Node, key: str, positive: bool = False) -> float | None:
+    def _numeric(self, node: yaml.Node):
+        """The node's value, a plain scalar such as ``1e-3`` read as the float it means."""
         v = self.value(node) if isinstance(node, yaml.ScalarNode) else None
         if isinstance(v, str) and node.style is None:
             try:
                 v = float(v)
             except ValueError:
                 pass
+        return v
+
+    def is_number(self, node: yaml.Node) -> bool:
+        """Whether :meth:`number` would read the node as a number (no problem filed)."""
+        v = self._numeric(node)
+        return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+    def unit(self, node: yaml.Node, key: str, known_dimension: bool = False) -> str | None:
+        """A unit string in :mod:`cosim.units`' grammar; with ``known_dimension`` one whose
+        dimension is known too (where it is compared with a signal's before drawing)."""
+        text = self.string(node, key)
+        if text is None:
+            return None
+        try:
+            (dimension if known_dimension else unit_factors)(text)
+        except UnitError as exc:
+            self.problem(node, key, str(exc))
+            return None
+        return text
+
+    def number(self, node: yaml.Node, key: str, positive: bool = False) -> float | None:
+        v = self._numeric(node)
         if isinstance(v, bool) or not isinstance(v, (int, float)):
             self.problem(node, key, f"expected a number, got {self.kind(node, v)}")
             return None

@@ -29,7 +29,7 @@ from cosim.scenario.located import NodeReader, Problem, ScenarioError
 from cosim.scenario.schema import MetricSpec, MetricsSpec
 from cosim.signals.expressions import ExpressionError, parse_expression
 from cosim.signals.reducers import REDUCERS, reduced_unit
-from cosim.units import UnitError, conversion_factor, unit_factors
+from cosim.units import UnitError, conversion_factor
 
 __all__ = ["parse_metrics", "parse_notes", "parse_expression_node", "metric_units", "shown_units",
            "check_metric_units"]
@@ -52,18 +52,6 @@ def parse_expression_node(r: NodeReader, node: yaml.Node, key: str):
         return None
 
 
-def _unit(r: NodeReader, node: yaml.Node, key: str) -> str | None:
-    unit = r.string(node, key)
-    if unit is None:
-        return None
-    try:
-        unit_factors(unit)
-    except UnitError as exc:
-        r.problem(node, key, str(exc))
-        return None
-    return unit
-
-
 def parse_metrics(r: NodeReader, node: yaml.Node, notes: tuple[str, ...] = ()) -> MetricsSpec:
     """The ``metrics:`` mapping (problems filed on ``r``), with the scenario's ``notes``."""
     out = []
@@ -84,7 +72,7 @@ def parse_metrics(r: NodeReader, node: yaml.Node, notes: tuple[str, ...] = ()) -
         expr = parse_expression_node(r, m[red][1], f"{key}.{red}")
         start = r.number(m["from"][1], f"{key}.from") if "from" in m else None
         stop = r.number(m["to"][1], f"{key}.to") if "to" in m else None
-        unit = _unit(r, m["unit"][1], f"{key}.unit") if "unit" in m else None
+        unit = r.unit(m["unit"][1], f"{key}.unit") if "unit" in m else None
         scale = r.number(m["scale"][1], f"{key}.scale", True) if "scale" in m else 1.0
         label = r.string(m["label"][1], f"{key}.label") if "label" in m else ""
         group = r.string(m["group"][1], f"{key}.group") if "group" in m else ""

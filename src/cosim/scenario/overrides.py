@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Iterable, Mapping
+from typing import Iterable
 
 from cosim.assignments import AssignmentError, parse_value, split_assignment
 from cosim.scenario.located import Problem, ScenarioError, Where
