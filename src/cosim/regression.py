@@ -39,8 +39,9 @@ from cosim.report import flatten, metrics_document
 from cosim.report.atomic import write_text
 from cosim.signals.reducers import REGISTRY
 
-__all__ = ["DEFAULT_TOLERANCES", "BaselineError", "RegressionResult", "default_baseline_dir", "write_regress_report",
-           "baseline_path", "baseline_jobs", "tolerance", "compare", "load_baseline",
+__all__ = ["DEFAULT_TOLERANCES", "BaselineError", "CheckedItem", "RegressionResult", "default_baseline_dir",
+           "write_regress_report", "baseline_path", "baseline_jobs", "tolerance", "compare", "compare_items",
+           "load_baseline",
            "write_baseline", "check_runs", "check_scenario"]
 
 # Relative tolerances allow for libm and compiler differences between machines.
@@ -116,20 +117,45 @@ def tolerance(tolerances: Mapping, metric: str, reducer: str) -> tuple[float, fl
     return float(t.get("rel", 0.0)), float(t.get("abs", 0.0))
 
 
-def compare(name: str, current: dict, baseline: dict, tolerances: Mapping) -> list[str]:
-    """One line per metric (or variant) that moved past its tolerance or is missing."""
+@dataclass(frozen=True)
+class CheckedItem:
+    """One thing a regression checked, passed or not: what JUnit and reports are built from.
+
+    ``kind`` is ``"metric"``, ``"signal"`` or ``"run"`` (a variant missing from the run, or
+    a run that failed: ``name`` is then ``""``); ``message`` is the one-line problem
+    (``""`` when it passed); ``values`` the numbers behind the verdict: a metric's
+    ``value``, ``baseline``, ``difference``, ``rel``, ``abs``; a signal's ``abs``, ``rel``,
+    ``time`` tolerances, ``max_excursion``, ``at`` (s), ``first_failure`` (s or None),
+    ``points``."""
+
+    kind: str
+    scenario: str
+    variant: str
+    name: str
+    passed: bool
+    message: str = ""
+    values: Mapping = field(default_factory=dict, compare=False)
+
+
+def compare_items(name: str, current: dict, baseline: dict, tolerances: Mapping) -> list[CheckedItem]:
+    """Every metric of ``baseline`` and ``current`` checked (see the module docstring), plus
+    the variants missing or failed: one :class:`CheckedItem` each, failures with their line."""
     cur, base = flatten(current), flatten(baseline)
-    lines = []
+    items: list[CheckedItem] = []
+
+    def fail(kind, vname, key, message, **values):
+        items.append(CheckedItem(kind, name, vname, key, False, message, values))
+
     for vname in baseline.get("variants", {}):
         if vname not in current.get("variants", {}):
-            lines.append(f"{name} / {vname}: variant missing from the run")
+            fail("run", vname, "", f"{name} / {vname}: variant missing from the run")
     for vname, v in current.get("variants", {}).items():
         if not v.get("completed", True):
-            lines.append(f"{name} / {vname}: run failed: {v.get('failure', '')}")
+            fail("run", vname, "", f"{name} / {vname}: run failed: {v.get('failure', '')}")
     for (vname, key), b in base.items():
         if (vname, key) not in cur:
             if vname in current.get("variants", {}):
-                lines.append(f"{name} / {vname} / {key}: metric missing from the run")
+                fail("metric", vname, key, f"{name} / {vname} / {key}: metric missing from the run", baseline=b)
             continue
         c = cur[(vname, key)]
         reducer = baseline.get("metrics", {}).get(key, {}).get("reducer", "")
@@ -137,17 +163,27 @@ def compare(name: str, current: dict, baseline: dict, tolerances: Mapping) -> li
         c = None if isinstance(c, float) and c != c else c
         if c is None or b is None:  # NaN (an empty window) is written as null
             if c is not b:
-                lines.append(f"{name} / {vname} / {key}: {c}, baseline {b}")
+                fail("metric", vname, key, f"{name} / {vname} / {key}: {c}, baseline {b}", value=c, baseline=b)
+            else:
+                items.append(CheckedItem("metric", name, vname, key, True, "", {"value": c, "baseline": b}))
             continue
+        values = {"value": c, "baseline": b, "difference": abs(c - b), "rel": rel, "abs": abs_}
         if not abs(c - b) <= abs_ + rel * abs(b):
-            lines.append(
-                f"{name} / {vname} / {key}: {c:.9g}, baseline {b:.9g} "
-                f"(differs by {abs(c - b):.3g}; tolerance rel {rel:g}, abs {abs_:g})"
-            )
+            fail("metric", vname, key,
+                 f"{name} / {vname} / {key}: {c:.9g}, baseline {b:.9g} "
+                 f"(differs by {abs(c - b):.3g}; tolerance rel {rel:g}, abs {abs_:g})", **values)
+        else:
+            items.append(CheckedItem("metric", name, vname, key, True, "", values))
     for (vname, key) in cur:
         if (vname, key) not in base and vname in baseline.get("variants", {}):
-            lines.append(f"{name} / {vname} / {key}: not in the baseline (run cosim regress --update)")
-    return lines
+            fail("metric", vname, key, f"{name} / {vname} / {key}: not in the baseline (run cosim regress --update)",
+                 value=cur[(vname, key)])
+    return items
+
+
+def compare(name: str, current: dict, baseline: dict, tolerances: Mapping) -> list[str]:
+    """One line per metric (or variant) that moved past its tolerance or is missing."""
+    return [i.message for i in compare_items(name, current, baseline, tolerances) if not i.passed]
 
 
 def load_baseline(path: Path | str) -> dict:
@@ -209,6 +245,7 @@ class RegressionResult:
     updated: bool = False       # the baseline was (re)written from this run
     scenario_path: Path | None = None
     document: dict | None = field(default=None, compare=False, repr=False)  # this run's metrics
+    items: tuple[CheckedItem, ...] = field(default=(), compare=False, repr=False)  # every check, passed or not
 
 
 def write_regress_report(path: Path | str, results: Sequence[RegressionResult]) -> Path:
@@ -241,9 +278,11 @@ def check_scenario(baseline: Path | str, scenario_path: Path | str, update: bool
     tolerances = doc.get("tolerances", DEFAULT_TOLERANCES) if doc else DEFAULT_TOLERANCES
     if update:
         write_baseline(bpath, spath, tolerances, current)
-        problems = tuple(f"{scenario.name} / {r.name}: run failed: {r.recording.failure}"
-                         for r in runs if not r.recording.completed)
+        items = tuple(CheckedItem("run", scenario.name, r.name, "", False,
+                                  f"{scenario.name} / {r.name}: run failed: {r.recording.failure}")
+                      for r in runs if not r.recording.completed)
     else:
-        problems = tuple(compare(scenario.name, current, doc["metrics"], tolerances))
+        items = tuple(compare_items(scenario.name, current, doc["metrics"], tolerances))
+    problems = tuple(i.message for i in items if not i.passed)
     return RegressionResult(scenario.name, bpath, len(runs), len(flatten(current)), wall, problems, update,
-                            spath, current)
+                            spath, current, items)
