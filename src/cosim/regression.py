@@ -36,7 +36,7 @@ from typing import Iterator, Mapping, Sequence
 
 from cosim.errors import CosimError
 from cosim.report import flatten, metrics_document
-from cosim.report.atomic import write_text
+from cosim.report.atomic import deferred_interrupts, write_text
 from cosim.signals.reducers import REGISTRY
 
 __all__ = ["DEFAULT_TOLERANCES", "BaselineError", "CheckedItem", "RegressionResult", "default_baseline_dir",
@@ -215,12 +215,16 @@ def load_baseline(path: Path | str) -> dict:
     return doc
 
 
-def write_baseline(path: Path | str, scenario_path: Path | str, tolerances: Mapping, metrics: dict) -> None:
-    """Write a baseline: the scenario relative to it, ``tolerances``, the metrics document."""
+def write_baseline(path: Path | str, scenario_path: Path | str, tolerances: Mapping, metrics: dict,
+                   signals: str | None = None) -> None:
+    """Write a baseline: the scenario relative to it, ``tolerances``, the metrics document
+    and the file name of its signal baseline (beside it; :mod:`cosim.regression_signals`)."""
     path = Path(path)
     rel = Path(os.path.relpath(Path(scenario_path).resolve(), path.parent.resolve()))
     plain = {k: dict(v) for k, v in tolerances.items()}
     doc = {"scenario": rel.as_posix(), "tolerances": plain, "metrics": metrics}
+    if signals:
+        doc["signals"] = signals
     write_text(path, json.dumps(doc, indent=2) + "\n")  # whole; a Ctrl-C meanwhile waits for it
 
 
@@ -246,6 +250,9 @@ class RegressionResult:
     scenario_path: Path | None = None
     document: dict | None = field(default=None, compare=False, repr=False)  # this run's metrics
     items: tuple[CheckedItem, ...] = field(default=(), compare=False, repr=False)  # every check, passed or not
+    signals: int = 0            # (variant, signal) pairs compared
+    changes: tuple[str, ...] = ()  # what --update changed in the signal baseline
+    tubes: tuple = field(default=(), compare=False, repr=False)  # (variant, TubeResult) of failing signals
 
 
 def write_regress_report(path: Path | str, results: Sequence[RegressionResult]) -> Path:
@@ -260,29 +267,57 @@ def write_regress_report(path: Path | str, results: Sequence[RegressionResult]) 
 
 
 def check_scenario(baseline: Path | str, scenario_path: Path | str, update: bool = False) -> RegressionResult:
-    """Run the scenario at ``scenario_path`` and compare its metrics with ``baseline``;
-    with ``update``, rewrite the baseline from the run instead (keeping its tolerances;
-    creating it with :data:`DEFAULT_TOLERANCES` when missing), the problems then being the
-    variants that failed. Raises :class:`BaselineError` for a missing or malformed baseline
-    (unless updating a missing one)."""
+    """Run the scenario at ``scenario_path`` and compare its metrics with ``baseline`` and
+    its signals with the signal baseline the metric baseline names; with ``update``,
+    rewrite both from the run instead (keeping the tolerances; creating them with
+    :data:`DEFAULT_TOLERANCES` when missing), the problems then being the variants that
+    failed and ``changes`` what moved. Raises :class:`BaselineError` for a missing or
+    malformed baseline (unless updating a missing one)."""
+    from cosim.regression_signals import (
+        baseline_from_runs, changes, check_signals, load_selection, load_signal_baseline,
+        signal_baseline_path, write_signal_baseline,
+    )
     from cosim.scenario import run_scenario
     from cosim.ssp import load_system
 
     bpath, spath = Path(baseline), Path(scenario_path)
     doc = None if update and not bpath.exists() else load_baseline(bpath)
     scenario = load_system(spath)
+    selection = load_selection(scenario)
     t0 = time.perf_counter()
     runs = run_scenario(scenario)
     wall = time.perf_counter() - t0
     current = metrics_document(scenario.name, runs, scenario.metrics)
     tolerances = doc.get("tolerances", DEFAULT_TOLERANCES) if doc else DEFAULT_TOLERANCES
+    moved: tuple[str, ...] = ()
+    tubes: list = []
+    n_signals = 0
     if update:
-        write_baseline(bpath, spath, tolerances, current)
+        sig_path = signal_baseline_path(bpath)
+        new = baseline_from_runs(scenario.name, runs, selection)
+        old = None
+        if sig_path.exists():
+            try:
+                old = load_signal_baseline(sig_path)
+            except CosimError:
+                old = None  # unreadable: rewritten whole
+        moved = tuple(changes(old, new))
+        bpath.parent.mkdir(parents=True, exist_ok=True)  # outside the guard: Ctrl-C here writes nothing
+        with deferred_interrupts():  # the pair is written whole (a Ctrl-C meanwhile waits)
+            write_signal_baseline(sig_path, new)
+            write_baseline(bpath, spath, tolerances, current, sig_path.name)
         items = tuple(CheckedItem("run", scenario.name, r.name, "", False,
                                   f"{scenario.name} / {r.name}: run failed: {r.recording.failure}")
                       for r in runs if not r.recording.completed)
+        n_signals = sum(len(v) for v in new.values.values())
     else:
         items = tuple(compare_items(scenario.name, current, doc["metrics"], tolerances))
+        if doc.get("signals"):
+            stored = load_signal_baseline(bpath.parent / doc["signals"])
+            checked = check_signals(scenario.name, runs, stored, selection)
+            items += tuple(item for item, _ in checked)
+            tubes = [(item.variant, res) for item, res in checked if res is not None and not item.passed]
+            n_signals = len(checked)
     problems = tuple(i.message for i in items if not i.passed)
     return RegressionResult(scenario.name, bpath, len(runs), len(flatten(current)), wall, problems, update,
-                            spath, current, items)
+                            spath, current, items, n_signals, moved, tuple(tubes))

@@ -153,7 +153,7 @@ def test_ctrl_c_while_a_baseline_is_written_keeps_it_whole(tmp_path):
     """SIGINT just before a file operation on the baselines folder (the test hook of
     cosim.report.atomic): before the write (the folder's mkdir) nothing is written; inside
     it (the temporary file's open) the write completes. Exit 130 and one true line either
-    way; the baseline written equals an uninterrupted update's."""
+    way; the baselines written (metrics and signals) equal an uninterrupted update's."""
     import os
     import subprocess
     import sys
@@ -172,4 +172,6 @@ def test_ctrl_c_while_a_baseline_is_written_keeps_it_whole(tmp_path):
         if n == 1:
             assert not (b / "tiny.json").exists()
     assert json.loads((b / "tiny.json").read_text()) == json.loads((ref / "tiny.json").read_text())
-    assert [p.name for p in b.iterdir()] == ["tiny.json"]  # no temporary file left beside it
+    assert (b / "tiny.signals.parquet").read_bytes() == (ref / "tiny.signals.parquet").read_bytes()
+    # no temporary file left beside the pair
+    assert sorted(p.name for p in b.iterdir()) == ["tiny.json", "tiny.signals.parquet"]

@@ -68,7 +68,7 @@ UNIT_TOLERANCES: Mapping[str, Tolerance] = MappingProxyType({
     "": Tolerance(abs=1e-6, rel=1e-3, time=0.002),
     "rad": Tolerance(abs=1e-5, rel=1e-3, time=0.002),
     "rad/s": Tolerance(abs=1e-4, rel=1e-3, time=0.002),
-    "rad/s^2": Tolerance(abs=1e-3, rel=1e-3, time=0.002),
+    "rad/s2": Tolerance(abs=1e-3, rel=1e-3, time=0.002),
     "m": Tolerance(abs=1e-7, rel=1e-3, time=0.002),
     "m/s": Tolerance(abs=1e-6, rel=1e-3, time=0.002),
     "N.m": Tolerance(abs=1e-4, rel=1e-3, time=0.002),
