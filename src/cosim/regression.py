@@ -40,7 +40,7 @@ from cosim.report.atomic import deferred_interrupts, write_text
 from cosim.signals.reducers import REGISTRY
 
 __all__ = ["DEFAULT_TOLERANCES", "BaselineError", "CheckedItem", "RegressionResult", "default_baseline_dir",
-           "write_regress_report", "baseline_path", "baseline_jobs", "tolerance", "compare", "compare_items",
+           "write_regress_report", "write_signal_figures", "baseline_path", "baseline_jobs", "tolerance", "compare", "compare_items",
            "load_baseline",
            "write_baseline", "check_runs", "check_scenario"]
 
@@ -252,18 +252,33 @@ class RegressionResult:
     items: tuple[CheckedItem, ...] = field(default=(), compare=False, repr=False)  # every check, passed or not
     signals: int = 0            # (variant, signal) pairs compared
     changes: tuple[str, ...] = ()  # what --update changed in the signal baseline
-    tubes: tuple = field(default=(), compare=False, repr=False)  # (variant, TubeResult) of failing signals
+    tubes: tuple = field(default=(), compare=False, repr=False)  # (variant, TubeResult, unit) failing
 
 
-def write_regress_report(path: Path | str, results: Sequence[RegressionResult]) -> Path:
+def write_signal_figures(folder: Path | str, results: Sequence[RegressionResult]) -> list[Path]:
+    """A PNG per failing signal (:func:`cosim.regression_figures.tube_figure`) in ``folder``:
+    ``SCENARIO-VARIANT-SIGNAL.png``."""
+    from cosim.regression_figures import figure_name, tube_figure
+
+    out = []
+    for r in results:
+        for variant, res, unit in r.tubes:
+            title = f"{r.scenario} / {variant} / {res.name}: out of tolerance from t = {res.first_failure:.6g} s"
+            out.append(tube_figure(Path(folder) / f"{figure_name(r.scenario, variant, res.name)}.png", res, title,
+                                   unit))
+    return out
+
+
+def write_regress_report(path: Path | str, results: Sequence[RegressionResult], figures: Sequence[Path] = ()) -> Path:
     """``report.html`` of a ``cosim regress``: a verdict per scenario, each run's table, the
-    failures (:func:`cosim.report.html.studies.write_regress_report`)."""
+    failures, the figures of failing signals (:func:`cosim.report.html.studies.write_regress_report`)."""
     from cosim.report.html.studies import write_regress_report as write
 
     return write(path, [{"scenario": r.scenario, "scenario_path": r.scenario_path or r.baseline,
                          "baseline": r.baseline, "variants": r.variants, "metrics": r.metrics, "wall_s": r.wall_s,
-                         "problems": list(r.problems), "updated": r.updated, "document": r.document}
-                        for r in results])
+                         "problems": list(r.problems), "updated": r.updated, "document": r.document,
+                         "signals": r.signals, "changes": list(r.changes)}
+                        for r in results], figures=figures)
 
 
 def check_scenario(baseline: Path | str, scenario_path: Path | str, update: bool = False) -> RegressionResult:
@@ -316,7 +331,8 @@ def check_scenario(baseline: Path | str, scenario_path: Path | str, update: bool
             stored = load_signal_baseline(bpath.parent / doc["signals"])
             checked = check_signals(scenario.name, runs, stored, selection)
             items += tuple(item for item, _ in checked)
-            tubes = [(item.variant, res) for item, res in checked if res is not None and not item.passed]
+            tubes = [(item.variant, res, item.values.get("unit", "")) for item, res in checked
+                     if res is not None and not item.passed and res.first_failure is not None]
             n_signals = len(checked)
     problems = tuple(i.message for i in items if not i.passed)
     return RegressionResult(scenario.name, bpath, len(runs), len(flatten(current)), wall, problems, update,

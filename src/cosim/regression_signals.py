@@ -265,7 +265,8 @@ def check_signals(name: str, runs: Sequence, baseline: SignalBaseline,
             if s not in rec.names:
                 out.append((CheckedItem("signal", name, vname, s, False, f"{where}: signal missing from the run"), None))
                 continue
-            tol = selection.tolerance(s, run.signal_units.get(s, baseline.units.get(s, "")))
+            unit = run.signal_units.get(s, baseline.units.get(s, ""))
+            tol = selection.tolerance(s, unit)
             bv = stored[s]
             keep = np.isfinite(bv)
             t_run = np.asarray(rec.time, dtype=float)
@@ -283,7 +284,7 @@ def check_signals(name: str, runs: Sequence, baseline: SignalBaseline,
                 continue
             values = {"abs": tol.abs, "rel": tol.rel, "time": tol.time, "max_excursion": res.max_excursion,
                       "at": res.at, "first_failure": res.first_failure, "max_error": res.max_error,
-                      "max_error_at": res.max_error_at, "points": res.points}
+                      "max_error_at": res.max_error_at, "points": res.points, "unit": unit}
             message = res.message(f"{name} / {vname}")
             if ends and res.passed:
                 message = f"{where}: the run ends at t={t_run[-1]:.6g} s, the baseline at t={t[-1]:.6g} s"

@@ -29,7 +29,7 @@ __all__ = ["register"]
 def _regress(args) -> int:
     from pathlib import Path
 
-    from cosim.regression import baseline_jobs, check_scenario, write_regress_report
+    from cosim.regression import baseline_jobs, check_scenario, write_regress_report, write_signal_figures
     from cosim.report.atomic import WriteInterrupted
 
     failures: list[str] = []
@@ -51,12 +51,17 @@ def _regress(args) -> int:
         if args.quiet:
             continue
         if result.updated:
-            print(f"updated {bpath} ({result.variants} variants, {result.wall_s:.1f} s)")
+            print(f"updated {bpath} ({result.variants} variants, {result.signals} signals, {result.wall_s:.1f} s)")
+            for line in result.changes:
+                print(f"  {result.scenario}: {line}")
         else:
             state = "FAIL" if result.problems else "ok"
-            print(f"{state:4} {result.scenario}: {result.variants} variants, {result.metrics} metrics, "
+            signals = f", {result.signals} signals" if result.signals else ""
+            print(f"{state:4} {result.scenario}: {result.variants} variants, {result.metrics} metrics{signals}, "
                   f"{result.wall_s:.1f} s")
-    report = write_regress_report(Path(args.out or Path("results") / "regress") / "report.html", results)
+    out = Path(args.out or Path("results") / "regress")
+    figures = write_signal_figures(out / "figures", results)
+    report = write_regress_report(out / "report.html", results, figures)
     if not args.quiet:
         print(f"report: {report}")
     for line in failures:

@@ -115,6 +115,7 @@ _TOP = (
     "fit",
     "parameter_files",
     "sweep",  # read by cosim.sweep.spec; a scenario run ignores it
+    "regress",  # read by cosim.regression_signals; a scenario run ignores it
 )
 _UNIT = ("component", "fmu", "options", "parameters", "inputs", "start", "backend", "isolate")
 _VALUES = ("parameters", "inputs", "start")

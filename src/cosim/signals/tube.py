@@ -61,20 +61,20 @@ class Tolerance:
         return Tolerance(**values)
 
 
-# Defaults per unit: a few micro-units of absolute error, 0.1 % relative, and
-# two 1 ms steps of time, so libm and compiler differences between machines pass while a
-# 10 ms lag or a sign flip does not. Units not listed take "" (dimensionless).
+# Defaults per unit: absolute tolerances of about a micro-unit (a tracking error is
+# milliradians: a relative tolerance on an absolute angle would hide it, so rel is only
+# 1e-6, for large values) and one 1 ms step of lead/lag, so libm and compiler differences
+# between machines pass while a 10 ms lag or a sign flip does not. Other units take "".
 UNIT_TOLERANCES: Mapping[str, Tolerance] = MappingProxyType({
-    "": Tolerance(abs=1e-6, rel=1e-3, time=0.002),
-    "rad": Tolerance(abs=1e-5, rel=1e-3, time=0.002),
-    "rad/s": Tolerance(abs=1e-4, rel=1e-3, time=0.002),
-    "rad/s2": Tolerance(abs=1e-3, rel=1e-3, time=0.002),
-    "m": Tolerance(abs=1e-7, rel=1e-3, time=0.002),
-    "m/s": Tolerance(abs=1e-6, rel=1e-3, time=0.002),
-    "N.m": Tolerance(abs=1e-4, rel=1e-3, time=0.002),
-    "V": Tolerance(abs=1e-4, rel=1e-3, time=0.002),
-    "A": Tolerance(abs=1e-5, rel=1e-3, time=0.002),
-    "s": Tolerance(abs=1e-9, rel=1e-6, time=0.0),
+    "": Tolerance(abs=1e-9, rel=1e-6, time=0.001),
+    "rad": Tolerance(abs=1e-6, rel=1e-6, time=0.001),
+    "rad/s": Tolerance(abs=1e-5, rel=1e-6, time=0.001),
+    "rad/s2": Tolerance(abs=1e-4, rel=1e-6, time=0.001),
+    "m": Tolerance(abs=1e-7, rel=1e-6, time=0.001),
+    "N.m": Tolerance(abs=1e-5, rel=1e-6, time=0.001),
+    "V": Tolerance(abs=1e-5, rel=1e-6, time=0.001),
+    "A": Tolerance(abs=1e-6, rel=1e-6, time=0.001),
+    "s": Tolerance(abs=1e-9, rel=1e-9, time=0.0),
 })
 
 

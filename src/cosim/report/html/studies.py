@@ -100,16 +100,31 @@ def write_fit_report(path, doc: Mapping, figures_dir=None, title: str = "") -> P
     return write_report(path, title or f"fit: {doc['scenario']}", [s for s in sections if s is not None])
 
 
-def write_regress_report(path, entries: Sequence[Mapping], title: str = "cosim regress") -> Path:
+def write_regress_report(path, entries: Sequence[Mapping], title: str = "cosim regress",
+                         figures: Sequence[str | os.PathLike] = ()) -> Path:
     """One entry per scenario: ``{"scenario", "scenario_path", "baseline", "variants",
-    "metrics", "wall_s", "problems", "updated", "document"}`` (``document``: the run's
-    metrics document, shown as the run's table)."""
-    verdicts = [Verdict(f"{e['scenario']}: metrics within tolerance of {e['baseline']}",
-                        not e["problems"], "baseline rewritten" if e.get("updated") else
-                        f"{e['metrics']} values, {e['variants']} variants, {float(e['wall_s']):.1f} s")
+    "metrics", "wall_s", "problems", "updated", "document", "signals", "changes"}``
+    (``document``: the run's metrics document, shown as the run's table; ``signals``: the
+    signals compared; ``changes``: what an update changed in the signal baseline);
+    ``figures``: the PNGs of the failing signals."""
+    def detail(e):
+        if e.get("updated"):
+            return "baseline rewritten"
+        signals = f", {e['signals']} signals" if e.get("signals") else ""
+        return f"{e['metrics']} values{signals}, {e['variants']} variants, {float(e['wall_s']):.1f} s"
+
+    verdicts = [Verdict(f"{e['scenario']}: metrics{' and signals' if e.get('signals') else ''} within tolerance "
+                        f"of {e['baseline']}", not e["problems"], detail(e))
                 for e in entries]
     sections = [inputs_section([e["scenario_path"] for e in entries] + [e["baseline"] for e in entries]),
                 verdicts_section(verdicts, "verdicts")]
+    changed = [[e["scenario"], line] for e in entries for line in e.get("changes", ())]
+    if changed:
+        sections.append(Section("changes", "Signal baselines changed",
+                                table_html(["scenario", "change"], changed, numeric=False)))
+    figs = figures_section((), list(figures), "signal-figures", "Signals out of tolerance")
+    if figs is not None:
+        sections.append(figs)
     for e in entries:
         if e.get("document"):
             sections.append(metrics_section(e["document"], f"Metrics of {e['scenario']}",
