@@ -22,6 +22,7 @@ SUBCOMMANDS = (
     "cosim.cli.build",
     "cosim.cli.run",
     "cosim.cli.regress",
+    "cosim.cli.compare",
     "cosim.cli.linearize",
     "cosim.cli.ssp",
     "cosim.cli.tune",
