@@ -100,7 +100,7 @@ def _read_csv(path: Path) -> Result:
         log = read_log(path, time=_csv_time(path))
     except LogError as exc:
         raise CompareError(str(exc)) from None
-    return _checked(str(path), log.time, dict(log.columns), {k: u for k, u in log.units.items()})
+    return _checked(str(path), log.time, dict(log.columns), {k: u for k, u in log.units.items() if k in log.columns})
 
 
 def _csv_time(path: Path) -> str:
