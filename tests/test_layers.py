@@ -51,7 +51,7 @@ LAYERS: tuple[tuple[int, str, tuple[str, ...]], ...] = (
     (11, "tune", ("cosim.tune",)),
     (11, "fit", ("cosim.fit",)),
     (11, "ssp", ("cosim.ssp",)),
-    (11, "regression", ("cosim.regression",)),
+    (11, "regression", ("cosim.regression", "cosim.regression_signals", "cosim.regression_figures")),
     (12, "analysis", ("cosim.analysis",)),
     (12, "api", ("cosim.api",)),
     (13, "cli", ("cosim.cli",)),

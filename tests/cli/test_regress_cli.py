@@ -1,10 +1,12 @@
 """`cosim regress`: pass, fail naming scenario/variant/metric, --update, missing baseline."""
 
 import contextlib
+import dataclasses
 import io
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from cosim.cli import main
@@ -175,3 +177,32 @@ def test_ctrl_c_while_a_baseline_is_written_keeps_it_whole(tmp_path):
     assert (b / "tiny.signals.parquet").read_bytes() == (ref / "tiny.signals.parquet").read_bytes()
     # no temporary file left beside the pair
     assert sorted(p.name for p in b.iterdir()) == ["tiny.json", "tiny.signals.parquet"]
+
+
+def test_a_moved_signal_fails_naming_it_with_a_figure_in_the_report(tmp_path, capsys):
+    """The stored controller.tau1 of pd_soft raised by 10 mN.m from 30 ms: every metric
+    still holds, the signal check fails naming it and the time; its figure is in the
+    report; --update says what it changes back."""
+    from cosim.regression_signals import load_signal_baseline, write_signal_baseline
+
+    s, b = _setup(tmp_path)
+    assert main(["regress", str(s), "--baselines", str(b), "--update", "--quiet"]) == 0
+    path = b / "tiny.signals.parquet"
+    stored = load_signal_baseline(path)
+    assert json.loads((b / "tiny.json").read_text())["signals"] == "tiny.signals.parquet"
+    tau = stored.values["pd_soft"]["controller.tau1"] + np.where(stored.time >= 0.03 - 1e-12, 1e-2, 0.0)
+    write_signal_baseline(path, dataclasses.replace(stored, values={**stored.values, "pd_soft": {
+        **stored.values["pd_soft"], "controller.tau1": tau}}))
+    out = tmp_path / "out"
+    assert main(["regress", "--baselines", str(b), "--out", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert "FAIL tiny: 2 variants, 12 metrics, " in captured.out
+    (err,) = captured.err.splitlines()
+    assert err.startswith("cosim: regress: tiny / pd_soft / controller.tau1: out of tolerance from t=0.03 s; "
+                          "largest excursion 0.0099")  # 1e-2 less the N.m tolerance, 1e-5, and the slope
+    figure = out / "figures" / "tiny-pd_soft-controller_tau1.png"
+    assert [p.name for p in (out / "figures").iterdir()] == [figure.name]
+    html = (out / "report.html").read_text()
+    assert "Signals out of tolerance" in html and "tiny-pd_soft-controller_tau1" in html
+    assert main(["regress", str(s), "--baselines", str(b), "--update"]) == 0
+    assert "  tiny: pd_soft / controller.tau1: changed by up to 0.01 N.m (t=0.03 s)" in capsys.readouterr().out.splitlines()
