@@ -22,6 +22,11 @@ default and each reducer's own (:class:`cosim.signals.reducers.Reducer` ``tolera
 :func:`check_runs` checks one scenario's runs against its baseline, :func:`check_scenario`
 runs the scenario first (or rewrites its baseline from the run).
 ``cosim regress`` (:mod:`cosim.cli.regress`) is the command line over this module.
+
+Signals: a baseline's ``"signals"`` key names ``NAME.signals.parquet`` beside it, checked
+by :mod:`cosim.regression_signals` (a tube per variant and signal; docs/regression.md).
+Every check, passed or not, is a :class:`CheckedItem` (kind ``metric``, ``signal`` or
+``run``) in :attr:`RegressionResult.items`: what JUnit output and reports are built from.
 """
 
 from __future__ import annotations

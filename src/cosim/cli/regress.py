@@ -1,4 +1,4 @@
-"""`cosim regress`: re-run the scenarios that have baselines and compare their metrics.
+"""`cosim regress`: re-run the scenarios that have baselines and compare their metrics and signals.
 
     cosim regress [SCENARIO.yaml ...] [--baselines DIR] [--update] [--out DIR] [--quiet]
 
@@ -9,12 +9,15 @@ never writes into the project. ``--baselines DIR`` puts (and looks for) every ba
 in DIR instead. Without scenario files, every baseline in ``--baselines DIR`` (default:
 the project's ``scenarios/baselines/``) is checked against the scenario it names.
 
-Every failure is one line naming scenario, variant and metric; the exit status is then 1.
-``--update`` re-runs and rewrites the metrics (keeping the tolerances), creating missing
-baselines for the scenarios named on the command line. The baseline format, the
-tolerances and the comparison are :mod:`cosim.regression`; this module parses the
-arguments and prints. ``--out DIR`` (default ``results/regress``) receives ``report.html``:
-the verdict of every scenario, its table and the failures.
+Every failure is one line naming scenario, variant and metric (or signal, with the first
+time out of tolerance and the largest excursion); the exit status is then 1.
+``--update`` re-runs and rewrites the metrics (keeping the tolerances) and the signal
+baselines (NAME.signals.parquet, saying what changed), creating missing baselines for
+the scenarios named on the command line. The baseline format, the tolerances and the
+comparison are :mod:`cosim.regression` and :mod:`cosim.regression_signals`; this module
+parses the arguments and prints. ``--out DIR`` (default ``results/regress``) receives
+``report.html``: the verdict of every scenario, its table, the failures and a figure
+per failing signal (also in DIR/figures).
 """
 
 from __future__ import annotations
@@ -71,7 +74,7 @@ def _regress(args) -> int:
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
-        "regress", help="re-run scenarios and compare their metrics with the baselines",
+        "regress", help="re-run scenarios and compare their metrics and signals with the baselines",
         description=__doc__.split("\n\n")[0] + " "
         + " ".join(__doc__.split("\n\n")[2].replace("``", "").split()),
     )
@@ -80,6 +83,6 @@ def register(subparsers) -> None:
     p.add_argument("--baselines", metavar="DIR", help="baseline folder for every scenario (default: baselines/ next to each "
                    "scenario file; without scenario files, the project's scenarios/baselines)")
     p.add_argument("--update", action="store_true", help="rewrite the baselines from this run")
-    p.add_argument("--out", metavar="DIR", help="folder for report.html (default results/regress)")
+    p.add_argument("--out", metavar="DIR", help="folder for report.html and figures/ (default results/regress)")
     p.add_argument("--quiet", action="store_true", help="print failures only")
     p.set_defaults(func=_regress)
