@@ -150,6 +150,8 @@ def baseline_from_runs(name: str, runs: Sequence, selection: SignalSelection) ->
     """The signal baseline of ``runs`` (VariantRun s of one scenario): the longest run's
     time grid decimated by ``selection.every``; a selected signal a variant did not record
     raises naming it."""
+    if not runs:
+        raise SignalBaselineError(f"{name}: no variant ran: no signal baseline to write")
     longest = max(runs, key=lambda r: len(r.recording.time))
     idx = _kept(len(longest.recording.time), selection.every)
     time = np.asarray(longest.recording.time, dtype=float)[idx]

@@ -57,6 +57,7 @@ def test_different_grids_are_said_and_resampled(tmp_path, capsys):
     (["{d}/a.csv", "{d}/a.csv", "--map", "plant.q1"], "--map 'plant.q1': expected A_NAME=B_NAME"),
     (["{d}/a.csv", "{d}/a.csv", "--map", "plant.q1=x"], "--map plant.q1=x: no signal 'x' in B"),
     (["{d}::rbf", "{d}/a.csv"], "no variant 'rbf'"),
+    (["{d}/a.csv", "{d}/a.csv", "--rel", "1.5"], "--rel 1.5: expected a fraction below 1"),
 ])
 def test_bad_input_is_one_line_and_exit_2(tmp_path, capsys, argv, message):
     _write(tmp_path / "a.csv")

@@ -55,6 +55,9 @@ def _compare(args) -> int:
     from cosim.signals.compare import compare_results, load_result
 
     tolerance = {k: getattr(args, k) for k in ("abs", "rel", "time") if getattr(args, k) is not None}
+    if tolerance.get("rel", 0.0) >= 1:
+        print(f"cosim: compare: --rel {tolerance['rel']:g}: expected a fraction below 1", file=sys.stderr)
+        return 2
     try:
         a, b = load_result(args.a), load_result(args.b)
         comparison = compare_results(a, b, args.signals or (), _mapping(args.map), tolerance)
