@@ -206,3 +206,17 @@ def test_changes_name_added_removed_and_the_largest_change():
 def test_selection_defaults_to_the_record_list():
     s = load_scenario(ROOT / "scenarios" / "replay.yaml")
     assert load_selection(s) == SignalSelection(tuple(str(e) for e, _ in s.record))
+
+
+def test_project_signal_baselines_exist_and_stay_under_10_mb():
+    import json
+
+    folder = ROOT / "scenarios" / "baselines"
+    total = 0
+    for path in sorted(folder.glob("*.json")):
+        name = json.loads(path.read_text())["signals"]
+        assert name == f"{path.stem}.signals.parquet"
+        stored = load_signal_baseline(folder / name)
+        assert stored.every == 10 and stored.values and all(stored.values.values())
+        total += (folder / name).stat().st_size + path.stat().st_size
+    assert total < 10e6, total
