@@ -70,6 +70,8 @@ class SignalSelection:
 def load_selection(scenario) -> SignalSelection:
     """The :class:`SignalSelection` of a loaded scenario (its ``regress:`` section read
     from its file, else its ``record:`` list). Raises ScenarioError naming file, line, key."""
+    import yaml
+
     from cosim.scenario.located import NodeReader, ScenarioError, compose_file
 
     path = Path(scenario.path)
@@ -93,7 +95,7 @@ def load_selection(scenario) -> SignalSelection:
         signals = []
         for i, item in enumerate(r.sequence(m["signals"][1], "regress.signals") or []):
             key = f"regress.signals[{i}]"
-            if isinstance(item, type(root)) and len(item.value) == 1:  # name: {abs, rel, time}
+            if isinstance(item, yaml.MappingNode) and len(item.value) == 1:  # name: {abs, rel, time}
                 knode, vnode = item.value[0]
                 name = r.string(knode, key)
                 tol = r.mapping(vnode, f"{key}.{name}", _TOL_KEYS)

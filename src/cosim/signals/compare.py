@@ -19,6 +19,7 @@ there where the grids differ (:attr:`Comparison.resampled` says so). Each signal
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -157,7 +158,6 @@ def _read_mat(path: Path) -> Result:
     if "names" in mat and np.asarray(mat["names"]).dtype == object:  # cosim's writer: names, units
         names = _texts(mat["names"])
         unit_list = _texts(mat["units"]) if "units" in mat else [""] * len(names)
-        import re
         ours = {re.sub(r"[^0-9A-Za-z_]", "_", n): (n, u) for n, u in zip(names, unit_list)}
     for k in keys:
         if k in _MAT_TIMES or k in ("names", "units"):
