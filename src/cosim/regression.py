@@ -45,7 +45,7 @@ from cosim.report.atomic import deferred_interrupts, write_text
 from cosim.signals.reducers import REGISTRY
 
 __all__ = ["DEFAULT_TOLERANCES", "BaselineError", "CheckedItem", "RegressionResult", "default_baseline_dir",
-           "write_regress_report", "write_signal_figures", "baseline_path", "baseline_jobs", "tolerance", "compare", "compare_items",
+           "write_regress_report", "write_signal_figures", "MAX_FIGURES", "baseline_path", "baseline_jobs", "tolerance", "compare", "compare_items",
            "load_baseline",
            "write_baseline", "check_runs", "check_scenario"]
 
@@ -260,14 +260,19 @@ class RegressionResult:
     tubes: tuple = field(default=(), compare=False, repr=False)  # (variant, TubeResult, unit) failing
 
 
+#: figures drawn per scenario at most (a reversed reference fails nearly every signal;
+#: its first failures tell the story, and hundreds of PNGs would bury the report)
+MAX_FIGURES = 24
+
+
 def write_signal_figures(folder: Path | str, results: Sequence[RegressionResult]) -> list[Path]:
     """A PNG per failing signal (:func:`cosim.regression_figures.tube_figure`) in ``folder``:
-    ``SCENARIO-VARIANT-SIGNAL.png``."""
+    ``SCENARIO-VARIANT-SIGNAL.png``, the first :data:`MAX_FIGURES` of each scenario."""
     from cosim.regression_figures import figure_name, tube_figure
 
     out = []
     for r in results:
-        for variant, res, unit in r.tubes:
+        for variant, res, unit in r.tubes[:MAX_FIGURES]:
             title = f"{r.scenario} / {variant} / {res.name}: out of tolerance from t = {res.first_failure:.6g} s"
             out.append(tube_figure(Path(folder) / f"{figure_name(r.scenario, variant, res.name)}.png", res, title,
                                    unit))

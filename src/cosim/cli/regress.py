@@ -32,7 +32,9 @@ __all__ = ["register"]
 def _regress(args) -> int:
     from pathlib import Path
 
-    from cosim.regression import baseline_jobs, check_scenario, write_regress_report, write_signal_figures
+    from cosim.regression import (
+        MAX_FIGURES, baseline_jobs, check_scenario, write_regress_report, write_signal_figures,
+    )
     from cosim.report.atomic import WriteInterrupted
 
     failures: list[str] = []
@@ -67,6 +69,9 @@ def _regress(args) -> int:
     report = write_regress_report(out / "report.html", results, figures)
     if not args.quiet:
         print(f"report: {report}")
+        left = sum(max(0, len(r.tubes) - MAX_FIGURES) for r in results)
+        if left:
+            print(f"figures: the first {MAX_FIGURES} failing signals of each scenario; {left} more without one")
     for line in failures:
         print(one_line(f"cosim: regress: {line}"), file=sys.stderr)
     return 1 if failures else 0
