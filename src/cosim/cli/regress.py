@@ -1,4 +1,4 @@
-"""`cosim regress`: re-run the scenarios that have baselines and compare their metrics.
+"""`cosim regress`: re-run the scenarios that have baselines and compare their metrics and signals.
 
     cosim regress [SCENARIO.yaml ...] [--baselines DIR] [--update] [--out DIR] [--quiet]
 
@@ -9,12 +9,15 @@ never writes into the project. ``--baselines DIR`` puts (and looks for) every ba
 in DIR instead. Without scenario files, every baseline in ``--baselines DIR`` (default:
 the project's ``scenarios/baselines/``) is checked against the scenario it names.
 
-Every failure is one line naming scenario, variant and metric; the exit status is then 1.
-``--update`` re-runs and rewrites the metrics (keeping the tolerances), creating missing
-baselines for the scenarios named on the command line. The baseline format, the
-tolerances and the comparison are :mod:`cosim.regression`; this module parses the
-arguments and prints. ``--out DIR`` (default ``results/regress``) receives ``report.html``:
-the verdict of every scenario, its table and the failures.
+Every failure is one line naming scenario, variant and metric (or signal, with the first
+time out of tolerance and the largest excursion); the exit status is then 1.
+``--update`` re-runs and rewrites the metrics (keeping the tolerances) and the signal
+baselines (NAME.signals.parquet, saying what changed), creating missing baselines for
+the scenarios named on the command line. The baseline format, the tolerances and the
+comparison are :mod:`cosim.regression` and :mod:`cosim.regression_signals`; this module
+parses the arguments and prints. ``--out DIR`` (default ``results/regress``) receives
+``report.html``: the verdict of every scenario, its table, the failures and a figure
+per failing signal (also in DIR/figures).
 """
 
 from __future__ import annotations
@@ -29,7 +32,9 @@ __all__ = ["register"]
 def _regress(args) -> int:
     from pathlib import Path
 
-    from cosim.regression import baseline_jobs, check_scenario, write_regress_report
+    from cosim.regression import (
+        MAX_FIGURES, baseline_jobs, check_scenario, write_regress_report, write_signal_figures,
+    )
     from cosim.report.atomic import WriteInterrupted
 
     failures: list[str] = []
@@ -51,14 +56,22 @@ def _regress(args) -> int:
         if args.quiet:
             continue
         if result.updated:
-            print(f"updated {bpath} ({result.variants} variants, {result.wall_s:.1f} s)")
+            print(f"updated {bpath} ({result.variants} variants, {result.signals} signals, {result.wall_s:.1f} s)")
+            for line in result.changes:
+                print(f"  {result.scenario}: {line}")
         else:
             state = "FAIL" if result.problems else "ok"
-            print(f"{state:4} {result.scenario}: {result.variants} variants, {result.metrics} metrics, "
+            signals = f", {result.signals} signals" if result.signals else ""
+            print(f"{state:4} {result.scenario}: {result.variants} variants, {result.metrics} metrics{signals}, "
                   f"{result.wall_s:.1f} s")
-    report = write_regress_report(Path(args.out or Path("results") / "regress") / "report.html", results)
+    out = Path(args.out or Path("results") / "regress")
+    figures = write_signal_figures(out / "figures", results)
+    report = write_regress_report(out / "report.html", results, figures)
     if not args.quiet:
         print(f"report: {report}")
+        left = sum(max(0, len(r.tubes) - MAX_FIGURES) for r in results)
+        if left:
+            print(f"figures: the first {MAX_FIGURES} failing signals of each scenario; {left} more without one")
     for line in failures:
         print(one_line(f"cosim: regress: {line}"), file=sys.stderr)
     return 1 if failures else 0
@@ -66,7 +79,7 @@ def _regress(args) -> int:
 
 def register(subparsers) -> None:
     p = subparsers.add_parser(
-        "regress", help="re-run scenarios and compare their metrics with the baselines",
+        "regress", help="re-run scenarios and compare their metrics and signals with the baselines",
         description=__doc__.split("\n\n")[0] + " "
         + " ".join(__doc__.split("\n\n")[2].replace("``", "").split()),
     )
@@ -75,6 +88,6 @@ def register(subparsers) -> None:
     p.add_argument("--baselines", metavar="DIR", help="baseline folder for every scenario (default: baselines/ next to each "
                    "scenario file; without scenario files, the project's scenarios/baselines)")
     p.add_argument("--update", action="store_true", help="rewrite the baselines from this run")
-    p.add_argument("--out", metavar="DIR", help="folder for report.html (default results/regress)")
+    p.add_argument("--out", metavar="DIR", help="folder for report.html and figures/ (default results/regress)")
     p.add_argument("--quiet", action="store_true", help="print failures only")
     p.set_defaults(func=_regress)
