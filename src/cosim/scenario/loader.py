@@ -43,6 +43,7 @@ Format (every key except ``components`` is optional; ``start_time``, ``stop_time
     tune: ...                       # cosim tune: see cosim.scenario.tune_section
                                     # metrics, notes, units shown: cosim.scenario.metrics_section
     fit: ...                        # cosim fit: see cosim.scenario.fit_section
+    requirements: ...               # checked by cosim run: see cosim.scenario.requirements_section
     metrics:                        # NAME: {REDUCER: expression, [from, to, unit, label, group]}
       mse_A: {mean_square: reference.q1_ref - plant.q1, unit: mrad^2, label: mse_A}   # unit: shown in
       chattering_A: {total_variation_rate: controller.tau1, from: 4.0}
@@ -81,6 +82,7 @@ from cosim.scenario.figures_section import parse_figures
 from cosim.scenario.fit_section import parse_fit
 from cosim.scenario.tune_section import parse_tune
 from cosim.scenario.metrics_section import parse_metrics, parse_notes
+from cosim.scenario.requirements_section import parse_requirements
 from cosim.scenario.schema import (
     BACKENDS,
     LinkSpec,
@@ -115,6 +117,7 @@ _TOP = (
     "fit",
     "parameter_files",
     "sweep",  # read by cosim.sweep.spec; a scenario run ignores it
+    "requirements",
 )
 _UNIT = ("component", "fmu", "options", "parameters", "inputs", "start", "backend", "isolate")
 _VALUES = ("parameters", "inputs", "start")
@@ -386,6 +389,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
                 "objective", "sum", None, unit="", label="tune objective", group="tune",
                 where=tune.where, terms=tune.objective),), metrics.notes)
     fit = parse_fit(r, m["fit"][1], base) if "fit" in m else None
+    requirements = parse_requirements(r, m["requirements"][1], metrics.names()) if "requirements" in m else ()
     files = _parameter_files(r, m["parameter_files"][1], "parameter_files", base) if "parameter_files" in m else ()
     if None not in (start, stop, step) and (why := timeline_problem(start, stop, step)):
         key = why[0]
@@ -398,7 +402,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
         path, name, description, start, stop, step, algorithm, backend, units,
         connections, initial, record, variants, metrics, where, cwhere, engine,
         r.where(m["engine"][0], "engine") if "engine" in m else where, (), figures, tune,
-        files, fit,
+        files, fit, requirements,
     )
     return scenario, r.problems
 

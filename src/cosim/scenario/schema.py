@@ -417,6 +417,7 @@ class Scenario:
     tune: TuneSpec | None = None
     parameter_overrides: tuple[Override, ...] = ()  # from the scenario's parameter_files
     fit: FitSpec | None = None
+    requirements: tuple = ()  # RequirementSpec s (cosim.scenario.requirements_section)
 
     def variant_names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.comparison())
