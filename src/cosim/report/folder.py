@@ -1,7 +1,8 @@
 """What a scenario run leaves: one results folder.
 
     OUT/VARIANT.csv      recorded signals of each variant (time column first), header ``name [unit]``
-    OUT/metrics.json     the scenario's metrics per variant, with their definitions and units
+    OUT/metrics.json     the scenario's metrics per variant, with their definitions and units,
+                         and its requirements' verdicts (:mod:`cosim.report.requirements`)
     OUT/table.txt        the terminal table (one row per metric)
     OUT/run.json         scenario file, engine asked for and used, --set overrides, backend
                          of each unit, order, the parameters and constant inputs set on
@@ -29,7 +30,9 @@ from cosim.report.csv import write_csv
 from cosim.report.figures import figure_plots, render_plots
 from cosim.report.html.run_report import write_run_report
 from cosim.report.plot_data import plot_context
+from cosim.errors import CosimError
 from cosim.report.metrics import metrics_document, write_metrics
+from cosim.report.requirements import requirements_document
 from cosim.report.table import format_table
 
 __all__ = ["write_results", "run_document", "scenario_title"]
@@ -61,12 +64,18 @@ def _write(scenario, runs, out: Path, figures, not_run, figure_formats, dpi, war
         for r in runs:
             write_csv(r.recording, stage / f"{r.name}.csv", r.signal_units)
         doc = metrics_document(scenario.name, runs, scenario.metrics)
+        problems: list[str] = []
+        try:  # checked before the run by the CLI; never lose a run's results to a requirement
+            if reqs := requirements_document(scenario, runs, doc):
+                doc["requirements"] = reqs
+        except CosimError as exc:
+            problems.append(f"requirements not checked: {exc}")
         write_metrics(doc, stage / "metrics.json")
         (stage / "table.txt").write_text(format_table(doc, scenario_title(scenario)), encoding="utf-8")
         plots: list = []
-        problems: list[str] = []
         if figures and runs:
-            plots, problems = figure_plots(runs, scenario.figures, plot_context(scenario, runs))
+            plots, drawn = figure_plots(runs, scenario.figures, plot_context(scenario, runs))
+            problems += drawn
             render_plots(plots, stage / "figures", figure_formats, dpi, scenario.name)
         for line in problems:
             if warn is not None:

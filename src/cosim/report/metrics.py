@@ -24,7 +24,8 @@ The metrics document (``metrics.json``)::
                         "display_unit", "display_factor"}},       # shown = value * display_factor
      "variants": {VARIANT: {"label", "completed", "end_time", ["failure"], ["ended_by"],
                             "values": {NAME: value}}},
-     ["notes": [LINE, ...]]}                                         # the scenario's notes:
+     ["notes": [LINE, ...]],                                         # the scenario's notes:
+     ["requirements": [...]]}        # their verdicts per variant: cosim.report.requirements
 
 ``ended_by`` names the unit that ended the run itself before the stop time. A scenario
 that defines no metrics (a system of someone's FMUs, say) gets instead what it recorded:
@@ -207,6 +208,8 @@ def write_metrics(document: Mapping[str, Any], path: str | Path) -> Path:
             return None if np.isnan(x) else x
         if isinstance(x, dict):
             return {k: clean(v) for k, v in x.items()}
+        if isinstance(x, list):  # the requirements
+            return [clean(v) for v in x]
         return x
     path.write_text(json.dumps(clean(document), indent=2) + "\n", encoding="utf-8")
     return path

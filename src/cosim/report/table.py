@@ -15,7 +15,8 @@ HTML report render the same :class:`TableCells`):
   (:func:`agreement_notes`), then the scenario's ``notes:``.
 
 Rows follow the scenario's metric definitions in order; a change of ``group`` draws a
-rule. A scenario without metrics lists what it recorded instead: one row per signal with
+rule. The scenario's requirements follow the table
+(:func:`cosim.report.requirements.format_requirements`). A scenario without metrics lists what it recorded instead: one row per signal with
 its unit, the value at each variant's last point.
 """
 
@@ -26,6 +27,7 @@ from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
 from cosim.report.metrics import display_of, pretty_unit
+from cosim.report.requirements import format_requirements
 
 __all__ = ["TableCells", "table_cells", "format_table", "row_label", "format_row", "agreement_notes",
            "SIGNIFICANT", "MIN_SIGNIFICANT", "AGREEMENT"]
@@ -187,4 +189,5 @@ def format_table(document: Mapping[str, Any], title: str = "") -> str:
     out += [rule if b is None else line(b) for b in body]
     out.append(rule)
     out += list(cells.notes)
-    return "\n".join(out) + "\n"
+    text = "\n".join(out) + "\n"
+    return text + format_requirements(document)  # after the metrics, when there are any

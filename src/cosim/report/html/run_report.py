@@ -4,7 +4,7 @@ Sections: what ran (the scenario file, its sha256 and git commit, engine asked f
 ``--set`` overrides, versions; per variant: engine used, backend of each unit, seeds,
 wall time, outcome), the metrics table (the cells of
 :func:`cosim.report.table.table_cells`, never reformatted), requirement verdicts when the
-metrics document carries any (``"requirements": [{"name", "passed", "detail"}]``), every
+metrics document carries any (:mod:`cosim.report.requirements`), every
 figure (interactive from plot data, else the PNG/SVG files inlined) and the warnings of
 the run.
 """
@@ -72,9 +72,17 @@ def metrics_section(document: Mapping, title: str = "Metrics", id: str = "metric
 
 
 def document_verdicts(document: Mapping) -> list[Verdict]:
-    """The requirement verdicts a metrics document carries (none so far: the hook)."""
-    return [Verdict(str(r["name"]), bool(r["passed"]), str(r.get("detail", "")))
-            for r in document.get("requirements", ())]
+    """One verdict per requirement and variant of the metrics document
+    (:mod:`cosim.report.requirements`): margin, where, the check and its text."""
+    out = []
+    for r in document.get("requirements", ()):
+        unit = r.get("unit") or ""
+        for name, v in r["variants"].items():
+            m = v["margin"]
+            margin = "nan" if m is None or m != m else f"{m:+.4g}{' ' + unit if unit else ''}"
+            out.append(Verdict(f"{r['id']} / {name}", bool(v["passed"]),
+                               f"margin {margin}; {v['message']}; {r['check']}: {r['text']}"))
+    return out
 
 
 def run_warnings(info: Mapping, warnings: Sequence[str] = ()) -> list[str]:

@@ -1,0 +1,213 @@
+"""A scenario's requirements checked on its runs: the ``requirements`` of metrics.json and
+the table printed after the metrics.
+
+Each :class:`~cosim.scenario.requirements_section.RequirementSpec` is resolved per variant
+(:func:`resolve`): a bound with a unit is converted to the expression's (or metric's)
+unit, a parameter bound or event time takes the value the variant runs with (from its
+system description, converted from the parameter's declared unit), and the verdicts
+come from :mod:`cosim.signals.requirements` (a metric bound from the metric's value).
+A unit of another dimension, an unknown parameter or a signal not recorded is a
+:class:`~cosim.scenario.located.ScenarioError` naming the requirement
+(:func:`check_requirements`, before any step).
+
+The ``requirements`` of metrics.json, in the file's order::
+
+    [{"id", "text", "check", "unit",                      # unit: the margin's (the bound's)
+      "variants": {VARIANT: {"passed", "margin", "at",    # at: time of the worst sample (s)
+                             "settling_time", "message"}}}]
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+from cosim.errors import CosimError
+from cosim.report.metrics import pretty_unit
+from cosim.scenario.located import Problem, ScenarioError
+from cosim.scenario.requirements_section import RequirementSpec
+from cosim.signals.requirements import Condition, MetricBound, SignalCheck, Verdict, check_signals
+from cosim.units import UnitError, conversion_factor
+
+__all__ = ["resolve", "check_requirements", "requirements_document", "requirement_cells",
+           "format_requirements", "failed_requirements"]
+
+
+def _problem(req: RequirementSpec, message: str) -> ScenarioError:
+    return ScenarioError(Problem(req.where, message))
+
+
+def _known(unit: str | None) -> bool:
+    return bool(unit) and unit != "1"
+
+
+def _factor(req: RequirementSpec, have: str | None, want: str | None, what: str) -> float:
+    """The factor from ``have`` to ``want`` (1 where either is unknown or they are equal)."""
+    if not _known(have) or not _known(want) or have == want:
+        return 1.0
+    try:
+        return conversion_factor(have, want)
+    except UnitError:
+        raise _problem(req, f"{what} is in {want!r}, the bound in {have!r} (another dimension)") from None
+
+
+def variant_parameters(scenario, variant: str) -> dict[str, tuple[float, str]]:
+    """``{unit.parameter: (value, unit)}`` of ``variant``, from its system description."""
+    from cosim.scenario.description import describe
+
+    out: dict[str, tuple[float, str]] = {}
+    d = describe(scenario, variant)
+    for u in d.units:
+        starts = u.start_values()
+        for n, v in u.variables.items():
+            x = starts.get(n, v.start)
+            if v.causality == "parameter" and isinstance(x, (int, float)) and not isinstance(x, bool):
+                out[f"{u.name}.{n}"] = (float(x), v.unit or "")
+    return out
+
+
+def _parameter(req: RequirementSpec, name: str, parameters: Mapping, variant: str) -> tuple[float, str]:
+    if name not in parameters:
+        raise _problem(req, f"no parameter {name!r} in variant {variant!r}")
+    return parameters[name]
+
+
+def resolve(req: RequirementSpec, variant: str, signal_units: Mapping[str, str],
+            parameters: Mapping[str, tuple[float, str]], metric_units: Mapping[str, str] | None = None):
+    """``(check, unit)``: a :class:`SignalCheck` or :class:`MetricBound` for ``variant``
+    and the unit its margin is in."""
+    if req.metric is not None:
+        have = (metric_units or {}).get(req.metric, "")
+        unit = req.unit or have
+        to_metric = _factor(req, req.unit, have, f"metric {req.metric!r}")
+        low = None if req.low is None else req.low * to_metric
+        high = None if req.high is None else req.high * to_metric
+        return MetricBound(low, high, 1.0 / to_metric), unit
+    missing = [s for s in req.expression.signals if s not in signal_units]
+    if missing:
+        raise _problem(req, f"{', '.join(missing)} not recorded in variant {variant!r} (add it to record:)")
+    expr_unit = req.expression.unit(signal_units)
+    b = req.bound
+    if b.parameter is not None:
+        value, unit = _parameter(req, b.parameter, parameters, variant)
+        value = -value if b.negative else value
+    else:
+        value, unit = b.value, b.unit
+        if unit is not None and not _known(expr_unit):
+            raise _problem(req, f"the unit of {req.expression.text!r} is not known; give the bound "
+                                f"without a unit (in the signal's unit)")
+    to_expr = _factor(req, unit, expr_unit, repr(req.expression.text))
+    unit = unit or expr_unit
+    after = req.after
+    if isinstance(after, str):
+        t, t_unit = _parameter(req, after, parameters, variant)
+        after = t * _factor(req, t_unit, "s", f"the event time {req.after!r}")
+    cond = Condition(req.expression, req.op, value * to_expr)
+    check = SignalCheck(req.form, cond, req.start, req.stop, after, req.within, 1.0 / to_expr)
+    return check, unit
+
+
+def check_requirements(scenario) -> None:
+    """Resolve every requirement for every variant from the system descriptions (signal
+    units from the variables' declared units); raises :class:`ScenarioError` naming
+    the requirement's file, line and id for the first that cannot be checked."""
+    reqs = getattr(scenario, "requirements", ())
+    if not reqs:
+        return
+    from cosim.scenario.description import describe
+    from cosim.scenario.metrics_section import metric_units
+
+    for name in scenario.variant_names():
+        parameters = variant_parameters(scenario, name)
+        d = describe(scenario, name)
+        units = {f"{u.name}.{n}": v.unit or "" for u in d.units for n, v in u.variables.items()}
+        munits = metric_units(scenario.metrics, units)
+        for req in reqs:
+            resolve(req, name, units, parameters, munits)
+
+
+def _verdicts(scenario, run, metric_values: Mapping[str, float], munits: Mapping[str, str]):
+    reqs = scenario.requirements
+    try:
+        parameters = variant_parameters(scenario, run.name)
+    except (CosimError, KeyError):
+        parameters = {}
+    resolved = {r.id: resolve(r, run.name, run.signal_units, parameters, munits) for r in reqs}
+    signal = {k: c for k, (c, _) in resolved.items() if isinstance(c, SignalCheck)}
+    rec = run.recording
+    out = check_signals(signal, rec.time, rec.values, rec.names, rec.completed) if signal else {}
+    for r in reqs:
+        c = resolved[r.id][0]
+        if isinstance(c, MetricBound):
+            out[r.id] = c.verdict(metric_values.get(r.metric, math.nan))
+    return out, {k: u for k, (_, u) in resolved.items()}
+
+
+def requirements_document(scenario, runs: Sequence, document: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The ``requirements`` of metrics.json (module docstring) for ``runs`` of ``scenario``,
+    ``document`` its metrics document (the metric values and units)."""
+    reqs = getattr(scenario, "requirements", ())
+    if not reqs:
+        return []
+    munits = {k: d.get("unit", "") for k, d in document.get("metrics", {}).items()}
+    out = [{"id": r.id, "text": r.text, "check": r.check_text(), "unit": "", "variants": {}} for r in reqs]
+    for run in runs:
+        values = document["variants"].get(run.name, {}).get("values", {})
+        verdicts, units = _verdicts(scenario, run, values, munits)
+        for entry, r in zip(out, reqs):
+            v: Verdict = verdicts[r.id]
+            entry["unit"] = units[r.id]
+            entry["variants"][run.name] = {"passed": v.passed, "margin": v.margin, "at": v.at,
+                                           "settling_time": v.settling_time, "message": v.message}
+    return out
+
+
+def failed_requirements(document: Mapping[str, Any]) -> list[str]:
+    """One line per (requirement, variant) that fails: id, variant, margin, where."""
+    out = []
+    for r in document.get("requirements", ()):
+        unit = pretty_unit(r.get("unit") or "")
+        for name, v in r["variants"].items():
+            if not v["passed"]:
+                margin = v["margin"]
+                m = "nan" if margin is None or margin != margin else f"{margin:+.4g}"
+                out.append(f"requirement {r['id']} / {name}: fails by margin {m}{' ' + unit if unit else ''}: "
+                           f"{v['message']} ({r['check']})")
+    return out
+
+
+def requirement_cells(document: Mapping[str, Any]) -> tuple[tuple[str, ...], tuple[tuple[str, ...], ...]]:
+    """``(header, rows)`` of the requirements table: ``id (unit)``, ``pass``/``FAIL`` and the
+    margin per variant (one number format per row), the text last."""
+    from cosim.report.table import format_row
+
+    variants = document.get("variants", {})
+    names = list(variants)
+    header = ("Requirement (margin)", *(variants[n]["label"] for n in names), "text")
+    rows = []
+    for r in document.get("requirements", ()):
+        unit = pretty_unit(r.get("unit") or "")
+        got = [r["variants"].get(n) for n in names]
+        margins = format_row([None if g is None or g["margin"] is None else g["margin"] for g in got])
+        cells = [f"{r['id']} ({unit})" if unit and unit != "1" else r["id"]]
+        cells += ["-" if g is None else f"{'pass' if g['passed'] else 'FAIL'} {m}" for g, m in zip(got, margins)]
+        rows.append((*cells, r["text"]))
+    return header, tuple(rows)
+
+
+def format_requirements(document: Mapping[str, Any]) -> str:
+    """The requirements table for the terminal (empty without requirements), then one line
+    per failure with its worst time."""
+    if not document.get("requirements"):
+        return ""
+    header, rows = requirement_cells(document)
+    widths = [max(len(x[i]) for x in (header, *rows)) for i in range(len(header) - 1)]
+
+    def line(cells):
+        parts = [c.ljust(widths[0]) if i == 0 else c.rjust(widths[i]) for i, c in enumerate(cells[:-1])]
+        return "  ".join(parts + [cells[-1]]).rstrip()
+
+    rule = "-" * max(len(line(header)), max(len(line(r)) for r in rows))
+    lines = [rule, line(header), rule, *(line(r) for r in rows), rule]
+    lines += failed_requirements(document)
+    return "\n".join(lines) + "\n"
