@@ -1,6 +1,6 @@
 """`cosim regress`: re-run the scenarios that have baselines and compare their metrics.
 
-    cosim regress [SCENARIO.yaml ...] [--baselines DIR] [--update] [--out DIR] [--quiet]
+    cosim regress [SCENARIO.yaml ...] [--baselines DIR] [--update] [--out DIR] [--quiet] [--junit FILE]
 
 Where baselines live: the baseline of ``DIR/x.yaml`` (scenario name NAME) is
 ``DIR/baselines/NAME.json``, in a folder beside the scenario file, so the project's
@@ -57,6 +57,10 @@ def _regress(args) -> int:
             print(f"{state:4} {result.scenario}: {result.variants} variants, {result.metrics} metrics, "
                   f"{result.wall_s:.1f} s")
     report = write_regress_report(Path(args.out or Path("results") / "regress") / "report.html", results)
+    if args.junit:
+        from cosim.cli.junit_options import write_regress_junit
+
+        write_regress_junit(args.junit, results, args.quiet)
     if not args.quiet:
         print(f"report: {report}")
     for line in failures:
@@ -77,4 +81,5 @@ def register(subparsers) -> None:
     p.add_argument("--update", action="store_true", help="rewrite the baselines from this run")
     p.add_argument("--out", metavar="DIR", help="folder for report.html (default results/regress)")
     p.add_argument("--quiet", action="store_true", help="print failures only")
+    p.add_argument("--junit", metavar="FILE", help="write JUnit XML: a test case per scenario, variant and metric")
     p.set_defaults(func=_regress)

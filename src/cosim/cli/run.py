@@ -4,6 +4,7 @@
               [--engine E] [--algorithm A] [--stop-time T] [--step-size H]
               [--set [VARIANT:]UNIT.PARAM=VALUE ...] [--no-figures]
               [--figure-format png,svg,pdf] [--dpi N] [--quiet]
+              [--junit FILE] [--fail-on-requirements]
 
 The results go to ``results/<scenario name>/`` (``--out`` to choose). A progress bar runs
 on stderr; ``--quiet`` prints nothing but errors. A variant whose step fails keeps what it
@@ -30,6 +31,8 @@ from cosim.scenario.execute import Interrupted
 from cosim.report import format_table, scenario_title, write_results
 from cosim.report.atomic import WriteInterrupted
 from cosim.report.figure_render import DEFAULT_DPI
+from cosim.cli.junit_options import add_requirement_options, requirements_status
+from cosim.report.requirements import check_requirements
 from cosim.ssp.systems import load_system
 
 __all__ = ["register", "ProgressBar", "RunOptionError", "apply_overrides", "run_options"]
@@ -86,6 +89,7 @@ def apply_overrides(scenario: Scenario, args) -> Scenario:
 
 def _run(args) -> int:
     scenario = apply_overrides(load_system(args.scenario), args)
+    check_requirements(scenario)  # a requirement that cannot be checked stops before any step
     out = Path(args.out) if args.out else Path("results") / scenario.name
     quiet = args.quiet
 
@@ -129,7 +133,7 @@ def _run(args) -> int:
     for r in failed:
         print(one_line(f"cosim: error: variant {r.name}: {r.recording.failure} (kept {len(r.recording.time)} "
                        f"samples to t = {r.recording.time[-1]:.6g} s in {out / (r.name + '.csv')})"), file=sys.stderr)
-    return 1 if failed else 0
+    return max(1 if failed else 0, requirements_status(args, doc, {r.name: r.wall_time for r in runs}))
 
 
 def register(subparsers) -> None:
@@ -154,4 +158,5 @@ def register(subparsers) -> None:
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     add_figure_options(p, DEFAULT_DPI)
     p.add_argument("--quiet", action="store_true", help="no progress bar and no table")
+    add_requirement_options(p)
     p.set_defaults(func=_run)

@@ -30,7 +30,7 @@ from cosim.signals.requirements import Condition, MetricBound, SignalCheck, Verd
 from cosim.units import UnitError, conversion_factor
 
 __all__ = ["resolve", "check_requirements", "requirements_document", "requirement_cells",
-           "format_requirements", "failed_requirements"]
+           "format_requirements", "failed_requirements", "checked_items", "variant_parameters"]
 
 
 def _problem(req: RequirementSpec, message: str) -> ScenarioError:
@@ -211,3 +211,29 @@ def format_requirements(document: Mapping[str, Any]) -> str:
     lines = [rule, line(header), rule, *(line(r) for r in rows), rule]
     lines += failed_requirements(document)
     return "\n".join(lines) + "\n"
+
+
+def checked_items(document: Mapping[str, Any], wall_times: Mapping[str, float] | None = None) -> list:
+    """The :class:`~cosim.report.junit.CheckedItem` s of a run's metrics document: per
+    variant its run (failed where it stopped early; ``wall_times`` its seconds), then each
+    requirement (``VARIANT / ID``, class ``SCENARIO.requirement``)."""
+    from cosim.report.junit import CheckedItem
+
+    suite = str(document.get("scenario", ""))
+    out = []
+    for name, v in document.get("variants", {}).items():
+        done = bool(v.get("completed", True))
+        message = "" if done else f"run failed at t = {v.get('end_time', math.nan):.6g} s: {v.get('failure', '')}"
+        out.append(CheckedItem(suite, f"{name} / run", f"{suite}.run", done, message, message,
+                               float((wall_times or {}).get(name, 0.0))))
+    for r in document.get("requirements", ()):
+        unit = r.get("unit") or ""
+        for name, v in r["variants"].items():
+            m = v["margin"]
+            margin = "nan" if m is None or m != m else f"{m:+.6g}{' ' + unit if unit else ''}"
+            at = "" if v["at"] is None else f" at t = {v['at']:.6g} s"
+            settle = "" if v.get("settling_time") is None else f"; settling time {v['settling_time']:.6g} s"
+            details = f"{r['text']}\ncheck: {r['check']}\nmargin {margin}{at}{settle}\n{v['message']}"
+            out.append(CheckedItem(suite, f"{name} / {r['id']}", f"{suite}.requirement", bool(v["passed"]),
+                                   f"{r['id']}: margin {margin}: {v['message']}", details))
+    return out

@@ -101,15 +101,16 @@ class MetricBound:
     def verdict(self, value: float) -> "Verdict":
         if value is None or not math.isfinite(value):
             return Verdict(False, math.nan, None, None, f"the metric is {value!r}")
+        f = self.factor  # the message in the bound's unit, as the margin
         gaps = []
         if self.high is not None:
-            gaps.append((self.high - value, f"max {self.high:g}"))
+            gaps.append((self.high - value, f"max {self.high * f:.6g}"))
         if self.low is not None:
-            gaps.append((value - self.low, f"min {self.low:g}"))
+            gaps.append((value - self.low, f"min {self.low * f:.6g}"))
         gap, which = min(gaps, key=lambda g: g[0])
         passed = gap >= 0
-        return Verdict(passed, gap * self.factor, None, None,
-                       f"{value:.6g} {'within' if passed else 'beyond'} {which}")
+        return Verdict(passed, gap * f, None, None,
+                       f"{value * f:.6g} {'within' if passed else 'beyond'} {which}")
 
 
 @dataclass(frozen=True)
