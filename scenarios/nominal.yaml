@@ -76,6 +76,27 @@ metrics:
   rms_path_error: {rms: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", unit: mm, label: rms path error, group: more}
   max_path_error: {max: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", unit: mm, label: max path error, group: more}
 
+# Requirements the paper implies (docs/requirements.md says where each bound comes from):
+# the torque stays below the motor limit tau_max (the stability argument assumes no
+# saturation, so reaching the limit fails), the error after the start transient stays
+# below one count of the rig's 4096-count encoder (2 pi / 4096 rad = 1.534 mrad: what the
+# paper's rig can resolve).
+requirements:
+  - id: torque_A
+    text: joint A torque below the motor limit tau_max (never saturated)
+    always: abs(controller.tau1) < controller.tau_max
+  - id: torque_B
+    text: joint B torque below the motor limit tau_max (never saturated)
+    always: abs(controller.tau2) < controller.tau_max
+  - id: track_A
+    text: joint A error below one encoder count from 1 s to the end
+    always: abs(reference.q1_ref - plant.q1) < 1.534 mrad
+    window: [1.0, 10.0]
+  - id: track_B
+    text: joint B error below one encoder count from 1 s to the end
+    always: abs(reference.q2_ref - plant.q2) < 1.534 mrad
+    window: [1.0, 10.0]
+
 figures:
   # colours are fixed per variant; a switching torque is drawn first, thin and translucent
   joints:

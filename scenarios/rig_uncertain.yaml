@@ -112,6 +112,46 @@ metrics:
   max_abs_v_B: {max_abs: voltage.v2, unit: V, label: max |v_B|, group: voltage}
   chattering_v_B: {total_variation_rate: voltage.v2, unit: V/s, label: chattering v_B, group: voltage}
 
+# Requirements the paper implies (docs/requirements.md says where each bound comes from):
+# the torque stays below the motor limit tau_max (the stability argument assumes no
+# saturation, so reaching the limit fails), the error after the start transient stays
+# below one count of the rig's 4096-count encoder (2 pi / 4096 rad = 1.534 mrad: what the
+# paper's rig can resolve), and after the disturbance at 4 s the error is back below it
+# within 0.5 s (our choice: a tenth of a lap) and stays there.
+# On the rig the error is the measured one (encoder angles) and the amplifier's 10 V
+# limit v_max is a limit too.
+requirements:
+  - id: torque_A
+    text: joint A torque below the motor limit tau_max (never saturated)
+    always: abs(controller.tau1) < controller.tau_max
+  - id: torque_B
+    text: joint B torque below the motor limit tau_max (never saturated)
+    always: abs(controller.tau2) < controller.tau_max
+  - id: voltage_A
+    text: joint A voltage below the amplifier limit v_max (never saturated)
+    always: abs(voltage.v1) < voltage.v_max
+  - id: voltage_B
+    text: joint B voltage below the amplifier limit v_max (never saturated)
+    always: abs(voltage.v2) < voltage.v_max
+  - id: track_A
+    text: joint A error below one encoder count from 1 s to the disturbance
+    always: abs(reference.q1_ref - encoder.q1_m) < 1.534 mrad
+    window: [1.0, 4.0]
+  - id: track_B
+    text: joint B error below one encoder count from 1 s to the disturbance
+    always: abs(reference.q2_ref - encoder.q2_m) < 1.534 mrad
+    window: [1.0, 4.0]
+  - id: settle_A
+    text: joint A error back below one encoder count within 0.5 s of the disturbance
+    settle: abs(reference.q1_ref - encoder.q1_m) < 1.534 mrad
+    after: disturbance.t_on
+    within: 0.5
+  - id: settle_B
+    text: joint B error back below one encoder count within 0.5 s of the disturbance
+    settle: abs(reference.q2_ref - encoder.q2_m) < 1.534 mrad
+    after: disturbance.t_on
+    within: 0.5
+
 figures:
   joints:
     title: joint positions against reference (Figs. 7, 11)
