@@ -125,3 +125,22 @@ def test_cli_prints_writes_and_fails_on_requirements(tmp_path, capsys):
     failed = [c.get("name") for c in xml.iter("testcase") if c.find("failure") is not None]
     assert "weak / torque" in failed and "pd / torque" not in failed
     assert len(list(xml.iter("testcase"))) == 2 * (1 + 3)  # per variant: its run and three requirements
+
+
+def test_checked_items_carry_run_failures_and_requirement_values():
+    from cosim.report.requirements import checked_items
+
+    doc = {"scenario": "s", "variants": {
+        "a": {"label": "A", "completed": True, "end_time": 1.0},
+        "b": {"label": "B", "completed": False, "end_time": 0.42, "failure": "plant: fmi2Error at t = 0.42 s"}},
+        "requirements": [{"id": "r", "text": "stays low", "check": "always u.y < 1", "unit": "V", "variants": {
+            "a": {"passed": True, "margin": 0.5, "at": 0.3, "settling_time": None, "message": "worst at t = 0.3 s"},
+            "b": {"passed": False, "margin": None, "at": None, "settling_time": None,
+                  "message": "recorded only to t = 0.42 s"}}}]}
+    items = {i.name: i for i in checked_items(doc, {"a": 1.25})}
+    assert list(items) == ["a / run", "b / run", "a / r", "b / r"]
+    assert items["a / run"].passed and items["a / run"].seconds == 1.25
+    assert not items["b / run"].passed and "fmi2Error" in items["b / run"].message and "0.42" in items["b / run"].message
+    assert items["a / r"].passed and "margin +0.5 V at t = 0.3 s" in items["a / r"].details
+    assert not items["b / r"].passed and items["b / r"].message == "r: margin nan: recorded only to t = 0.42 s"
+    assert {i.classname for i in items.values()} == {"s.run", "s.requirement"}
