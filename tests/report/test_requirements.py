@@ -11,7 +11,7 @@ from cosim.report.metrics import metrics_document
 from cosim.scenario import load_scenario, run_scenario
 from cosim.scenario.located import ScenarioError
 from cosim.signals.requirements import RequirementSink
-from cosim.report.requirements import resolve, variant_parameters
+from cosim.report.requirements import variant_checks
 from scenario_yaml import tiny_pd_loop, write_scenario
 
 REQS = """\
@@ -69,31 +69,29 @@ def test_verdicts_follow_the_recorded_signals(tmp_path):
     assert settle["unit"] == "urad"
 
 
-def test_chunked_run_gives_the_same_verdicts(tmp_path):
+def test_streamed_verdicts_give_the_same_document(tmp_path):
     scenario, runs, doc, reqs = _runs(tmp_path)
+    streamed = {}
     for run in runs:
-        params = variant_parameters(scenario, run.name)
-        checks = {r.id: resolve(r, run.name, run.signal_units, params)[0]
-                  for r in scenario.requirements if r.metric is None}
+        checks = variant_checks(scenario, run.name, run.signal_units)
         rec = run.recording
-        sink = RequirementSink(checks, rec.names)
+        sink = RequirementSink(checks.signal, rec.names)  # fed as an engine hands its chunks over
         for a in range(0, len(rec.time), 7):
             sink.append(rec.time[a:a + 7], rec.values[a:a + 7])
-        got = sink.verdicts()
-        for r in reqs:
-            if r["id"] in got:
-                v = got[r["id"]]
-                assert (v.passed, v.margin, v.at, v.settling_time) == tuple(
-                    r["variants"][run.name][k] for k in ("passed", "margin", "at", "settling_time"))
+        streamed[run.name] = sink.verdicts(rec.completed)
+    assert requirements_document(scenario, runs, doc, streamed) == reqs
+    assert any(v["settling_time"] is not None or not v["passed"] for r in reqs for v in r["variants"].values())
 
 
 @pytest.mark.parametrize("line, words", [
     ("    always: abs(controller.tau1) < 1 rad\n", "another dimension"),
     ("    always: abs(controller.tau1) < controller.nope\n", "no parameter 'controller.nope'"),
     ("    always: abs(controller.nothing) < 1\n", "controller.nothing not recorded"),
+    ("    always: abs(plant.q3) < 1\n", "plant.q3 not recorded"),  # record: below leaves it out
 ])
 def test_a_requirement_that_cannot_be_checked_is_refused_before_running(tmp_path, line, words, capsys):
-    text = tiny_pd_loop() + "requirements:\n  - id: bad\n    text: x\n" + line
+    text = tiny_pd_loop() + "record: [plant.q1, reference.q1_ref, controller.tau1]\n" \
+        + "requirements:\n  - id: bad\n    text: x\n" + line
     path = write_scenario(tmp_path, text, "tiny.yaml")
     with pytest.raises(ScenarioError) as exc:
         check_requirements(load_scenario(path))

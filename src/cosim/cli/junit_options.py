@@ -55,9 +55,13 @@ def regress_items(results) -> list:
         if r.updated:
             continue
         base = load_baseline(r.baseline)
+        for vname in base["metrics"]["variants"]:
+            if vname not in doc["variants"]:
+                why = f"{suite} / {vname}: variant missing from the run"
+                out.append(CheckedItem(suite, f"{vname} / run", f"{suite}.run", False, why, why))
         tolerances = base.get("tolerances", DEFAULT_TOLERANCES)
         names = dict.fromkeys([*base["metrics"].get("metrics", {}), *doc.get("metrics", {})])
-        for vname in dict.fromkeys([*base["metrics"]["variants"], *doc["variants"]]):
+        for vname in doc["variants"]:
             for key in names:
                 one = [_only(d, vname, key) for d in (doc, base["metrics"])]
                 if not any(key in d["variants"].get(vname, {}).get("values", {}) for d in one):

@@ -8,7 +8,10 @@ system description, converted from the parameter's declared unit), and the verdi
 come from :mod:`cosim.signals.requirements` (a metric bound from the metric's value).
 A unit of another dimension, an unknown parameter or a signal not recorded is a
 :class:`~cosim.scenario.located.ScenarioError` naming the requirement
-(:func:`check_requirements`, before any step).
+(:func:`check_requirements`, before any step). A streamed run resolves
+:func:`variant_checks` before it starts, feeds a
+:class:`~cosim.signals.requirements.RequirementSink` with every point and passes the
+sink's verdicts to :func:`requirements_document` (the same document as from memory).
 
 The ``requirements`` of metrics.json, in the file's order::
 
@@ -20,6 +23,7 @@ The ``requirements`` of metrics.json, in the file's order::
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any, Mapping, Sequence
 
 from cosim.errors import CosimError
@@ -29,7 +33,8 @@ from cosim.scenario.requirements_section import RequirementSpec
 from cosim.signals.requirements import Condition, MetricBound, SignalCheck, Verdict, check_signals
 from cosim.units import UnitError, conversion_factor
 
-__all__ = ["resolve", "check_requirements", "requirements_document", "requirement_cells",
+__all__ = ["resolve", "VariantChecks", "variant_checks", "check_requirements", "requirements_document",
+           "requirement_cells",
            "format_requirements", "failed_requirements", "checked_items", "variant_parameters"]
 
 
@@ -107,45 +112,67 @@ def resolve(req: RequirementSpec, variant: str, signal_units: Mapping[str, str],
     return check, unit
 
 
+@dataclass(frozen=True)
+class VariantChecks:
+    """The requirements of one variant, resolved: ``signal`` (for a
+    :class:`~cosim.signals.requirements.RequirementSink`), ``metric`` (checked on the
+    metric values) and each requirement's margin unit."""
+
+    signal: dict[str, SignalCheck]
+    metric: dict[str, tuple[str, MetricBound]]  # id -> (metric name, bound)
+    units: dict[str, str]
+
+    def verdicts(self, signal: Mapping[str, Verdict], metric_values: Mapping[str, float]) -> dict[str, Verdict]:
+        """Every requirement's verdict: ``signal`` the sink's, the metric bounds on ``metric_values``."""
+        out = dict(signal)
+        for k, (name, bound) in self.metric.items():
+            out[k] = bound.verdict(metric_values.get(name, math.nan))
+        return out
+
+
+def variant_checks(scenario, variant: str, signal_units: Mapping[str, str],
+                   metric_units: Mapping[str, str] | None = None,
+                   parameters: Mapping[str, tuple[float, str]] | None = None) -> VariantChecks:
+    """:func:`resolve` of each requirement of ``scenario`` for ``variant`` (``signal_units``:
+    the recorded signals' units; ``parameters`` default: :func:`variant_parameters`)."""
+    if parameters is None:
+        parameters = variant_parameters(scenario, variant)
+    signal, metric, units = {}, {}, {}
+    for r in getattr(scenario, "requirements", ()):
+        check, units[r.id] = resolve(r, variant, signal_units, parameters, metric_units)
+        if isinstance(check, SignalCheck):
+            signal[r.id] = check
+        else:
+            metric[r.id] = (r.metric, check)
+    return VariantChecks(signal, metric, units)
+
+
 def check_requirements(scenario) -> None:
-    """Resolve every requirement for every variant from the system descriptions (signal
-    units from the variables' declared units); raises :class:`ScenarioError` naming
+    """Resolve every requirement for every variant from the system descriptions (what will
+    be recorded, with the variables' declared units); raises :class:`ScenarioError` naming
     the requirement's file, line and id for the first that cannot be checked."""
-    reqs = getattr(scenario, "requirements", ())
-    if not reqs:
+    if not getattr(scenario, "requirements", ()):
         return
     from cosim.scenario.description import describe
     from cosim.scenario.metrics_section import metric_units
 
+    chosen = None if scenario.record is None else {f"{e.unit}.{e.variable}" for e, _ in scenario.record}
     for name in scenario.variant_names():
-        parameters = variant_parameters(scenario, name)
         d = describe(scenario, name)
-        units = {f"{u.name}.{n}": v.unit or "" for u in d.units for n, v in u.variables.items()}
+        units = {f"{u.name}.{n}": v.unit or "" for u in d.units for n, v in u.variables.items()
+                 if u.record_problem(n) is None}
         munits = metric_units(scenario.metrics, units)
-        for req in reqs:
-            resolve(req, name, units, parameters, munits)
+        if chosen is not None:
+            units = {k: x for k, x in units.items() if k in chosen}
+        variant_checks(scenario, name, units, munits)
 
 
-def _verdicts(scenario, run, metric_values: Mapping[str, float], munits: Mapping[str, str]):
-    reqs = scenario.requirements
-    try:
-        parameters = variant_parameters(scenario, run.name)
-    except (CosimError, KeyError):
-        parameters = {}
-    resolved = {r.id: resolve(r, run.name, run.signal_units, parameters, munits) for r in reqs}
-    signal = {k: c for k, (c, _) in resolved.items() if isinstance(c, SignalCheck)}
-    rec = run.recording
-    out = check_signals(signal, rec.time, rec.values, rec.names, rec.completed) if signal else {}
-    for r in reqs:
-        c = resolved[r.id][0]
-        if isinstance(c, MetricBound):
-            out[r.id] = c.verdict(metric_values.get(r.metric, math.nan))
-    return out, {k: u for k, (_, u) in resolved.items()}
-
-
-def requirements_document(scenario, runs: Sequence, document: Mapping[str, Any]) -> list[dict[str, Any]]:
+def requirements_document(scenario, runs: Sequence, document: Mapping[str, Any],
+                          verdicts: Mapping[str, Mapping[str, Verdict]] | None = None) -> list[dict[str, Any]]:
     """The ``requirements`` of metrics.json (module docstring) for ``runs`` of ``scenario``,
-    ``document`` its metrics document (the metric values and units)."""
+    ``document`` its metrics document (the metric values and units). ``verdicts``: per
+    variant, the signal verdicts of a streamed run's :class:`RequirementSink` (fed every
+    point); without them they are computed from each run's recording in memory."""
     reqs = getattr(scenario, "requirements", ())
     if not reqs:
         return []
@@ -153,10 +180,21 @@ def requirements_document(scenario, runs: Sequence, document: Mapping[str, Any])
     out = [{"id": r.id, "text": r.text, "check": r.check_text(), "unit": "", "variants": {}} for r in reqs]
     for run in runs:
         values = document["variants"].get(run.name, {}).get("values", {})
-        verdicts, units = _verdicts(scenario, run, values, munits)
+        try:
+            parameters = variant_parameters(scenario, run.name)
+        except (CosimError, KeyError):  # a system that cannot be described again (an SSP without its files)
+            parameters = {}
+        checks = variant_checks(scenario, run.name, run.signal_units, munits, parameters)
+        if verdicts is not None and run.name in verdicts:
+            signal = verdicts[run.name]
+        else:
+            rec = run.recording
+            signal = check_signals(checks.signal, rec.time, rec.values, rec.names, rec.completed) \
+                if checks.signal else {}
+        got = checks.verdicts(signal, values)
         for entry, r in zip(out, reqs):
-            v: Verdict = verdicts[r.id]
-            entry["unit"] = units[r.id]
+            v = got[r.id]
+            entry["unit"] = checks.units[r.id]
             entry["variants"][run.name] = {"passed": v.passed, "margin": v.margin, "at": v.at,
                                            "settling_time": v.settling_time, "message": v.message}
     return out
