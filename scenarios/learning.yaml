@@ -77,6 +77,38 @@ metrics:
   rms_path_error: {rms: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", unit: mm, label: rms path error, group: more}
   max_path_error: {max: "hypot(plant.x - reference.x_ref, plant.y - reference.y_ref)", unit: mm, label: max path error, group: more}
 
+# Requirements the paper implies (docs/requirements.md says where each bound comes from):
+# the torque stays below the motor limit tau_max (the stability argument assumes no
+# saturation, so reaching the limit fails), the error after the start transient stays
+# below one count of the rig's 4096-count encoder (2 pi / 4096 rad = 1.534 mrad: what the
+# paper's rig can resolve), and after the disturbance at 4 s the error is back below it
+# within 0.5 s (our choice: a tenth of a lap) and stays there.
+requirements:
+  - id: torque_A
+    text: joint A torque below the motor limit tau_max (never saturated)
+    always: abs(controller.tau1) < controller.tau_max
+  - id: torque_B
+    text: joint B torque below the motor limit tau_max (never saturated)
+    always: abs(controller.tau2) < controller.tau_max
+  - id: track_A
+    text: joint A error below one encoder count from 1 s to the disturbance
+    always: abs(reference.q1_ref - plant.q1) < 1.534 mrad
+    window: [1.0, 4.0]
+  - id: track_B
+    text: joint B error below one encoder count from 1 s to the disturbance
+    always: abs(reference.q2_ref - plant.q2) < 1.534 mrad
+    window: [1.0, 4.0]
+  - id: settle_A
+    text: joint A error back below one encoder count within 0.5 s of the disturbance
+    settle: abs(reference.q1_ref - plant.q1) < 1.534 mrad
+    after: disturbance.t_on
+    within: 0.5
+  - id: settle_B
+    text: joint B error back below one encoder count within 0.5 s of the disturbance
+    settle: abs(reference.q2_ref - plant.q2) < 1.534 mrad
+    after: disturbance.t_on
+    within: 0.5
+
 figures:
   # colours are fixed per variant; a switching torque is drawn first, thin and translucent
   joints:
