@@ -65,9 +65,6 @@ class Condition:
         """The condition holds at a sample of this slack (IEEE subtraction keeps the sign)."""
         return slack > 0 if self.op in ("<", ">") else slack >= 0
 
-    def text(self) -> str:
-        return f"{self.expression.text} {self.op} {self.bound:g}"
-
 
 @dataclass(frozen=True)
 class SignalCheck:
