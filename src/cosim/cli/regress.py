@@ -1,6 +1,6 @@
 """`cosim regress`: re-run the scenarios that have baselines and compare their metrics and signals.
 
-    cosim regress [SCENARIO.yaml ...] [--baselines DIR] [--update] [--out DIR] [--quiet]
+    cosim regress [SCENARIO.yaml ...] [--baselines DIR] [--update] [--out DIR] [--quiet] [--junit FILE]
 
 Where baselines live: the baseline of ``DIR/x.yaml`` (scenario name NAME) is
 ``DIR/baselines/NAME.json``, in a folder beside the scenario file, so the project's
@@ -67,6 +67,10 @@ def _regress(args) -> int:
     out = Path(args.out or Path("results") / "regress")
     figures = write_signal_figures(out / "figures", results)
     report = write_regress_report(out / "report.html", results, figures)
+    if args.junit:
+        from cosim.cli.junit_options import write_regress_junit
+
+        write_regress_junit(args.junit, results, args.quiet)
     if not args.quiet:
         print(f"report: {report}")
         left = sum(max(0, len(r.tubes) - MAX_FIGURES) for r in results)
@@ -90,4 +94,5 @@ def register(subparsers) -> None:
     p.add_argument("--update", action="store_true", help="rewrite the baselines from this run")
     p.add_argument("--out", metavar="DIR", help="folder for report.html and figures/ (default results/regress)")
     p.add_argument("--quiet", action="store_true", help="print failures only")
+    p.add_argument("--junit", metavar="FILE", help="write JUnit XML: a test case per scenario, variant and metric")
     p.set_defaults(func=_regress)
