@@ -46,7 +46,7 @@ __all__ = ["ResultsFolderError", "WriteInterrupted", "deferred_interrupts", "wri
            "swap_in", "recover", "RESULT_SUFFIXES", "foreign_entries", "arm_test_signal"]
 
 #: what a results folder holds: CSVs, JSON, the table, the report, figures (a sweep's at the top)
-RESULT_SUFFIXES = (".csv", ".json", ".txt", ".md", ".parquet", ".html", ".png", ".svg", ".pdf")
+RESULT_SUFFIXES = (".csv", ".json", ".txt", ".md", ".parquet", ".mat", ".html", ".png", ".svg", ".pdf")
 _RESULT_DIRS = ("figures",)
 _AT_FDCWD = -100
 _RENAME_EXCHANGE = 2

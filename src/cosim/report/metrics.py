@@ -164,8 +164,11 @@ def metric_definitions(spec: MetricsSpec, signal_units: Mapping[str, str]) -> di
     return out
 
 
-def metrics_document(scenario_name: str, runs: Sequence, spec: MetricsSpec) -> dict[str, Any]:
-    """The metrics JSON of a scenario run (see the module docstring)."""
+def metrics_document(scenario_name: str, runs: Sequence, spec: MetricsSpec,
+                     values: Mapping[str, Mapping[str, float]] | None = None) -> dict[str, Any]:
+    """The metrics JSON of a scenario run (see the module docstring). ``values``: each
+    variant's metrics already computed (a streamed run's
+    :class:`~cosim.report.stream_metrics.MetricSink`), else computed from its recording."""
     definitions = metric_definitions(spec, runs[0].signal_units if runs else {})
     variants = {}
     for r in runs:
@@ -175,7 +178,7 @@ def metrics_document(scenario_name: str, runs: Sequence, spec: MetricsSpec) -> d
             entry["failure"] = str(rec.failure)
         if rec.ended_by:
             entry["ended_by"] = rec.ended_by
-        entry["values"] = metric_row(spec, rec)
+        entry["values"] = dict(values[r.name]) if values is not None else metric_row(spec, rec)
         if not spec.metrics:
             entry["final"] = _final_values(rec)
         variants[r.name] = entry

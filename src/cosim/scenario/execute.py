@@ -5,21 +5,45 @@ A failed step does not stop the comparison: the variant keeps what it recorded a
 step, the fused systems of all the variants are compiled together
 (:func:`compile_fused`: each component once, the compilers concurrent), which a fresh
 cache's first run needs and a warm one finds cached.
+
+``sinks(variant, layout)`` (optional) gives the sinks of a variant's points once it is
+assembled (:class:`RecordedLayout`: what it records, how many points): a streamed run
+(``cosim run``) writes them as they come and keeps no full recording in memory.
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import Callable, Mapping, Sequence
 
 from cosim.master import Recording
+from cosim.master.recording import Sink
 from cosim.scenario.assembly import assemble
 from cosim.scenario.description import variant_of
 from cosim.scenario.metrics_section import check_metric_units
 from cosim.scenario.schema import Scenario, Variant
 
-__all__ = ["VariantRun", "run_variant", "run_scenario", "Interrupted", "compile_fused"]
+__all__ = ["VariantRun", "RecordedLayout", "SinkFactory", "run_variant", "run_scenario", "Interrupted",
+           "compile_fused"]
+
+
+@dataclass(frozen=True)
+class RecordedLayout:
+    """What a variant records, known once it is assembled: numeric ``names`` and
+    ``text_names`` (Strings), the unit of each, and ``points`` (communication points of
+    the whole run) at ``start_time + k step_size``."""
+
+    names: tuple[str, ...]
+    text_names: tuple[str, ...]
+    units: Mapping[str, str]
+    points: int
+    start_time: float
+    step_size: float
+
+
+#: ``sinks(variant, layout)``: the sinks of the variant's points (None: kept in memory)
+SinkFactory = Callable[[Variant, RecordedLayout], "Sequence[Sink] | None"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -48,15 +72,27 @@ class VariantRun:
 
 
 def run_variant(
-    scenario: Scenario, variant: Variant | str, progress: Callable[[int, int], None] | None = None
+    scenario: Scenario, variant: Variant | str, progress: Callable[[int, int], None] | None = None,
+    sinks: SinkFactory | None = None,
 ) -> VariantRun:
     """Assemble and simulate ``variant`` (a :class:`Variant` or its name); an unknown name,
-    assembly problems and a metric ``unit:`` that cannot show its metric raise ScenarioError."""
+    assembly problems and a metric ``unit:`` that cannot show its metric raise ScenarioError.
+    ``sinks``: see the module docstring."""
     t0 = time.perf_counter()
     variant = variant_of(scenario, variant)
     a = assemble(scenario, variant)
     check_metric_units(scenario.metrics, a.signal_units())  # a metric's unit: refused before any step
-    rec = a.simulate(progress)
+    chosen = None
+    if sinks is not None:
+        exp, sch = a.experiment, a.schedule
+        layout = RecordedLayout(tuple(sch.record_names), tuple(sch.text_record_names), a.signal_units(),
+                                exp.n_steps + 1, exp.start_time, exp.step_size)
+        try:
+            chosen = sinks(variant, layout)
+        except BaseException:
+            a.close()
+            raise
+    rec = a.simulate(progress, None if chosen is None else list(chosen))
     settings = {u.name: v for u, v in zip(a.units, a.settings())}
     return VariantRun(variant, rec, a.backends, time.perf_counter() - t0,
                       a.schedule.order_names(), settings, a.signal_units())
@@ -101,12 +137,14 @@ def run_scenario(
     scenario: Scenario,
     progress: Callable[[Variant], Callable[[int, int], None] | None] | None = None,
     only: "tuple[str | Variant, ...] | str | Variant" = (),
+    sinks: SinkFactory | None = None,
 ) -> tuple[VariantRun, ...]:
     """Run the comparison set (or the variants in ``only``: names or Variant objects,
     one or several; an unknown name raises ScenarioError) in order.
 
-    ``progress(variant)`` returns the per-step progress callback of that variant. Ctrl-C
-    raises :class:`Interrupted` with the variants that finished."""
+    ``progress(variant)`` returns the per-step progress callback of that variant;
+    ``sinks``: see the module docstring. Ctrl-C raises :class:`Interrupted` with the
+    variants that finished."""
     if isinstance(only, (str, Variant)):
         only = (only,)  # one name, not its letters
     wanted = {variant_of(scenario, v).name for v in only}
@@ -118,7 +156,7 @@ def run_scenario(
         raise Interrupted((), tuple(x.name for x in todo)) from None
     for i, v in enumerate(todo):
         try:
-            runs.append(run_variant(scenario, v, progress(v) if progress else None))
+            runs.append(run_variant(scenario, v, progress(v) if progress else None, sinks))
         except KeyboardInterrupt:
             raise Interrupted(tuple(runs), tuple(x.name for x in todo[i:])) from None
     return tuple(runs)

@@ -43,6 +43,7 @@ Format (every key except ``components`` is optional; ``start_time``, ``stop_time
     tune: ...                       # cosim tune: see cosim.scenario.tune_section
                                     # metrics, notes, units shown: cosim.scenario.metrics_section
     fit: ...                        # cosim fit: see cosim.scenario.fit_section
+    output: {format: parquet, interval: 0.01}   # how cosim run writes: see cosim.scenario.output_section
     metrics:                        # NAME: {REDUCER: expression, [from, to, unit, label, group]}
       mse_A: {mean_square: reference.q1_ref - plant.q1, unit: mrad^2, label: mse_A}   # unit: shown in
       chattering_A: {total_variation_rate: controller.tau1, from: 4.0}
@@ -79,6 +80,7 @@ from cosim.scenario.parameter_files import read_parameter_file
 from cosim.scenario.timeline import timeline_problem
 from cosim.scenario.figures_section import parse_figures
 from cosim.scenario.fit_section import parse_fit
+from cosim.scenario.output_section import output_plan, parse_output
 from cosim.scenario.tune_section import parse_tune
 from cosim.scenario.metrics_section import parse_metrics, parse_notes
 from cosim.scenario.schema import (
@@ -113,6 +115,7 @@ _TOP = (
     "notes",
     "tune",
     "fit",
+    "output",
     "parameter_files",
     "sweep",  # read by cosim.sweep.spec; a scenario run ignores it
 )
@@ -386,6 +389,12 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
                 "objective", "sum", None, unit="", label="tune objective", group="tune",
                 where=tune.where, terms=tune.objective),), metrics.notes)
     fit = parse_fit(r, m["fit"][1], base) if "fit" in m else None
+    output = parse_output(r, m["output"][1]) if "output" in m else None
+    if output is not None and output.interval is not None and step is not None:
+        try:  # checked here against the file's step too, so a bad file fails before a run
+            output_plan(output, step)
+        except ScenarioError as exc:
+            r.problems.extend(exc.problems)
     files = _parameter_files(r, m["parameter_files"][1], "parameter_files", base) if "parameter_files" in m else ()
     if None not in (start, stop, step) and (why := timeline_problem(start, stop, step)):
         key = why[0]
@@ -398,7 +407,7 @@ def _parse(path: Path) -> tuple[Scenario | None, list[Problem]]:
         path, name, description, start, stop, step, algorithm, backend, units,
         connections, initial, record, variants, metrics, where, cwhere, engine,
         r.where(m["engine"][0], "engine") if "engine" in m else where, (), figures, tune,
-        files, fit,
+        files, fit, output,
     )
     return scenario, r.problems
 

@@ -15,6 +15,7 @@ from typing import Any
 
 from cosim.master.schedule import Endpoint, Link
 from cosim.scenario.located import Where
+from cosim.scenario.output_section import OutputSpec
 
 __all__ = [
     "BACKENDS",
@@ -417,6 +418,7 @@ class Scenario:
     tune: TuneSpec | None = None
     parameter_overrides: tuple[Override, ...] = ()  # from the scenario's parameter_files
     fit: FitSpec | None = None
+    output: OutputSpec | None = None  # None: every point to CSV (cosim.scenario.output_section)
 
     def variant_names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.comparison())
