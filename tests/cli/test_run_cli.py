@@ -119,7 +119,7 @@ components:
     assert line.startswith("cosim: error: variant s: fuse: step from t = 0.49 s failed with fmi2Error: fuse blown")
     assert "kept 50 samples to t = 0.49 s" in line
     rows = (out / "s.csv").read_text().splitlines()
-    assert rows[0] == "time [s],fuse.z" and len(rows) == 1 + 50 and rows[-1].startswith("0.48999999999999999,")
+    assert rows[0] == "time [s],fuse.z" and len(rows) == 1 + 50 and rows[-1].startswith("0.49,")  # shortest round-trip text of t_49
     assert '"completed": false' in (out / "metrics.json").read_text()
 
 

@@ -4,10 +4,15 @@
               [--engine E] [--algorithm A] [--stop-time T] [--step-size H]
               [--set [VARIANT:]UNIT.PARAM=VALUE ...] [--no-figures]
               [--figure-format png,svg,pdf] [--dpi N] [--quiet]
+              [--format csv|parquet|mat] [--output-interval S | --record-every N]
 
 The results go to ``results/<scenario name>/`` (``--out`` to choose). A progress bar runs
 on stderr; ``--quiet`` prints nothing but errors. A variant whose step fails keeps what it
-recorded; every failure is reported as one line and the exit status is 1.
+recorded; every failure is reported as one line and the exit status is 1. The recordings
+are streamed to their files as the run goes (docs/output.md); ``--format`` and
+``--output-interval``/``--record-every`` override the scenario's ``output:`` section. The
+report package and the engines are imported inside the handler: ``cosim --help`` and the
+other subcommands do not pay for them.
 """
 
 from __future__ import annotations
@@ -22,15 +27,15 @@ from pathlib import Path
 from cosim.cli import one_line
 from cosim.cli.figure_options import add_figure_options
 from cosim.errors import CosimError
-from cosim.master import ALGORITHMS
+from cosim.master.schedule import ALGORITHMS
 from cosim.master.engines.registry import ENGINE_NAMES
 from cosim.scenario.overrides import RunOptions, apply_options
-from cosim.scenario import BACKENDS, Scenario, run_scenario
-from cosim.scenario.execute import Interrupted
-from cosim.report import format_table, scenario_title, write_results
-from cosim.report.atomic import WriteInterrupted
-from cosim.report.figure_render import DEFAULT_DPI
-from cosim.ssp.systems import load_system
+from cosim.scenario.schema import BACKENDS, Scenario
+from cosim.scenario.output_section import OUTPUT_FORMATS, OutputOptionError, output_plan
+
+#: cosim.report.figure_render.DEFAULT_DPI, not imported here so that importing this module
+#: does not load the report package (tests/cli/test_run.py checks they agree)
+DEFAULT_DPI = 110
 
 __all__ = ["register", "ProgressBar", "RunOptionError", "apply_overrides", "run_options"]
 
@@ -84,39 +89,73 @@ def apply_overrides(scenario: Scenario, args) -> Scenario:
     return apply_options(scenario, run_options(args))
 
 
+def _plan(scenario: Scenario, args):
+    """The output plan: the command line over the scenario's ``output:`` section."""
+    return output_plan(getattr(scenario, "output", None), scenario.step_size, getattr(args, "format", None),
+                       getattr(args, "output_interval", None), getattr(args, "record_every", None))
+
+
 def _run(args) -> int:
+    try:  # checked before the scenario is read: a usage error (exit 2), as argparse's own
+        output_plan(None, 1.0, args.format, None, args.record_every)
+        if args.output_interval is not None and args.record_every is not None:
+            output_plan(None, 1.0, None, args.output_interval, args.record_every)
+    except OutputOptionError as exc:
+        print(one_line(f"cosim: error: {exc}"), file=sys.stderr)
+        return 2
+    from cosim.report import format_table, scenario_title, write_results
+    from cosim.report.atomic import WriteInterrupted
+    from cosim.report.folder import ResultsStream
+    from cosim.scenario import run_scenario
+    from cosim.scenario.execute import Interrupted
+    from cosim.ssp.systems import load_system
+
     scenario = apply_overrides(load_system(args.scenario), args)
+    try:
+        plan = _plan(scenario, args)
+    except OutputOptionError as exc:  # --output-interval against this run's step
+        print(one_line(f"cosim: error: {exc}"), file=sys.stderr)
+        return 2
     out = Path(args.out) if args.out else Path("results") / scenario.name
     quiet = args.quiet
 
     def progress(variant):
         return None if quiet else ProgressBar(f"{variant.name}")
 
+    stream = ResultsStream(scenario, out, plan)  # staged beside out; a folder not ours fails now
+    written = False
     try:
-        with warnings.catch_warnings(record=True) as caught:  # for run.json and the report
-            warnings.simplefilter("default")
-            runs = run_scenario(scenario, progress, tuple(args.variant or ()))
-    except Interrupted as stop:  # Ctrl-C: keep every variant that finished
-        print(file=sys.stderr)
-        if stop.runs:
-            try:
-                write_results(scenario, stop.runs, out, figures=False, not_run=stop.not_run)
-            except WriteInterrupted:  # a second Ctrl-C: the folder is in all the same
-                pass
-        kept = f"kept {', '.join(r.name for r in stop.runs)} in {out}/" if stop.runs else "nothing finished"
-        print(f"cosim: interrupted: not run: {', '.join(stop.not_run)}; {kept}", file=sys.stderr)
-        return 130
-    noted = list(dict.fromkeys(one_line(f"{w.category.__name__}: {w.message}") for w in caught))
-    for line in noted:
-        print(f"cosim: warning: {line}", file=sys.stderr)
-    try:
-        doc = write_results(scenario, runs, out, figures=not args.no_figures,
-                            figure_formats=args.figure_format, dpi=args.dpi, warnings=noted,
-                            warn=lambda line: print(one_line(f"cosim: warning: {line}"), file=sys.stderr))
-    except WriteInterrupted as stop:  # Ctrl-C while writing: the write was finished first
-        print(f"cosim: interrupted: every variant had finished; kept {', '.join(r.name for r in runs)} "
-              f"in {out}/", file=sys.stderr)
-        return stop.exit_status
+        try:
+            with warnings.catch_warnings(record=True) as caught:  # for run.json and the report
+                warnings.simplefilter("default")
+                runs = run_scenario(scenario, progress, tuple(args.variant or ()), stream.sinks)
+        except Interrupted as stop:  # Ctrl-C: keep every variant that finished
+            print(file=sys.stderr)
+            if stop.runs:
+                try:
+                    written = True
+                    write_results(scenario, stop.runs, out, figures=False, not_run=stop.not_run, stream=stream)
+                except WriteInterrupted:  # a second Ctrl-C: the folder is in all the same
+                    pass
+            kept = f"kept {', '.join(r.name for r in stop.runs)} in {out}/" if stop.runs else "nothing finished"
+            print(f"cosim: interrupted: not run: {', '.join(stop.not_run)}; {kept}", file=sys.stderr)
+            return 130
+        noted = list(dict.fromkeys(one_line(f"{w.category.__name__}: {w.message}") for w in caught))
+        for line in noted:
+            print(f"cosim: warning: {line}", file=sys.stderr)
+        try:
+            written = True
+            doc = write_results(scenario, runs, out, figures=not args.no_figures,
+                                figure_formats=args.figure_format, dpi=args.dpi, warnings=noted,
+                                warn=lambda line: print(one_line(f"cosim: warning: {line}"), file=sys.stderr),
+                                stream=stream)
+        except WriteInterrupted as stop:  # Ctrl-C while writing: the write was finished first
+            print(f"cosim: interrupted: every variant had finished; kept {', '.join(r.name for r in runs)} "
+                  f"in {out}/", file=sys.stderr)
+            return stop.exit_status
+    finally:
+        if not written:  # an error or Ctrl-C before the write: no staging folder left behind
+            stream.abort()
     if not quiet:
         print(format_table(doc, scenario_title(scenario)), end="")
         walls = ", ".join(f"{r.name} {r.wall_time:.1f} s" for r in runs)
@@ -127,8 +166,9 @@ def _run(args) -> int:
         print(f"report: {out / 'report.html'}")
     failed = [r for r in runs if not r.recording.completed]
     for r in failed:
-        print(one_line(f"cosim: error: variant {r.name}: {r.recording.failure} (kept {len(r.recording.time)} "
-                       f"samples to t = {r.recording.time[-1]:.6g} s in {out / (r.name + '.csv')})"), file=sys.stderr)
+        print(one_line(f"cosim: error: variant {r.name}: {r.recording.failure} (kept {r.recording.points} "
+                       f"samples to t = {r.recording.last_time:.6g} s in {out / (r.name + '.' + plan.format)})"),
+              file=sys.stderr)
     return 1 if failed else 0
 
 
@@ -154,4 +194,10 @@ def register(subparsers) -> None:
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
     add_figure_options(p, DEFAULT_DPI)
     p.add_argument("--quiet", action="store_true", help="no progress bar and no table")
+    p.add_argument("--format", metavar="|".join(OUTPUT_FORMATS),
+                   help="the recordings' file format (default: the scenario's output.format, else csv)")
+    p.add_argument("--output-interval", type=float, metavar="S",
+                   help="write a point every S s (a whole number of steps; not with --record-every)")
+    p.add_argument("--record-every", type=int, metavar="N",
+                   help="write every N-th communication point and the last (not with --output-interval)")
     p.set_defaults(func=_run)
