@@ -1,6 +1,8 @@
 """`cosim run` interrupted: SIGKILL at any moment leaves the previous complete results
 folder or the new complete one; Ctrl-C (SIGINT) keeps every finished variant and says
-which were not run, and a Ctrl-C during the write lets it finish (exit 130).
+which were not run, and a Ctrl-C during the write lets it finish (exit 130). The run
+streams into the staging folder, so a Ctrl-C at one of the operations before the write
+(opening the staging folder or a variant's file) is a Ctrl-C while running.
 
 The write is stopped deterministically at each of its file-system operations by the test
 hook of :mod:`cosim.report.atomic` (:func:`arm_test_signal`), in a forked child that
@@ -156,10 +158,22 @@ def test_a_signal_at_every_step_of_the_write(tmp_path, signame, two_renames):
             seen.append("new" if now == new else "old")
         else:
             assert code == 130, err.read_text()
-            assert err.read_text().strip().splitlines()[-1] == (
-                f"cosim: interrupted: every variant had finished; kept pd, cmac_sd in {out}/")
-            assert _contents(out) == new and sorted(p.name for p in out.iterdir()) == files
-            seen.append("new")
+            last = err.read_text().strip().splitlines()[-1]
+            if last.startswith("cosim: interrupted: not run:"):
+                # the run streams into the staging folder: a Ctrl-C at one of its operations
+                # before the write is a Ctrl-C while running (finished variants kept)
+                if last == "cosim: interrupted: not run: pd, cmac_sd; nothing finished":
+                    assert _contents(out) == old
+                    seen.append("running, nothing finished")
+                else:
+                    assert last == f"cosim: interrupted: not run: cmac_sd; kept pd in {out}/", last
+                    assert (out / "pd.csv").read_bytes() == new["pd.csv"] and not (out / "cmac_sd.csv").exists()
+                    assert json.loads((out / "run.json").read_text())["not_run"] == ["cmac_sd"]
+                    seen.append("running, pd kept")
+            else:
+                assert last == f"cosim: interrupted: every variant had finished; kept pd, cmac_sd in {out}/"
+                assert _contents(out) == new and sorted(p.name for p in out.iterdir()) == files
+                seen.append("new")
         if (out / "pd.csv").read_bytes() == new["pd.csv"]:  # the old folder back for the next point
             shutil.rmtree(out)
             shutil.copytree(keep, out)
@@ -167,5 +181,7 @@ def test_a_signal_at_every_step_of_the_write(tmp_path, signame, two_renames):
     assert n > len(files) + 2, n
     if signame == "SIGKILL":
         assert "old" in seen and "new" in seen and ("aside" in seen) == two_renames, seen
+    else:
+        assert {"running, nothing finished", "running, pd kept", "new"} <= set(seen), seen
     assert _contents(out) == new
     assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".out.")]  # nothing left beside

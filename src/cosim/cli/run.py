@@ -104,7 +104,7 @@ def _run(args) -> int:
         print(one_line(f"cosim: error: {exc}"), file=sys.stderr)
         return 2
     from cosim.report import format_table, scenario_title, write_results
-    from cosim.report.atomic import WriteInterrupted
+    from cosim.report.atomic import WriteInterrupted, deferred_interrupts
     from cosim.report.folder import ResultsStream
     from cosim.scenario import run_scenario
     from cosim.scenario.execute import Interrupted
@@ -122,7 +122,17 @@ def _run(args) -> int:
     def progress(variant):
         return None if quiet else ProgressBar(f"{variant.name}")
 
-    stream = ResultsStream(scenario, out, plan)  # staged beside out; a folder not ours fails now
+    stream = None
+    try:  # staged beside out from the start; a folder not ours fails now, before any step
+        with deferred_interrupts():  # a Ctrl-C here: not a half-made staging folder
+            stream = ResultsStream(scenario, out, plan)
+    except KeyboardInterrupt:
+        if stream is not None:
+            stream.abort()
+        print(file=sys.stderr)
+        names = [v.name for v in scenario.comparison() if not args.variant or v.name in args.variant]
+        print(f"cosim: interrupted: not run: {', '.join(names)}; nothing finished", file=sys.stderr)
+        return 130
     written = False
     try:
         try:

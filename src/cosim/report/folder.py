@@ -281,6 +281,9 @@ def _write(scenario, runs, out: Path, figures, not_run, figure_formats, dpi, war
                     values[r.name] = s.metrics.values()
                     if (line := s.copy.note(r.name)) is not None:
                         notes.append(line)
+            for p in stage.iterdir():  # a file an interruption left untracked (opened, not registered)
+                if p.name not in files.values():
+                    p.unlink() if p.is_file() else shutil.rmtree(p, ignore_errors=True)
             runs = [stream.figure_run(r) for r in runs]
         else:
             for r in runs:
