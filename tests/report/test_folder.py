@@ -175,7 +175,7 @@ def test_the_recorder_keeps_no_full_length_array(tmp_path):
     assert set(k) == set(range(0, 201, 5)) | set(np.flatnonzero(inside))  # the window whole, the rest every 5th
     assert np.array_equal(v, rec.values[k]) and np.all(np.diff(t) > 0)
     info = json.loads((tmp_path / "out" / "run.json").read_text())
-    assert "figures of cmac_sd: every 5th of 201 points; every point inside the zoom windows" in " ".join(info["warnings"])
+    assert "figures of cmac_sd: drawn from one point in 5 of its 201; every point inside the zoom windows" in " ".join(info["warnings"])
 
 
 def test_short_runs_draw_figures_from_every_point():

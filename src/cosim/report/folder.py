@@ -141,8 +141,8 @@ class FigureCopy:
         if self.every == 1:
             return None
         zoom = "; every point inside the zoom windows" if self.windows is not None else ""
-        return (f"figures of {name}: every {self.every}th of {self.points} points{zoom} "
-                f"(the {self.memory.count} points drawn; the data files and metrics hold every written point)")
+        return (f"figures of {name}: drawn from one point in {self.every} of its {self.points}{zoom}; "
+                f"the data file and the metrics are not affected")
 
 
 class _Streamed:
