@@ -15,6 +15,7 @@ from typing import Any
 
 from cosim.master.schedule import Endpoint, Link
 from cosim.scenario.located import Where
+from cosim.scenario.output_section import OutputSpec
 
 __all__ = [
     "BACKENDS",
@@ -418,6 +419,7 @@ class Scenario:
     parameter_overrides: tuple[Override, ...] = ()  # from the scenario's parameter_files
     fit: FitSpec | None = None
     requirements: tuple = ()  # RequirementSpec s (cosim.scenario.requirements_section)
+    output: OutputSpec | None = None  # None: every point to CSV (cosim.scenario.output_section)
 
     def variant_names(self) -> tuple[str, ...]:
         return tuple(v.name for v in self.comparison())
