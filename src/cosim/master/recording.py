@@ -140,6 +140,14 @@ class Decimated:
             self._last = None
         self.sink.close()
 
+    def checkpoint(self) -> dict:
+        """Its position and the point held back (checkpoints), then the inner sink's."""
+        return {"k": self._k, "last": self._last, "sink": self.sink.checkpoint()}
+
+    def restore(self, state: dict) -> None:
+        self._k, self._last = int(state["k"]), state["last"]
+        self.sink.restore(state["sink"])
+
 
 class Recorder:
     """The points of one run, handed to ``sinks`` (default: one :class:`MemorySink`)
@@ -190,6 +198,18 @@ class Recorder:
             sink.append(time, rows)
         self.count += len(rows)
         self.last_time = float(time[-1])
+
+    def state(self) -> dict:
+        """Where the run's recording stands (checkpoints): the points handed to the sinks
+        and those committed but not yet handed on."""
+        return {"count": self.count, "last_time": self.last_time, "pending": self._buf[:self._fill].copy()}
+
+    def restore(self, state: dict) -> None:
+        """Continue from :meth:`state` (the sinks are restored by their owner)."""
+        pending = np.asarray(state["pending"], dtype=float).reshape(-1, self._buf.shape[1])
+        self.count, self.last_time = int(state["count"]), float(state["last_time"])
+        self._fill = len(pending)
+        self._buf[:self._fill] = pending
 
     def add_end(self, row: np.ndarray, time: float) -> None:
         """The last point, at the time ``time`` a unit ended the run (off the grid)."""

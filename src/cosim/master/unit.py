@@ -396,6 +396,21 @@ class Unit(ABC):
         symbolically (the fused engine); None for any other unit."""
         return None
 
+    def state_problem(self) -> str | None:
+        """Why this unit's state cannot be saved and restored (checkpoints of a run), or
+        None. The text names the unit."""
+        return f"{self.name}: a {self.backend} unit cannot save its state"
+
+    def save_state(self) -> bytes:
+        """The unit's whole state at the current communication point, as bytes that
+        :meth:`restore_state` takes back in another process (after the same start)."""
+        raise UnitError(self.state_problem() or f"{self.name}: cannot save its state")
+
+    def restore_state(self, state: bytes) -> None:
+        """Put the unit back in a state from :meth:`save_state` (instantiated and
+        initialised with the same start values; ports bound)."""
+        raise UnitError(self.state_problem() or f"{self.name}: cannot restore its state")
+
     def ended(self) -> float | None:
         """After a step returned fmi2Discard: the time the unit reached if it asked to end
         the simulation there (FMI 2.0: fmi2Terminated), else None."""

@@ -19,15 +19,21 @@ numeric columns, :func:`read_text_columns` the String ones, :func:`read_units` t
 from __future__ import annotations
 
 import csv
+import os
 from pathlib import Path
 from typing import Mapping
 
 import numpy as np
 
+from cosim.errors import CosimError
 from cosim.logs import split_header
 from cosim.master import Recording
 
-__all__ = ["write_csv", "CsvWriter", "format_rows", "read_csv", "read_text_columns", "read_units", "header_cell", "split_header"]
+__all__ = ["write_csv", "CsvWriter", "CsvResumeError", "format_rows", "read_csv", "read_text_columns", "read_units", "header_cell", "split_header"]
+
+
+class CsvResumeError(CosimError, ValueError):
+    """A recording that cannot be continued from a checkpoint (names the file)."""
 
 
 def header_cell(name: str, unit: str = "") -> str:
@@ -108,6 +114,48 @@ class CsvWriter:
             self._flush()
             self._f.close()
             self.bytes_written = self.path.stat().st_size
+
+    # -- resumable runs (cosim.master.checkpoint) ----------------------------------------
+    def checkpoint(self) -> dict:
+        """Write out every point so far (fsync) and give the file's length."""
+        self._flush()
+        self._f.flush()
+        os.fsync(self._f.fileno())
+        return {"bytes": self._f.tell()}
+
+    @classmethod
+    def reopen(cls, path: str | Path, names, units: Mapping[str, str] | None = None) -> "CsvWriter":
+        """A writer for the existing file ``path`` of a run to resume, untouched until
+        :meth:`restore`; the header it would write is checked against the file's there."""
+        path = Path(path)
+        scratch = path.with_name(f".{path.name}.{os.getpid()}.header")
+        w = cls(scratch, names, units)  # every field as a new writer's; the header on scratch
+        w._f.close()
+        w._header_bytes = scratch.read_bytes()
+        scratch.unlink()
+        w.path = path
+        return w
+
+    def restore(self, state: dict) -> None:
+        """Cut the file back to the checkpoint's length and append from there."""
+        n = int(state["bytes"])
+        header = getattr(self, "_header_bytes", None)
+        try:
+            f = self.path.open("r+b")
+        except OSError as exc:
+            raise CsvResumeError(f"{self.path}: cannot resume the recording: {exc.strerror or exc}") from None
+        if header is not None and f.read(len(header)) != header:
+            f.close()
+            raise CsvResumeError(f"{self.path}: its header is not this run's columns; cannot resume into it")
+        size = f.seek(0, os.SEEK_END)
+        if size < n:
+            f.close()
+            raise CsvResumeError(f"{self.path}: {size} bytes, the checkpoint needs {n}; the file was cut")
+        f.truncate(n)
+        f.seek(n)
+        if not self._f.closed:
+            self._f.close()
+        self._f = f
 
 
 def _quoted(text: str) -> str:

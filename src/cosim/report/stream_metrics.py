@@ -55,6 +55,14 @@ class MetricSink:
     def close(self) -> None:
         pass
 
+    def checkpoint(self) -> dict:
+        """Every accumulator's state (checkpoints of a run)."""
+        return {name: acc.state() for name, acc in self._acc.items()}
+
+    def restore(self, state: dict) -> None:
+        for name, acc in self._acc.items():
+            acc.restore(state[name])
+
     def values(self) -> dict[str, float]:
         """Every metric by name (a weighted sum after its terms; nan for an empty window)."""
         out: dict[str, float] = {}

@@ -17,6 +17,7 @@ chunks go to disk as they come and memory does not grow with the stop time:
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -26,7 +27,7 @@ import numpy as np
 from cosim.errors import CosimError
 from cosim.report.csv import CsvWriter, header_cell
 
-__all__ = ["FORMATS", "FormatError", "ParquetWriter", "MatWriter", "open_writer", "suffix_of"]
+__all__ = ["FORMATS", "FormatError", "ParquetWriter", "MatWriter", "open_writer", "reopen_writer", "suffix_of"]
 
 #: output formats, the default first
 FORMATS = ("csv", "parquet", "mat")
@@ -85,7 +86,99 @@ class ParquetWriter:
             self._flush()
             self._writer.close()
             self._writer = None
+            if getattr(self, "_parts", None) is not None:
+                self._join()
             self.bytes_written = self.path.stat().st_size
+
+    # -- resumable runs (cosim.master.checkpoint) ----------------------------------------
+    # A Parquet file cannot be appended to once closed, nor read before: from the first
+    # checkpoint on, the row groups go to part files (PATH.partN, closed at each
+    # checkpoint) and the points of the row group not yet full to PATH.pendingN (raw
+    # float64); close joins the parts' row groups into PATH, the same row groups as an
+    # uninterrupted run's.
+    def _part(self, i: int) -> Path:
+        return self.path.with_name(f"{self.path.name}.part{i}")
+
+    def _pending(self, i: int) -> Path:
+        return self.path.with_name(f"{self.path.name}.pending{i}")
+
+    def _open_part(self, i: int) -> None:
+        import pyarrow.parquet as pq
+
+        self._writer = pq.ParquetWriter(str(self._part(i)), self._schema, compression="zstd")
+
+    def checkpoint(self) -> dict:
+        """Close the current part (the file itself before the first checkpoint), spool
+        the row group not yet full, and give both counts."""
+        self._writer.close()
+        if getattr(self, "_parts", None) is None:
+            os.replace(self.path, self._part(0))
+            self._parts = 0
+        _fsync(self._part(self._parts))
+        self._parts += 1
+        rows = (np.column_stack([np.concatenate(self._t), np.concatenate(self._v)]) if self._n
+                else np.zeros((0, len(self._columns))))
+        with open(self._pending(self._parts), "wb") as f:
+            f.write(np.ascontiguousarray(rows, dtype="<f8").tobytes())
+            f.flush()
+            os.fsync(f.fileno())
+        stale = self._pending(self._parts - 2)  # the checkpoint before the last needs no more
+        stale.unlink(missing_ok=True)
+        self._open_part(self._parts)
+        return {"parts": self._parts, "pending": self._n}
+
+    @classmethod
+    def reopen(cls, path: str | Path, names: Sequence[str], units: Mapping[str, str] | None = None,
+               rows: int = 65536) -> "ParquetWriter":
+        """A writer for the parts of a run to resume, untouched until :meth:`restore`."""
+        path = Path(path)
+        scratch = path.with_name(f".{path.name}.{os.getpid()}.scratch")
+        w = cls(scratch, names, units, rows)  # every field as a new writer's
+        w._writer.close()
+        scratch.unlink()
+        w.path, w._writer = path, None
+        return w
+
+    def restore(self, state: dict) -> None:
+        """Drop what was written after the checkpoint, take its spooled points back."""
+        parts, n = int(state["parts"]), int(state["pending"])
+        try:
+            raw = self._pending(parts).read_bytes()
+            for i in range(parts):
+                if not self._part(i).is_file():
+                    raise FileNotFoundError(str(self._part(i)))
+        except OSError as exc:
+            raise FormatError(f"{self.path}: cannot resume the recording: {exc.strerror or exc}: "
+                              f"{exc.filename or ''}".rstrip(": ")) from None
+        rows = np.frombuffer(raw, dtype="<f8").reshape(-1, len(self._columns))
+        if len(rows) != n:
+            raise FormatError(f"{self.path}: {self._pending(parts).name} holds {len(rows)} points, "
+                              f"the checkpoint {n}; cannot resume")
+        for later in self.path.parent.glob(f"{self.path.name}.part*"):
+            if int(later.name.rpartition(".part")[2] or -1) >= parts:
+                later.unlink()
+        self._t, self._v, self._n = ([rows[:, 0].copy()], [rows[:, 1:].copy()], n) if n else ([], [], 0)
+        self._parts = parts
+        self._open_part(parts)
+
+    def _join(self) -> None:
+        import pyarrow.parquet as pq
+
+        tmp = self.path.with_name(f".{self.path.name}.{os.getpid()}.joining")
+        out = pq.ParquetWriter(str(tmp), self._schema, compression="zstd")
+        for i in range(self._parts + 1):
+            part = pq.ParquetFile(str(self._part(i)))
+            for g in range(part.num_row_groups):
+                table = part.read_row_group(g)
+                out.write_table(self._pa.Table.from_arrays(table.columns, schema=self._schema))
+            part.close()
+        out.close()
+        os.replace(tmp, self.path)
+        for i in range(self._parts + 1):
+            self._part(i).unlink(missing_ok=True)
+        for p in self.path.parent.glob(f"{self.path.name}.pending*"):
+            p.unlink()
+        self._parts = None
 
 
 def _mat_name(name: str) -> str:
@@ -133,6 +226,50 @@ class MatWriter:
         del data, out
         self._spool_path.unlink()
         self.bytes_written = self.path.stat().st_size
+
+    # -- resumable runs (cosim.master.checkpoint): the spool is cut back ---------------
+    def checkpoint(self) -> dict:
+        """Write the spool out (fsync) and give its length."""
+        self._spool.flush()
+        os.fsync(self._spool.fileno())
+        return {"points": self._n, "bytes": self._spool.tell()}
+
+    @classmethod
+    def reopen(cls, path: str | Path, names: Sequence[str], units: Mapping[str, str] | None = None) -> "MatWriter":
+        """A writer for the spool of a run to resume, untouched until :meth:`restore`."""
+        path = Path(path)
+        w = cls(path.with_name(f".{path.name}.{os.getpid()}.scratch"), names, units)
+        w._spool.close()
+        w._spool_path.unlink()
+        w.path, w._spool_path = path, path.with_name(path.name + ".spool")
+        return w
+
+    def restore(self, state: dict) -> None:
+        n, size = int(state["points"]), int(state["bytes"])
+        try:
+            f = self._spool_path.open("r+b")
+        except OSError as exc:
+            raise FormatError(f"{self.path}: cannot resume the recording: {exc.strerror or exc}: "
+                              f"{self._spool_path}") from None
+        if f.seek(0, os.SEEK_END) < size:
+            f.close()
+            raise FormatError(f"{self._spool_path}: shorter than the checkpoint's {size} bytes; cannot resume")
+        f.truncate(size)
+        f.seek(size)
+        self._spool, self._n = f, n
+
+
+def _fsync(path: Path) -> None:
+    with open(path, "rb") as f:
+        os.fsync(f.fileno())
+
+
+def reopen_writer(fmt: str, path: str | Path, names: Sequence[str], units: Mapping[str, str] | None = None):
+    """The writer of format ``fmt`` for the file of a run to resume from a checkpoint: it
+    leaves the file as it is until the checkpoint restores it (``restore(state)``)."""
+    suffix_of(fmt)
+    cls = {"csv": CsvWriter, "parquet": ParquetWriter, "mat": MatWriter}[fmt]
+    return cls.reopen(path, names, units)
 
 
 def open_writer(fmt: str, path: str | Path, names: Sequence[str], units: Mapping[str, str] | None = None):

@@ -56,6 +56,16 @@ class BlockSum:
         rest = [float(np.add.reduce(self._buf[:self._fill]))] if self._fill else []
         return math.fsum(self._sums + rest)
 
+    def state(self) -> dict:
+        """The block sums and the partial block (checkpoints of a run)."""
+        return {"sums": list(self._sums), "partial": self._buf[:self._fill].copy()}
+
+    def restore(self, state: dict) -> None:
+        partial = np.asarray(state["partial"], dtype=float)
+        self._sums = [float(x) for x in state["sums"]]
+        self._fill = len(partial)
+        self._buf[:self._fill] = partial
+
 
 class Accumulator:
     """One reducer's state over the samples ``(t, y)`` added so far (in time order)."""
@@ -82,6 +92,31 @@ class Accumulator:
     @property
     def duration(self) -> float:
         return self.t_last - self.t_first if self.n > 1 else 0.0
+
+    def state(self) -> dict:
+        """Everything the accumulator has gathered, as plain data (checkpoints of a run):
+        its fields but the functions it was built with, a :class:`BlockSum` by its state."""
+        out = {}
+        for key, value in vars(self).items():
+            if isinstance(value, BlockSum):
+                out[key] = ("BlockSum", value.state())
+            elif isinstance(value, np.ndarray):
+                out[key] = value.copy()
+            elif isinstance(value, list):
+                out[key] = [v.copy() if isinstance(v, np.ndarray) else v for v in value]
+            elif not callable(value):
+                out[key] = value
+        return out
+
+    def restore(self, state: dict) -> None:
+        """Continue from :meth:`state` (an accumulator of the same reducer)."""
+        for key, value in state.items():
+            if isinstance(value, tuple) and len(value) == 2 and value[0] == "BlockSum":
+                getattr(self, key).restore(value[1])
+            elif isinstance(value, np.ndarray) and isinstance(getattr(self, key, None), np.ndarray):
+                getattr(self, key)[:len(value)] = value  # a fixed block buffer: refilled in place
+            else:
+                setattr(self, key, value)
 
 
 class SumOf(Accumulator):

@@ -32,6 +32,7 @@ from typing import Sequence
 
 import numpy as np
 
+from cosim.master.checkpoint import open_session
 from cosim.master.engines.compiled import cached_library
 from cosim.master.engines.registry import Engine, UnitKind
 from cosim.master.engines.start import Ended, call_failure, record_end, start
@@ -198,7 +199,7 @@ class CEngine(Engine):
         return None
 
     def simulate(self, units, schedule, experiment, start_values=None, initial_links=(),
-                 progress=None, sinks=None) -> Recording:
+                 progress=None, sinks=None, checkpointing=None, resume_from=None) -> Recording:
         h, n = experiment.step_size, experiment.n_steps
         rec = schedule.record_slots
         recorder = Recorder(schedule, experiment, sinks)
@@ -216,13 +217,21 @@ class CEngine(Engine):
                 raise UnitError(f"the c engine cannot run this schedule: {why}")
             # the loop calls the FMUs directly; the ports serve the t0 propagation and the
             # last point of a run a unit ends
+            # checkpoints fall between calls of the loop (every `every` steps from 0), where
+            # Python holds the FMUs: their states are saved through the units
+            session = open_session(checkpointing, resume_from, "c", schedule, experiment, recorder,
+                                   units, stride=every)
             ports, values = start(units, schedule, experiment, start_values, initial_links)
             natives = [self._native(u) for u in units]
-            recorder.add(values[rec][None, :])
-            k_done = 0
-            keep, loop = self._loop(units, natives, schedule, values, data)
-            fail = (ctypes.c_int * 4)()
             k = 0
+            if session is not None and session.resuming:
+                k, saved = session.restore(units)
+                values[:] = saved["values"]
+            else:
+                recorder.add(values[rec][None, :])
+            k_done = k
+            keep, loop = self._loop(units, natives, schedule, values, data)  # after a restore: held inputs read back
+            fail = (ctypes.c_int * 4)()
             while k < n:
                 k_end = min(n, k + every)
                 loop.data_first = k + 1
@@ -243,6 +252,8 @@ class CEngine(Engine):
                 k = k_end
                 if progress is not None:
                     progress(k, n)
+                if session is not None and k == session.next:
+                    session.save(k, units, {"values": values.copy()})
         except StepError as exc:
             failure = exc
         finally:

@@ -44,6 +44,7 @@ import casadi as ca
 import numpy as np
 
 from cosim.component import Component, all_finite, substep_count
+from cosim.master.checkpoint import CheckpointError, open_session
 from cosim.master.engines.compiled import (
     Compiled, Part, compile_parts, compiled_functions, composed_functions, composed_library,
     in_parallel,
@@ -372,13 +373,15 @@ class FusedSystem:
     def run_batch(self, P: np.ndarray, UC: np.ndarray,
                   progress: Callable[[int, int], None] | None = None,
                   init_failure: Callable[[int], BaseException] | None = None,
-                  sinks: Sequence[Sequence[Sink] | None] | None = None) -> list[Recording]:
+                  sinks: Sequence[Sequence[Sink] | None] | None = None,
+                  checkpointing=None, resume_from=None) -> list[Recording]:
         """Roll out ``B`` runs at once: ``P`` (n_p x B) and ``UC`` (n_u x B) columns.
 
         Returns one :class:`Recording` per run, each stopping at its own first failing
         step. A run whose initialisation fails raises ``init_failure(b)`` (default: a
         :class:`UnitError` naming the unit). ``sinks[b]``: where run ``b``'s points go,
-        chunk by chunk (default: kept in memory)."""
+        chunk by chunk (default: kept in memory). ``checkpointing``, ``resume_from``: a
+        single run's checkpoints (:mod:`cosim.master.checkpoint`; state: X and V)."""
         P = np.asarray(P, dtype=float)
         # B from the columns given: with no parameters at all, -1 in a reshape is undefined
         B = P.shape[1] if P.ndim == 2 else P.size // max(1, len(self.parameters))
@@ -406,15 +409,18 @@ class FusedSystem:
                      for b in range(B)]
         # Column-major CasADi matrices (rows x B) are C-ordered numpy (B, rows) arrays.
         state = _Rollout(B, p_eff, X, V, UC, self.n_codes)
-        first = state.V[:, rec]
-        for b in range(B):
-            recorders[b].add(first[b:b + 1])
+        session, k = self._session(B, checkpointing, resume_from, recorders), 0
+        if session is not None and session.resuming:
+            k = self._restore(session, state)
+        else:
+            first = state.V[:, rec]
+            for b in range(B):
+                recorders[b].add(first[b:b + 1])
         k_done = np.full(B, n)
         failures: list[StepError | None] = [None] * B
         alive = np.ones(B, dtype=bool)
         times = exp.start_time + np.arange(n) * exp.step_size  # as Experiment.time(k)
         calls = {CHUNK: state.bind(chunk, CHUNK), 1: state.bind(one, 1)}
-        k = 0
         while k < n:
             m = CHUNK if n - k >= CHUNK else 1
             v_all, codes = calls[m](times[k:k + m])
@@ -434,8 +440,30 @@ class FusedSystem:
                 progress(k, n)
             if not alive.any():
                 break
+            if session is not None and k == session.next:
+                session.save(k, (), {"X": state.X.copy(), "V": state.V.copy()})
         engine = f"fused ({fns.mode})"
         return [recorders[b].finish(failures[b], engine) for b in range(B)]
+
+    # -- checkpoints: the state is X and V (P_eff and UC follow from the start again) -------
+    def _session(self, B: int, checkpointing, resume_from, recorders):
+        if checkpointing is None and resume_from is None:
+            return None
+        if B != 1:
+            raise CheckpointError(f"checkpoints are of one run; this batch has {B}")
+        # chunks start at multiples of CHUNK, so a checkpoint there leaves them unchanged
+        return open_session(checkpointing, resume_from, "fused", self.schedule, self.experiment,
+                            recorders[0], (), stride=CHUNK)
+
+    @staticmethod
+    def _restore(session, state: "_Rollout") -> int:
+        k, saved = session.restore(())
+        X, V = (np.asarray(saved[key], dtype=float) for key in ("X", "V"))
+        if X.shape != state.X.shape or V.shape != state.V.shape:
+            raise CheckpointError(f"checkpoint {session.resume_from.path}: its state has "
+                                  f"{X.size} + {V.size} values, this system {state.X.size} + {state.V.size}")
+        state.X[:], state.V[:] = X, V
+        return k
 
     def rollout_function(self) -> ca.Function:
         """(P, UC) -> (V at every point [n_slots x (n + 1)], codes [n_codes x n]): the whole
@@ -537,7 +565,7 @@ class FusedEngine(Engine):
         return None
 
     def simulate(self, units, schedule, experiment, start_values=None, initial_links=(),
-                 progress=None, sinks=None) -> Recording:
+                 progress=None, sinks=None, checkpointing=None, resume_from=None) -> Recording:
         try:
             system = fused_system(units, schedule, experiment, initial_links)
             P, UC = system.values_of(start_values or [{} for _ in units])
@@ -551,7 +579,7 @@ class FusedEngine(Engine):
                 return UnitError("initialisation failed in the fused engine but not in the Python loop")
 
             return system.run_batch(P[:, None], UC[:, None], progress, init_failure,
-                                    None if sinks is None else [sinks])[0]
+                                    None if sinks is None else [sinks], checkpointing, resume_from)[0]
         finally:
             for u in units:
                 u.close()

@@ -14,6 +14,7 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
+from cosim.master.checkpoint import Checkpoint, Checkpointing, open_session
 from cosim.master.engines.registry import Engine, UnitKind
 from cosim.master.engines.start import Ended, call_failure, record_end, start
 from cosim.master.experiment import Experiment
@@ -32,6 +33,8 @@ def simulate(
     initial_links: Sequence[Link] = (),
     progress: Callable[[int, int], None] | None = None,
     sinks: Sequence[Sink] | None = None,
+    checkpointing: Checkpointing | None = None,
+    resume_from: Checkpoint | None = None,
 ) -> Recording:
     """Run ``units`` (in the schedule's declaration order) through ``experiment`` with
     the Python loop.
@@ -40,7 +43,9 @@ def simulate(
     initialisation; ``initial_links`` set a parameter from another unit's output at the
     start time (that unit is initialised first). ``progress(k, n)`` is called about a
     hundred times. ``sinks``: where the points go in chunks (default: kept in memory,
-    :class:`~cosim.master.recording.Recorder`). The units are closed on return.
+    :class:`~cosim.master.recording.Recorder`). ``checkpointing``: write checkpoints
+    as the run goes; ``resume_from``: continue from one (:mod:`cosim.master.checkpoint`).
+    The units are closed on return.
     """
     h = experiment.step_size
     n = experiment.n_steps
@@ -53,12 +58,21 @@ def simulate(
     text_rec = schedule.text_record_slots
     text_rows: list[tuple[str, ...]] = []
     try:
+        session = open_session(checkpointing, resume_from, "python", schedule, experiment, recorder, units)
         ports, values = start(units, schedule, experiment, start_values, initial_links, texts)
-        values.take(rec, out=recorder.row())
-        recorder.commit()
-        if text_rec:
-            text_rows.append(tuple(texts[s] for s in text_rec))
-        k_done = 0
+        if session is not None and session.resuming:
+            k_done, saved = session.restore(units)
+            values[:] = saved["values"]
+            texts[:] = saved["texts"]
+            text_rows[:] = [tuple(r) for r in saved["text_rows"]]
+        else:
+            values.take(rec, out=recorder.row())
+            recorder.commit()
+            if text_rec:
+                text_rows.append(tuple(texts[s] for s in text_rec))
+            k_done = 0
+        k_first = k_done
+        next_checkpoint = session.next if session is not None else n + 1
         plan = [(ports[u], schedule.input_slots_of(u), schedule.output_slots_of(u), u)
                 for u in (int(i) for i in schedule.order)]
         every = max(1, n // 100)
@@ -67,7 +81,7 @@ def simulate(
         exchange = _EXCHANGES[schedule.algorithm]
         time_of = experiment.time
         row, commit = recorder.row, recorder.commit
-        for k in range(n):
+        for k in range(k_first, n):
             t = time_of(k)
             exchange(plan, values, units, t, h)
             take(rec, out=row())
@@ -77,6 +91,10 @@ def simulate(
             k_done = k + 1
             if progress is not None and (k + 1) % every == 0:
                 progress(k + 1, n)
+            if k_done == next_checkpoint:
+                session.save(k_done, units, {"values": values.copy(), "texts": list(texts),
+                                             "text_rows": list(text_rows)})
+                next_checkpoint = session.next
     except Ended as exc:
         ended = exc
         try:
@@ -150,5 +168,6 @@ class PythonEngine(Engine):
         return None
 
     def simulate(self, units, schedule, experiment, start_values=None, initial_links=(),
-                 progress=None, sinks=None) -> Recording:
-        return simulate(units, schedule, experiment, start_values, initial_links, progress, sinks)
+                 progress=None, sinks=None, checkpointing=None, resume_from=None) -> Recording:
+        return simulate(units, schedule, experiment, start_values, initial_links, progress, sinks,
+                        checkpointing, resume_from)

@@ -86,10 +86,14 @@ class Engine(ABC):
         initial_links: Sequence[Link] = (),
         progress: Callable[[int, int], None] | None = None,
         sinks: Sequence[Sink] | None = None,
+        checkpointing=None,
+        resume_from=None,
     ) -> Recording:
         """Run the experiment, handing the points to ``sinks`` in chunks (default: kept in
         memory); the units are closed on return (see
-        :func:`cosim.master.engines.python.simulate` for the arguments)."""
+        :func:`cosim.master.engines.python.simulate` for the arguments). ``checkpointing``
+        (:class:`~cosim.master.checkpoint.Checkpointing`) and ``resume_from``
+        (:class:`~cosim.master.checkpoint.Checkpoint`): see :mod:`cosim.master.checkpoint`."""
 
 
 def _engine_class(name: str) -> type[Engine]:

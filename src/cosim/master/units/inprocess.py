@@ -275,5 +275,24 @@ class InProcessUnit(Unit):
     def last_message(self) -> str:
         return self._message
 
+    # -- state for checkpoints: time, then x, u and p as float64 -----------------------
+    def state_problem(self) -> str | None:
+        return None
+
+    def save_state(self) -> bytes:
+        return np.concatenate([[self._time], self._x, self._u, self._p]).astype("<f8").tobytes()
+
+    def restore_state(self, state: bytes) -> None:
+        c = self.component
+        a = np.frombuffer(state, dtype="<f8")
+        if len(a) != 1 + c.nx + c.nu + c.np:
+            raise UnitError(f"{self.name}: a saved state of {len(a)} values, this unit has "
+                            f"{1 + c.nx + c.nu + c.np} (time, states, inputs, parameters)")
+        # in place: the ports' function buffers point at these arrays
+        self._time = float(a[0])
+        self._x[:] = a[1:1 + c.nx]
+        self._u[:] = a[1 + c.nx:1 + c.nx + c.nu]
+        self._p[:] = a[1 + c.nx + c.nu:]
+
     def close(self) -> None:
         self._initialized = False

@@ -322,6 +322,48 @@ class FmiUnit(Unit):
     def last_message(self) -> str:
         return self._port_message or self._log.last()
 
+    # -- state for checkpoints: the FMU's own serialised FMU state -----------------------
+    def state_problem(self) -> str | None:
+        cs = self.model_description.coSimulation
+        suffix = "State" if self.VERSION.version != "2.0" else "state"
+        missing = [f"can{what}FMU{suffix}" for what, ok in
+                   (("GetAndSet", cs.canGetAndSetFMUstate), ("Serialize", cs.canSerializeFMUstate)) if not ok]
+        if missing:
+            return (f"{self.name}: its FMU {self.path.name} does not declare {' and '.join(missing)} "
+                    "in modelDescription.xml, so its state cannot be saved")
+        return None
+
+    def _state_call(self, what: str, call):
+        try:
+            return call()
+        except Exception as exc:  # fmpy raises on a refused call; the FMU's words are in the log
+            detail = self.last_message()
+            status = self.VERSION.status(getattr(exc, "status", 3))
+            raise UnitError(f"{self.name}: {self.VERSION.prefix}{what} returned {status}"
+                            + (f": {detail}" if detail else "")) from None
+
+    def save_state(self) -> bytes:
+        why = self.state_problem()
+        if why:
+            raise UnitError(why)
+        slave, fmu = self._slave, "FMUstate" if self.VERSION.version == "2.0" else "FMUState"
+        state = self._state_call(f"Get{fmu}", slave.getFMUState)
+        try:
+            return bytes(self._state_call(f"Serialize{fmu}", lambda: slave.serializeFMUState(state)))
+        finally:
+            self._state_call(f"Free{fmu}", lambda: slave.freeFMUState(state))
+
+    def restore_state(self, state: bytes) -> None:
+        slave = self._slave
+        v2 = self.VERSION.version == "2.0"
+        fmu = "FMUstate" if v2 else "FMUState"
+        st = self._state_call("DeSerializeFMUstate" if v2 else "DeserializeFMUState",
+                              lambda: slave.deserializeFMUState(bytes(state)))
+        try:
+            self._state_call(f"Set{fmu}", lambda: slave.setFMUState(st))
+        finally:
+            self._state_call(f"Free{fmu}", lambda: slave.freeFMUState(st))
+
     def messages(self) -> tuple[str, ...]:
         """The last messages this unit's FMU logged, oldest first."""
         return tuple(self._log.messages)
