@@ -40,7 +40,7 @@ LAYERS: tuple[tuple[int, str, tuple[str, ...]], ...] = (
     (2, "user components", ("cosim.user_components",)),
     (3, "build", ("cosim.build",)),
     (4, "master contract", ("cosim.master.unit", "cosim.master.schedule", "cosim.master.experiment",
-                            "cosim.master.recording")),
+                            "cosim.master.recording", "cosim.master.checkpoint")),
     (5, "components", ("cosim.components",)),
     (6, "master units", ("cosim.master.units",)),
     (7, "master engines", ("cosim.master.engines",)),

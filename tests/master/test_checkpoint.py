@@ -166,7 +166,7 @@ def test_metrics_and_decimated_files_resume_to_the_same_bits(tmp_path):
 
 # -- a real kill --------------------------------------------------------------------
 
-KILL_EXP = Experiment(0.0, 1e-3, 60000)
+KILL_EXP = Experiment(0.0, 1e-3, 8000)  # about 3 s on the python loop: killed near 1.5 s
 
 
 def _drive(directory: str, csv: str, parquet: str) -> None:
@@ -210,14 +210,26 @@ def test_a_run_killed_mid_run_resumes_to_the_uninterrupted_bytes(tmp_path):
 
 @pytest.fixture(scope="module")
 def toy_fmus(tmp_path_factory):
+    """``toy_fmus[fmi][name]``: the toys as FMUs, each built on first use (FMI "3.0": the
+    plant as FMI 3.0, the others FMI 2.0: a mixed system)."""
     from cosim.build import build_fmu
 
-    out = {}
-    for fmi in ("2.0", "3.0"):
-        d = tmp_path_factory.mktemp(f"toys{fmi[0]}")
-        out[fmi] = {n: build_fmu(make(), d, fmi_version=fmi) for n, make in
-                    zip(NAMES, (toys.oscillator, toys.spring, toys.gain))}
-    return out
+    makers = dict(zip(NAMES, (toys.oscillator, toys.spring, toys.gain)))
+    built: dict = {}
+
+    class Version(dict):
+        def __init__(self, fmi):
+            super().__init__()
+            self.fmi = fmi
+
+        def __missing__(self, name):
+            fmi = self.fmi if name == "plant" else "2.0"
+            if (name, fmi) not in built:
+                built[name, fmi] = build_fmu(makers[name](), tmp_path_factory.mktemp(f"{name}{fmi[0]}"),
+                                             fmi_version=fmi)
+            return built[name, fmi]
+
+    return {fmi: Version(fmi) for fmi in ("2.0", "3.0")}
 
 
 @pytest.mark.needs_cc
