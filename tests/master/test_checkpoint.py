@@ -47,10 +47,15 @@ EXP = Experiment(0.0, 1e-3, 3457)
 
 
 def _units(fmus=None, fmi="2.0"):
+    """The toys in-process, or as FMUs of ``fmi`` ("isolated": FMI 2.0, the plant in a
+    child process)."""
     if fmus is None:
         return [InProcessUnit(c, n) for c, n in zip((toys.oscillator(), toys.spring(), toys.gain()), NAMES)]
     from cosim.master.units.fmi import open_fmu
+    from cosim.master.units.isolated import IsolatedUnit
 
+    if fmi == "isolated":
+        return [IsolatedUnit(fmus["2.0"]["plant"], "plant")] + [open_fmu(fmus["2.0"][n], n) for n in NAMES[1:]]
     return [open_fmu(fmus[fmi][n], n) for n in NAMES]
 
 
@@ -278,6 +283,16 @@ def test_c_engine_resumes_fmus_to_the_uninterrupted_bytes(tmp_path, toy_fmus, fm
 
 
 @pytest.mark.needs_cc
+def test_an_isolated_fmu_saves_its_state_through_its_process(tmp_path, toy_fmus):
+    ref, run = tmp_path / "ref.csv", tmp_path / "run.csv"
+    exp = Experiment(0.0, 1e-3, 900)
+    _reference("python", "csv", ref, toy_fmus, "isolated", exp=exp)
+    resumed = _stop_and_resume("python", "csv", run, tmp_path / "ck", 0.2, (2, 2), toy_fmus, "isolated", exp=exp)
+    assert resumed == [400, 800]
+    assert ref.read_bytes() == run.read_bytes()
+
+
+@pytest.mark.needs_cc
 def test_fmu_without_can_get_and_set_state_is_refused(tmp_path, foreign):  # noqa: F811
     from cosim.master import FmuUnit
 
@@ -355,6 +370,16 @@ def test_a_cut_recording_and_points_in_memory_are_refused(tmp_path):
     units, s = _system()
     with pytest.raises(CheckpointError, match="MemorySink cannot resume"):
         get_engine("python").simulate(units, s, EXP, START, checkpointing=Checkpointing(tmp_path / "m", 1.0))
+
+
+def test_a_fused_batch_of_runs_is_not_checkpointed(tmp_path):
+    from cosim.master.engines.fused import fused_system
+
+    units, s = _system()
+    system = fused_system(units, s, EXP)
+    P, UC = system.default_values()
+    with pytest.raises(CheckpointError, match="checkpoints are of one run; this batch has 2"):
+        system.run_batch(np.column_stack([P, P]), UC[:, None], checkpointing=Checkpointing(tmp_path, 1.0))
 
 
 @pytest.mark.parametrize("bad", [{"every_s": 0}, {"every_s": float("nan")}, {"every_s": True},

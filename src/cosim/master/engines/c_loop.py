@@ -22,6 +22,11 @@ simulation (:meth:`~cosim.master.unit.Unit.ended`) and then records the last poi
 the Python loop does (:func:`~cosim.master.engines.start.record_end`). The loop moves
 numbers only: a schedule with String exchanges is refused
 (:meth:`CEngine.schedule_problem`), and ``auto`` then picks the Python loop.
+
+Checkpoints (:mod:`cosim.master.checkpoint`) fall between calls of the loop, where
+Python holds the FMU instances: their states are saved and restored through the units
+(``fmi2GetFMUstate``/``fmi3GetFMUState`` and serialisation), so the C loop itself
+holds no state but the slot values, which the checkpoint carries.
 """
 
 from __future__ import annotations

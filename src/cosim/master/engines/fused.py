@@ -32,7 +32,8 @@ unit, the time and the component's message, as the Python loop does.
 (CasADi ``map`` over runs); :meth:`FusedSystem.gradient` differentiates any scalar of
 the recorded signals with respect to chosen parameters in reverse mode through the
 whole rollout; :mod:`cosim.master.engines.sensitivity` rolls out forward sensitivities
-of the recorded signals in a few parameter directions (for least squares).
+of the recorded signals in a few parameter directions (for least squares). A single run
+checkpoints ``X`` and ``V`` at multiples of :data:`CHUNK` steps (:mod:`cosim.master.checkpoint`).
 """
 
 from __future__ import annotations

@@ -362,6 +362,18 @@ class IsolatedUnit(Unit):
             return None
         return self._call("ended", ())
 
+    # -- state for checkpoints: the child's FMU state, serialised there ------------------
+    def state_problem(self) -> str | None:
+        if self._proc is None:
+            return f"{self.name}: its process has ended ({self._message})"
+        return self._call("state_problem", ())
+
+    def save_state(self) -> bytes:
+        return self._call("save_state", ())
+
+    def restore_state(self, state: bytes) -> None:
+        self._call("restore_state", (bytes(state),))
+
     def last_message(self) -> str:
         if self._proc is None or self._message:
             return self._message
