@@ -334,9 +334,12 @@ def open_session(checkpointing: Checkpointing | None, resume_from: Checkpoint | 
     identity = tuple(checkpointing.identity) + run_identity(engine, schedule, experiment)
     if resume_from is not None:
         _check_identity(resume_from, identity)
-        if len(resume_from.sinks) != len(recorder.sinks) or len(resume_from.units) not in (0, len(units)):
+        if len(resume_from.sinks) != len(recorder.sinks):
             raise CheckpointError(f"checkpoint {resume_from.path}: it has {len(resume_from.sinks)} sinks, "
                                   f"this run {len(recorder.sinks)}; resume with the same outputs")
+        if len(resume_from.units) != len(units):  # the identity names the units: a damaged file
+            raise CheckpointError(f"checkpoint {resume_from.path}: it holds {len(resume_from.units)} unit "
+                                  f"states, this run has {len(units)} units")
     h = experiment.step_size
     steps = max(1, math.ceil(checkpointing.every_s / h - 1e-9))
     every = math.ceil(steps / stride) * stride
