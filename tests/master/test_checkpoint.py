@@ -109,10 +109,12 @@ def _reference(engine, fmt, path, fmus=None, fmi="2.0", algorithm="gauss_seidel"
 def test_stopped_and_resumed_run_writes_the_uninterrupted_bytes(tmp_path, engine, fmt):
     ref, run = tmp_path / f"ref.{fmt}", tmp_path / f"run.{fmt}"
     _reference(engine, fmt, ref)
+    (tmp_path / f"run.{fmt}.part7").write_bytes(b"of a run killed before its first checkpoint")
     resumed = _stop_and_resume(engine, fmt, run, tmp_path / "ck", 0.4)
     assert resumed == [1200, 2000, 2800]  # stopped three times, each after a checkpoint
     assert _same_file(ref, run, fmt)
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["ck", f"ref.{fmt}", f"run.{fmt}"]  # parts joined
+    left = {"ck", f"ref.{fmt}", f"run.{fmt}"} | ({f"run.{fmt}.part7"} if fmt != "parquet" else set())
+    assert {p.name for p in tmp_path.iterdir()} == left  # Parquet: parts joined, stale ones gone
 
 
 def test_checkpoints_fall_on_the_engines_chunks(tmp_path):

@@ -112,6 +112,7 @@ class ParquetWriter:
         the row group not yet full, and give both counts."""
         self._writer.close()
         if getattr(self, "_parts", None) is None:
+            self._remove_parts()  # of an earlier run killed before its first checkpoint
             os.replace(self.path, self._part(0))
             self._parts = 0
         _fsync(self._part(self._parts))
@@ -174,11 +175,13 @@ class ParquetWriter:
             part.close()
         out.close()
         os.replace(tmp, self.path)
-        for i in range(self._parts + 1):
-            self._part(i).unlink(missing_ok=True)
-        for p in self.path.parent.glob(f"{self.path.name}.pending*"):
-            p.unlink()
+        self._remove_parts()
         self._parts = None
+
+    def _remove_parts(self) -> None:
+        for kind in ("part", "pending"):
+            for p in self.path.parent.glob(f"{self.path.name}.{kind}*"):
+                p.unlink(missing_ok=True)
 
 
 def _mat_name(name: str) -> str:
