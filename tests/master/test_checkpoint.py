@@ -4,7 +4,6 @@ bits of its metrics, on the python, fused and c engines; FMU states round-trip t
 serialisation; what cannot be resumed or checkpointed is refused with one line."""
 
 import os
-import shutil
 import signal
 import subprocess
 import sys
