@@ -42,7 +42,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-
 from cosim.errors import CosimError
 from cosim.master.experiment import Experiment
 from cosim.master.recording import Recorder
