@@ -3,6 +3,7 @@ resumed, gives the bytes of the uninterrupted run's CSV, Parquet and MAT files a
 bits of its metrics, on the python, fused and c engines; FMU states round-trip through
 serialisation; what cannot be resumed or checkpointed is refused with one line."""
 
+import json
 import os
 import signal
 import subprocess
@@ -172,20 +173,25 @@ def test_metrics_and_decimated_files_resume_to_the_same_bits(tmp_path):
 
 # -- a real kill --------------------------------------------------------------------
 
-KILL_EXP = Experiment(0.0, 1e-3, 8000)  # about 3 s on the python loop: killed near 1.5 s
+KILL_EXP = Experiment(0.0, 1e-3, 8000)
+_SLOW = 0.02  # s of sleep per progress call in the killed run: about 2 s on every engine
 
 
-def _drive(directory: str, csv: str, parquet: str) -> None:
-    """The run the SIGKILL test kills: python engine, checkpoints every 0.5 s."""
-    units, s = _system()
+def _drive(engine: str, directory: str, csv: str, parquet: str, fmus: str) -> None:
+    """The run the SIGKILL test kills: checkpoints every 0.5 s, slowed by its progress
+    callback (which changes no value)."""
+    units, s = _system({"2.0": json.loads(fmus)} if fmus else None)
     sinks = [open_writer("csv", csv, s.record_names), open_writer("parquet", parquet, s.record_names)]
-    get_engine("python").simulate(units, s, KILL_EXP, START, sinks=sinks,
-                                  checkpointing=Checkpointing(directory, 0.5, (("scenario sha256", "k"),)))
+    get_engine(engine).simulate(units, s, KILL_EXP, START, progress=lambda k, n: time.sleep(_SLOW), sinks=sinks,
+                                checkpointing=Checkpointing(directory, 0.5, (("scenario sha256", "k"),)))
 
 
-def test_a_run_killed_mid_run_resumes_to_the_uninterrupted_bytes(tmp_path):
+@pytest.mark.parametrize("engine", ["python", "fused", pytest.param("c", marks=pytest.mark.needs_cc)])
+def test_a_run_killed_mid_run_resumes_to_the_uninterrupted_bytes(tmp_path, request, engine):
+    fmus = {n: str(request.getfixturevalue("toy_fmus")["2.0"][n]) for n in NAMES} if engine == "c" else None
     d, csv, pq = tmp_path / "ck", tmp_path / "run.csv", tmp_path / "run.parquet"
-    child = subprocess.Popen([sys.executable, __file__, str(d), str(csv), str(pq)], cwd=ROOT)
+    child = subprocess.Popen([sys.executable, __file__, engine, str(d), str(csv), str(pq),
+                              json.dumps(fmus) if fmus else ""], cwd=ROOT)
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and child.poll() is None:
         if d.is_dir() and len([p for p in d.iterdir() if p.suffix == ".ckpt"]) >= 2:
@@ -196,17 +202,18 @@ def test_a_run_killed_mid_run_resumes_to_the_uninterrupted_bytes(tmp_path):
     os.kill(child.pid, signal.SIGKILL)
     child.wait()
     c = latest(d)
-    assert 0 < c.step < KILL_EXP.n_steps
+    assert 0 < c.step < KILL_EXP.n_steps and c.engine == engine
     assert csv.stat().st_size > 0 and not pq.exists()  # the Parquet data sits in parts until the end
-    units, s = _system()
+    units, s = _system({"2.0": fmus} if fmus else None)
     sinks = [reopen_writer("csv", csv, s.record_names), reopen_writer("parquet", pq, s.record_names)]
-    get_engine("python").simulate(units, s, KILL_EXP, START, sinks=sinks, checkpointing=c.checkpointing(),
-                                  resume_from=c)
-    units, s = _system()
+    rec = get_engine(engine).simulate(units, s, KILL_EXP, START, sinks=sinks, checkpointing=c.checkpointing(),
+                                      resume_from=c)
+    assert rec.completed and rec.points == KILL_EXP.n_steps + 1 and rec.last_time == KILL_EXP.time(KILL_EXP.n_steps)
+    units, s = _system({"2.0": fmus} if fmus else None)
     ref = [tmp_path / "ref.csv", tmp_path / "ref.parquet"]
-    get_engine("python").simulate(units, s, KILL_EXP, START,
-                                  sinks=[open_writer("csv", ref[0], s.record_names),
-                                         open_writer("parquet", ref[1], s.record_names)])
+    get_engine(engine).simulate(units, s, KILL_EXP, START,
+                                sinks=[open_writer("csv", ref[0], s.record_names),
+                                       open_writer("parquet", ref[1], s.record_names)])
     assert ref[0].read_bytes() == csv.read_bytes()
     assert ref[1].read_bytes() == pq.read_bytes()
     assert not list(tmp_path.glob("run.parquet.*"))
@@ -409,4 +416,4 @@ def test_accumulator_state_continues_to_the_same_bits():
 
 
 if __name__ == "__main__":  # the run the SIGKILL test starts and kills
-    _drive(*sys.argv[1:4])
+    _drive(*sys.argv[1:6])
