@@ -53,6 +53,7 @@ def one_line(message: str) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)[1:]  # the subcommand's own (cosim run --resume)
     if not hasattr(args, "func"):
         parser.print_help()
         return 2

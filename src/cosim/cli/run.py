@@ -6,13 +6,17 @@
               [--figure-format png,svg,pdf] [--dpi N] [--quiet]
               [--junit FILE] [--fail-on-requirements]
               [--format csv|parquet|mat] [--output-interval S | --record-every N]
+              [--checkpoint-every S]
+    cosim run --resume DIR
 
 The results go to ``results/<scenario name>/`` (``--out`` to choose). A progress bar runs
 on stderr; ``--quiet`` prints nothing but errors. A variant whose step fails keeps what it
 recorded; every failure is reported as one line and the exit status is 1. The recordings
 are streamed to their files as the run goes (docs/output.md); ``--format`` and
 ``--output-interval``/``--record-every`` override the scenario's ``output:`` section. The
-report package and the engines are imported inside the handler: ``cosim --help`` and the
+``--checkpoint-every S`` makes a run that a kill does not lose, ``--resume DIR`` continues
+it (:mod:`cosim.cli.checkpoint_options`). The report package and the engines are
+imported inside the handler: ``cosim --help`` and the
 other subcommands do not pay for them.
 """
 
@@ -32,6 +36,7 @@ from cosim.master.schedule import ALGORITHMS
 from cosim.master.engines.registry import ENGINE_NAMES
 from cosim.scenario.overrides import RunOptions, apply_options
 from cosim.scenario.schema import BACKENDS, Scenario
+from cosim.cli.checkpoint_options import add_checkpoint_options
 from cosim.cli.junit_options import add_requirement_options, requirements_status
 from cosim.scenario.output_section import OUTPUT_FORMATS, OutputOptionError, output_plan
 
@@ -98,6 +103,42 @@ def _plan(scenario: Scenario, args):
 
 
 def _run(args) -> int:
+    if getattr(args, "resume", None):
+        return _resume(args)
+    return _run_once(args)
+
+
+def _resume(args) -> int:
+    """``--resume DIR``: the killed run's own command line, from its latest checkpoint."""
+    import os
+
+    from cosim.cli import build_parser
+    from cosim.cli.checkpoint_options import CheckpointOptionError, resume_argv
+
+    if args.scenario is not None:
+        raise CheckpointOptionError(f"--resume {args.resume} continues a run with its own command line; "
+                                    f"give no scenario file ({args.scenario}) and no other options")
+    work, argv = resume_argv(args.resume)
+    cwd = _saved_cwd(work)
+    if cwd is not None and Path(cwd) != Path.cwd():
+        os.chdir(cwd)  # its paths are relative to where it was started
+    again = build_parser().parse_args(["run", *argv])
+    again.argv = argv
+    return _run_once(again, work)
+
+
+def _saved_cwd(work: Path) -> str | None:
+    import json
+
+    from cosim.cli.checkpoint_options import RESUME_FILE
+
+    return json.loads((work / RESUME_FILE).read_text(encoding="utf-8")).get("cwd")
+
+
+def _run_once(args, resume_work: Path | None = None) -> int:
+    if args.scenario is None:
+        print("cosim: error: run: give a scenario file (or --resume DIR)", file=sys.stderr)
+        return 2
     try:  # checked before the scenario is read: a usage error (exit 2), as argparse's own
         output_plan(None, 1.0, args.format, None, args.record_every)
         if args.output_interval is not None and args.record_every is not None:
@@ -122,6 +163,24 @@ def _run(args) -> int:
     check_requirements(scenario)  # a requirement that cannot be checked stops before any step
     out = Path(args.out) if args.out else Path("results") / scenario.name
     quiet = args.quiet
+    every = args.checkpoint_every
+    work, checkpointing, resume_from = resume_work, None, None
+    if every is not None or work is not None:
+        from cosim.cli.checkpoint_options import run_identity_of, start_work
+        from cosim.master.checkpoint import Checkpointing, latest
+
+        names = [v.name for v in scenario.comparison() if not args.variant or v.name in args.variant]
+        if len(names) != 1:
+            print(one_line(f"cosim: error: --checkpoint-every: checkpoints are of one run; choose one "
+                           f"variant with --variant (this run has {', '.join(names) or 'none'})"), file=sys.stderr)
+            return 2
+        argv = list(getattr(args, "argv", None) or ())
+        if work is None:
+            work = start_work(out, argv, every)
+        else:
+            resume_from = latest(work / "checkpoints")
+            every = resume_from.every_s
+        checkpointing = Checkpointing(work / "checkpoints", every, run_identity_of(scenario.path, names[0], argv))
 
     def progress(variant):
         return None if quiet else ProgressBar(f"{variant.name}")
@@ -129,7 +188,7 @@ def _run(args) -> int:
     stream = None
     try:  # staged beside out from the start; a folder not ours fails now, before any step
         with deferred_interrupts():  # a Ctrl-C here: not a half-made staging folder
-            stream = ResultsStream(scenario, out, plan)
+            stream = ResultsStream(scenario, out, plan, work=work, resume=resume_from is not None)
     except KeyboardInterrupt:
         if stream is not None:
             stream.abort()
@@ -142,9 +201,14 @@ def _run(args) -> int:
         try:
             with warnings.catch_warnings(record=True) as caught:  # for run.json and the report
                 warnings.simplefilter("default")
-                runs = run_scenario(scenario, progress, tuple(args.variant or ()), stream.sinks)
+                runs = run_scenario(scenario, progress, tuple(args.variant or ()), stream.sinks,
+                                    checkpointing, resume_from)
         except Interrupted as stop:  # Ctrl-C: keep every variant that finished
             print(file=sys.stderr)
+            if work is not None:
+                print(f"cosim: interrupted: the run goes on from its last checkpoint with "
+                      f"cosim run --resume {out}", file=sys.stderr)
+                return 130
             if stop.runs:
                 try:
                     written = True
@@ -168,7 +232,7 @@ def _run(args) -> int:
                   f"in {out}/", file=sys.stderr)
             return stop.exit_status
     finally:
-        if not written:  # an error or Ctrl-C before the write: no staging folder left behind
+        if not written and work is None:  # an error or Ctrl-C before the write: no staging folder left
             stream.abort()
     if not quiet:
         print(format_table(doc, scenario_title(scenario)), end="")
@@ -191,7 +255,8 @@ def register(subparsers) -> None:
         "run", help="run a scenario file: every variant, results folder, table",
         description=__doc__.split("\n\n")[0],
     )
-    p.add_argument("scenario", help="scenario YAML file (e.g. scenarios/uncertain.yaml) or SSP archive")
+    p.add_argument("scenario", nargs="?",
+                   help="scenario YAML file (e.g. scenarios/uncertain.yaml) or SSP archive")
     p.add_argument("--out", help="results folder (default results/<scenario name>)")
     p.add_argument("--variant", action="append", metavar="NAME", help="run only this variant (repeatable)")
     p.add_argument("--backend", choices=BACKENDS, help="override the scenario's backend")
@@ -215,4 +280,5 @@ def register(subparsers) -> None:
     p.add_argument("--record-every", type=int, metavar="N",
                    help="write every N-th communication point and the last (not with --output-interval)")
     add_requirement_options(p)
+    add_checkpoint_options(p)
     p.set_defaults(func=_run)

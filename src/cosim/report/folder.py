@@ -42,7 +42,7 @@ from cosim.master.recording import Decimated, MemorySink, Recording
 from cosim.report.atomic import deferred_interrupts, staging_folder, swap_in
 from cosim.report.csv import write_csv
 from cosim.report.stream_metrics import MetricSink
-from cosim.report.writers import FormatError, open_writer, suffix_of
+from cosim.report.writers import FormatError, open_writer, reopen_writer, suffix_of
 from cosim.scenario.output_section import OutputPlan, output_plan
 from cosim.report.figures import figure_plots, render_plots
 from cosim.report.html.run_report import write_run_report
@@ -94,6 +94,14 @@ class _Batched:
         self.flush()
         self.sink.close()
 
+    def checkpoint(self):
+        self.flush()  # the sinks behind give the same values whatever the chunking
+        return self.sink.checkpoint()
+
+    def restore(self, state) -> None:
+        self._n = 0
+        self.sink.restore(state)
+
 
 class _Windows:
     """Every point inside the time windows ``windows`` (s), kept whole."""
@@ -114,6 +122,24 @@ class _Windows:
     def close(self) -> None:
         pass
 
+    def checkpoint(self) -> dict:
+        return {"time": list(self.time), "values": list(self.values)}
+
+    def restore(self, state: dict) -> None:
+        self.time, self.values = list(state["time"]), list(state["values"])
+
+
+class _CopyMemory(MemorySink):
+    """The figure copy's points in memory, kept in checkpoints (it is bounded)."""
+
+    def checkpoint(self) -> dict:
+        return {"time": self.time[:self.count].copy(), "data": self.data[:self.count].copy()}
+
+    def restore(self, state: dict) -> None:
+        self.count = len(state["time"])
+        self.time[:self.count] = state["time"]
+        self.data[:self.count] = state["data"]
+
 
 class FigureCopy:
     """The bounded copy of a variant's points that its figures are drawn from: every
@@ -124,7 +150,7 @@ class FigureCopy:
     def __init__(self, points: int, columns: int, limit: int = FIGURE_POINTS, windows=()) -> None:
         self.points = points
         self.every = max(1, math.ceil(points / max(1, limit)))
-        self.memory = MemorySink((points - 1) // self.every + 2, columns)
+        self.memory = _CopyMemory((points - 1) // self.every + 2, columns)
         self.windows = _Windows(windows) if self.every > 1 and windows else None
         self.sinks = [Decimated(self.memory, self.every)] + ([self.windows] if self.windows else [])
 
@@ -164,14 +190,20 @@ class ResultsStream:
     ``figure_points``: the bound of :class:`FigureCopy`."""
 
     def __init__(self, scenario, out: str | Path, plan: OutputPlan | None = None,
-                 figure_points: int = FIGURE_POINTS) -> None:
+                 figure_points: int = FIGURE_POINTS, work: Path | None = None, resume: bool = False) -> None:
         self.scenario = scenario
         self.out = Path(out)
         self.plan = plan or OutputPlan()
         suffix_of(self.plan.format)  # an unknown format fails before any step
         self.figure_points = figure_points
         self.windows = tuple(z for f in (scenario.figures or ()) for z in f.zoom)
-        self.stage = staging_folder(self.out)
+        if work is None:
+            self.stage = staging_folder(self.out)
+        else:  # a run with checkpoints: its files stay in ``work`` until the run is written
+            self.stage = Path(work)
+            self.stage.mkdir(parents=True, exist_ok=True)
+        self.resume = resume  # reopen the files of ``work`` (their checkpoint cuts them back)
+        self.persistent = work is not None
         self.variants: dict[str, _Streamed] = {}
         self.in_memory: set[str] = set()  # variants with Strings: written from memory at the end
 
@@ -184,7 +216,7 @@ class ResultsStream:
             self.in_memory.add(variant.name)
             return None
         file = self.stage / f"{variant.name}{suffix_of(self.plan.format)}"
-        writer = open_writer(self.plan.format, file, layout.names, layout.units)
+        writer = (reopen_writer if self.resume else open_writer)(self.plan.format, file, layout.names, layout.units)
         data = Decimated(writer, self.plan.every) if self.plan.every > 1 else writer
         metrics = MetricSink(self.scenario.metrics, layout.names)
         copy = FigureCopy(layout.points, len(layout.names), self.figure_points, self.windows)
@@ -213,7 +245,10 @@ class ResultsStream:
             p.unlink(missing_ok=True)
 
     def abort(self) -> None:
-        """Remove the staging folder (nothing of this run is kept)."""
+        """Remove the staging folder (nothing of this run is kept); a run with checkpoints
+        keeps its work folder (``cosim run --resume`` goes on from it)."""
+        if self.persistent:
+            return
         for name in list(self.variants):
             self.discard(name)
         shutil.rmtree(self.stage, ignore_errors=True)

@@ -148,15 +148,16 @@ class Assembly:
             return [u.settings() for u in self.description.units]
         return [dict(v) for v in self.start_values]
 
-    def simulate(self, progress=None, sinks=None) -> Recording:
+    def simulate(self, progress=None, sinks=None, checkpointing=None, resume_from=None) -> Recording:
         """Run the variant on its engine, the points to ``sinks`` (default: kept in
-        memory); the units are closed on return."""
+        memory); ``checkpointing``/``resume_from``: :mod:`cosim.master.checkpoint`. The
+        units are closed on return."""
         engine = self.engine or get_engine("python")
-        if sinks is None:  # engines of other packages may not take sinks
-            return engine.simulate(self.units, self.schedule, self.experiment, self.start_values,
-                                   self.initial_links, progress)
+        extra = {k: v for k, v in (("sinks", sinks), ("checkpointing", checkpointing),
+                                   ("resume_from", resume_from)) if v is not None}
+        # engines of other packages may not take these: passed only when asked for
         return engine.simulate(self.units, self.schedule, self.experiment, self.start_values,
-                               self.initial_links, progress, sinks=sinks)
+                               self.initial_links, progress, **extra)
 
     def close(self) -> None:
         for u in self.units:

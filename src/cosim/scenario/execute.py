@@ -21,6 +21,7 @@ from cosim.master import Recording
 from cosim.master.recording import Sink
 from cosim.scenario.assembly import assemble
 from cosim.scenario.description import variant_of
+from cosim.scenario.located import ScenarioError
 from cosim.scenario.metrics_section import check_metric_units
 from cosim.scenario.schema import Scenario, Variant
 
@@ -73,11 +74,12 @@ class VariantRun:
 
 def run_variant(
     scenario: Scenario, variant: Variant | str, progress: Callable[[int, int], None] | None = None,
-    sinks: SinkFactory | None = None,
+    sinks: SinkFactory | None = None, checkpointing=None, resume_from=None,
 ) -> VariantRun:
     """Assemble and simulate ``variant`` (a :class:`Variant` or its name); an unknown name,
     assembly problems and a metric ``unit:`` that cannot show its metric raise ScenarioError.
-    ``sinks``: see the module docstring."""
+    ``sinks``: see the module docstring; ``checkpointing``, ``resume_from``: a run with
+    checkpoints, or one resumed from its latest (:mod:`cosim.master.checkpoint`)."""
     t0 = time.perf_counter()
     variant = variant_of(scenario, variant)
     a = assemble(scenario, variant)
@@ -92,7 +94,7 @@ def run_variant(
         except BaseException:
             a.close()
             raise
-    rec = a.simulate(progress, None if chosen is None else list(chosen))
+    rec = a.simulate(progress, None if chosen is None else list(chosen), checkpointing, resume_from)
     settings = {u.name: v for u, v in zip(a.units, a.settings())}
     return VariantRun(variant, rec, a.backends, time.perf_counter() - t0,
                       a.schedule.order_names(), settings, a.signal_units())
@@ -137,18 +139,22 @@ def run_scenario(
     scenario: Scenario,
     progress: Callable[[Variant], Callable[[int, int], None] | None] | None = None,
     only: "tuple[str | Variant, ...] | str | Variant" = (),
-    sinks: SinkFactory | None = None,
+    sinks: SinkFactory | None = None, checkpointing=None, resume_from=None,
 ) -> tuple[VariantRun, ...]:
     """Run the comparison set (or the variants in ``only``: names or Variant objects,
     one or several; an unknown name raises ScenarioError) in order.
 
     ``progress(variant)`` returns the per-step progress callback of that variant;
     ``sinks``: see the module docstring. Ctrl-C raises :class:`Interrupted` with the
-    variants that finished."""
+    variants that finished. ``checkpointing``/``resume_from`` (:func:`run_variant`) are of
+    one run: refused for several variants."""
     if isinstance(only, (str, Variant)):
         only = (only,)  # one name, not its letters
     wanted = {variant_of(scenario, v).name for v in only}
     todo = [v for v in scenario.comparison() if not wanted or v.name in wanted]
+    if (checkpointing is not None or resume_from is not None) and len(todo) != 1:
+        raise ScenarioError(f"{scenario.path}: checkpoints are of one run; choose one variant "
+                            f"(variants: {', '.join(v.name for v in todo)})")
     runs: list[VariantRun] = []
     try:
         compile_fused(scenario, todo)
@@ -156,7 +162,8 @@ def run_scenario(
         raise Interrupted((), tuple(x.name for x in todo)) from None
     for i, v in enumerate(todo):
         try:
-            runs.append(run_variant(scenario, v, progress(v) if progress else None, sinks))
+            runs.append(run_variant(scenario, v, progress(v) if progress else None, sinks,
+                                    checkpointing, resume_from))
         except KeyboardInterrupt:
             raise Interrupted(tuple(runs), tuple(x.name for x in todo[i:])) from None
     return tuple(runs)

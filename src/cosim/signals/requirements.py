@@ -145,6 +145,16 @@ class _Tracker:
         self.last_bad: float | None = None
         self.settled_at: float | None = None  # first sample after the last violation
 
+    _STATE = ("n", "extreme", "at", "nan_at", "seen_event", "first_after_event", "last_bad", "settled_at")
+
+    def state(self) -> dict:
+        """The running state (plain numbers: checkpoints of a run)."""
+        return {k: getattr(self, k) for k in self._STATE}
+
+    def restore(self, state: dict) -> None:
+        for k in self._STATE:
+            setattr(self, k, state[k])
+
     def _region(self) -> tuple[float | None, float | None]:
         c = self.check
         if c.form == "settle":
@@ -253,6 +263,15 @@ class RequirementSink:
 
     def close(self) -> None:
         pass
+
+    def checkpoint(self) -> dict:
+        """Every check's running state (checkpoints of a run)."""
+        return {"end": self._end, "checks": {k: tr.state() for k, tr in self._trackers.items()}}
+
+    def restore(self, state: dict) -> None:
+        self._end = state["end"]
+        for k, tr in self._trackers.items():
+            tr.restore(state["checks"][k])
 
     def verdicts(self, completed: bool = True) -> dict[str, Verdict]:
         """Each check's :class:`Verdict`; ``completed``: the run reached its stop time."""
