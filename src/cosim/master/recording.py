@@ -11,7 +11,12 @@ from cosim.master.experiment import Experiment
 from cosim.master.schedule import Schedule
 from cosim.master.unit import StepError, UnitError
 
-__all__ = ["Recording", "Ended", "finish", "Recorder", "Sink", "MemorySink", "Decimated"]
+__all__ = ["Recording", "Ended", "finish", "Recorder", "Sink", "MemorySink", "Decimated", "CHUNK_POINTS"]
+
+#: points a Recorder hands its sinks at once: large enough that the sinks' cost per call
+#: (a metric's expression, a writer's encoding) is spread over many points, small enough
+#: that the buffer stays a few MB (16384 x 22 signals: 2.9 MB)
+CHUNK_POINTS = 16384
 
 
 class Ended(Exception):
@@ -143,12 +148,13 @@ class Decimated:
 
 class Recorder:
     """The points of one run, handed to ``sinks`` (default: one :class:`MemorySink`)
-    in chunks of up to ``rows`` points. Engines write a point into :meth:`row` and
-    :meth:`commit` it, or :meth:`add` several rows at once (points in order);
+    in chunks of ``rows`` points (the last one shorter; a block added at once that is
+    longer goes whole). Engines write a point into :meth:`row` and :meth:`commit` it, or
+    :meth:`add` several rows at once (points in order), both gathered in one buffer;
     :meth:`finish` closes the sinks and gives the :class:`Recording`."""
 
     def __init__(self, schedule: Schedule, experiment: Experiment, sinks: Sequence[Sink] | None = None,
-                 rows: int = 1024) -> None:
+                 rows: int = CHUNK_POINTS) -> None:
         self.schedule, self.experiment = schedule, experiment
         m = len(schedule.record_slots)
         if sinks is None:
@@ -177,10 +183,22 @@ class Recorder:
             self._fill = 0
 
     def add(self, rows: np.ndarray) -> None:
-        """The next ``len(rows)`` points (after any committed :meth:`row`)."""
-        self.flush()
-        if len(rows):
-            self._emit(rows)
+        """The next ``len(rows)`` points (after any committed :meth:`row`): copied into
+        the buffer (an engine's small chunks, e.g. the fused engine's 100 steps, become
+        one call per sink every ``rows`` points), or handed on whole when they do not fit."""
+        r = len(rows)
+        if not r:
+            return
+        buf = self._buf
+        if self._fill + r > len(buf):
+            self.flush()
+            if r >= len(buf):
+                self._emit(rows)
+                return
+        buf[self._fill:self._fill + r] = rows
+        self._fill += r
+        if self._fill == len(buf):
+            self.flush()
 
     def _emit(self, rows: np.ndarray, time: np.ndarray | None = None) -> None:
         if time is None:  # t_k = t0 + k h element by element, the bits of Experiment.times

@@ -7,17 +7,20 @@ chunks go to disk as they come and memory does not grow with the stop time:
 * ``csv``: :class:`cosim.report.csv.CsvWriter` (header ``name [unit]``, shortest
   round-trip text);
 * ``parquet``: columns ``time [s]``, ``name [unit]`` (the CSV's header cells, so
-  :func:`cosim.logs.read_log` reads both), float64, zstd-compressed, one row group per
-  ``rows`` points; every double is kept exactly;
-* ``mat``: MAT v5 (``scipy.io.savemat``): the points are spooled to a raw temporary
-  file and the MAT file is written at close from a memory map of it (MAT v5 has no
-  appendable layout); variables ``time`` and one per signal with ``.``/``[``/``]``/``,``
+  :func:`cosim.logs.read_log` reads both), float64, byte stream split and
+  zstd-compressed, no dictionary, one row group per ``rows`` points; every double is
+  kept exactly;
+* ``mat``: MAT v5: the points are spooled to a raw temporary file and the MAT file is
+  written at close, each column's block of the spool at its place (MAT v5 has no
+  appendable layout; memory stays at one block; up to 4 GB a variable); variables ``time`` and one per signal with ``.``/``[``/``]``/``,``
   made ``_`` (``plant_q1``), and ``names``/``units`` cell arrays.
 """
 
 from __future__ import annotations
 
+import io
 import re
+import struct
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -58,27 +61,36 @@ class ParquetWriter:
         units = dict(units or {})
         self._columns = [header_cell("time", "s")] + [header_cell(n, units.get(n, "")) for n in names]
         self._schema = pa.schema([pa.field(c, pa.float64()) for c in self._columns])
-        self._writer = pq.ParquetWriter(str(self.path), self._schema, compression="zstd")
+        # dictionary encoding finds no repeats in recorded doubles (4x the cost, and
+        # larger); byte stream split groups each byte position of the doubles, so zstd
+        # compresses the signs and exponents (about 57 % of the raw bytes, not 96 %)
+        self._writer = pq.ParquetWriter(str(self.path), self._schema, compression="zstd",
+                                        use_dictionary=False, use_byte_stream_split=True)
         self._rows = rows
-        self._t: list[np.ndarray] = []
-        self._v: list[np.ndarray] = []
+        # the pending points column by column (time first), contiguous: Arrow takes each
+        # row of it without a copy, and row groups are exactly ``rows`` points
+        self._cols = np.empty((len(self._columns), rows))
         self._n = 0
         self.bytes_written = 0
 
     def append(self, time: np.ndarray, values: np.ndarray) -> None:
-        self._t.append(np.array(time, dtype=float))
-        self._v.append(np.array(values, dtype=float))
-        self._n += len(time)
-        if self._n >= self._rows:
-            self._flush()
+        values = np.asarray(values, dtype=float).reshape(len(time), -1)
+        i, r = 0, len(time)
+        while i < r:
+            take = min(self._rows - self._n, r - i)
+            self._cols[0, self._n:self._n + take] = time[i:i + take]
+            self._cols[1:, self._n:self._n + take] = values[i:i + take].T
+            self._n += take
+            i += take
+            if self._n == self._rows:
+                self._flush()
 
     def _flush(self) -> None:
         if not self._n:
             return
-        t, v = np.concatenate(self._t), np.concatenate(self._v)
-        arrays = [self._pa.array(t)] + [self._pa.array(v[:, j]) for j in range(v.shape[1])]
+        arrays = [self._pa.array(c[:self._n]) for c in self._cols]
         self._writer.write_table(self._pa.Table.from_arrays(arrays, schema=self._schema))
-        self._t, self._v, self._n = [], [], 0
+        self._n = 0
 
     def close(self) -> None:
         if self._writer is not None:
@@ -121,18 +133,63 @@ class MatWriter:
         from scipy.io import savemat
 
         self._spool.close()
-        m = len(self.names) + 1
-        data = (np.memmap(self._spool_path, dtype=float, mode="r", shape=(self._n, m))
-                if self._n else np.zeros((0, m)))
-        out = {"time": np.asarray(data[:, 0])}
-        for j, n in enumerate(self.names):
-            out[_mat_name(n)] = np.asarray(data[:, j + 1])
-        out["names"] = np.array(self.names, dtype=object)
-        out["units"] = np.array([self.units.get(n, "") for n in self.names], dtype=object)
-        savemat(str(self.path), out, do_compression=False, oned_as="column")
-        del data, out
+        n, columns = self._n, ["time"] + [_mat_name(x) for x in self.names]
+        heads = [_column_head(c, n) for c in columns]
+        if any(len(h) - 8 + 8 * n >= 2**32 for h in heads):
+            raise FormatError(f"{self.path}: {n} points exceed MAT v5's 4 GB a variable; use parquet")
+        # names and units (cell arrays) as scipy writes them, after our header
+        meta = io.BytesIO()
+        savemat(meta, {"names": np.array(self.names, dtype=object),
+                       "units": np.array([self.units.get(x, "") for x in self.names], dtype=object)},
+                do_compression=False, oned_as="column")
+        data_at, pos = [], _MAT_HEADER_BYTES
+        for h in heads:
+            data_at.append(pos + len(h))
+            pos += len(h) + 8 * n
+        # each column is contiguous in the file: the spool is read a block of rows at a
+        # time and each block's column written at its place (memory: one block)
+        with self.path.open("wb") as out, self._spool_path.open("rb") as spool:
+            out.write(_mat_header())
+            for h, at in zip(heads, data_at):
+                out.seek(at - len(h))
+                out.write(h)
+            block = max(1, _MAT_BLOCK_BYTES // (8 * len(columns)))
+            done = 0
+            while done < n:
+                rows = np.fromfile(spool, dtype=float, count=min(block, n - done) * len(columns))
+                rows = rows.reshape(-1, len(columns))
+                for j, at in enumerate(data_at):
+                    out.seek(at + 8 * done)
+                    out.write(np.ascontiguousarray(rows[:, j]).tobytes())
+                done += len(rows)
+            out.seek(pos)
+            out.write(meta.getvalue()[_MAT_HEADER_BYTES:])
         self._spool_path.unlink()
         self.bytes_written = self.path.stat().st_size
+
+
+_MAT_HEADER_BYTES = 128
+_MAT_BLOCK_BYTES = 8 << 20  # spool read per block at close
+
+
+def _mat_header() -> bytes:
+    """MAT v5's 128-byte header: text, no subsystem data, version 0x0100, little-endian
+    (fixed text, no date: the same run gives the same bytes)."""
+    text = b"MATLAB 5.0 MAT-file, written by cosim".ljust(116, b" ")
+    return text + b"\0" * 8 + struct.pack("<H", 0x0100) + b"IM"
+
+
+def _column_head(name: str, n: int) -> bytes:
+    """The bytes of an n x 1 double matrix element up to its data (MAT v5: miMATRIX,
+    array flags mxDOUBLE_CLASS, dimensions, name, miDOUBLE tag)."""
+    raw = name.encode("ascii")
+    if len(raw) <= 4:  # the small data element form
+        named = struct.pack("<HH", 1, len(raw)) + raw.ljust(4, b"\0")
+    else:
+        named = struct.pack("<II", 1, len(raw)) + raw + b"\0" * (-len(raw) % 8)
+    body = (struct.pack("<IIII", 6, 8, 6, 0) + struct.pack("<IIii", 5, 8, n, 1) + named
+            + struct.pack("<II", 9, 8 * n))
+    return struct.pack("<II", 14, len(body) + 8 * n) + body
 
 
 def open_writer(fmt: str, path: str | Path, names: Sequence[str], units: Mapping[str, str] | None = None):

@@ -412,12 +412,13 @@ class FusedSystem:
         k_done = np.full(B, n)
         failures: list[StepError | None] = [None] * B
         alive = np.ones(B, dtype=bool)
-        times = exp.start_time + np.arange(n) * exp.step_size  # as Experiment.time(k)
         calls = {CHUNK: state.bind(chunk, CHUNK), 1: state.bind(one, 1)}
         k = 0
         while k < n:
             m = CHUNK if n - k >= CHUNK else 1
-            v_all, codes = calls[m](times[k:k + m])
+            # the chunk's times as Experiment.time(k), made per chunk: memory flat in n
+            times = exp.start_time + np.arange(k, k + m) * exp.step_size
+            v_all, codes = calls[m](times)
             points = v_all[:, :, rec]
             failing = alive & codes.any(axis=(1, 2)) if codes.any() else np.zeros(B, dtype=bool)
             for b in np.flatnonzero(alive):
@@ -425,7 +426,7 @@ class FusedSystem:
                     j = int(np.flatnonzero(codes[b].any(axis=1))[0])
                     recorders[b].add(points[b, :j])
                     k_done[b] = k + j
-                    failures[b] = self._failure(codes[b, j], times[k + j])
+                    failures[b] = self._failure(codes[b, j], times[j])
                     alive[b] = False
                 else:
                     recorders[b].add(points[b])
