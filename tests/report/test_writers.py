@@ -69,3 +69,41 @@ def test_decimated_keeps_every_nth_and_the_last_point():
     assert np.array_equal(kept, t[[0, 5, 10, 15, 20, 22]])
     with pytest.raises(ValueError, match="whole number"):
         Decimated(mem, 0)
+
+
+def test_mat_file_is_scipys_bytes_after_a_fixed_header(tmp_path):
+    import io
+
+    from scipy.io import savemat
+
+    t, v = _points(3001)
+    path = tmp_path / "run.mat"
+    _write("mat", path, t, v)
+    ref = io.BytesIO()
+    savemat(ref, {"time": t, "plant_q1": v[:, 0].copy(), "stack_y_2_1_": v[:, 1].copy(),
+                  "names": np.array(NAMES, dtype=object), "units": np.array([UNITS[n] for n in NAMES], dtype=object)},
+            do_compression=False, oned_as="column")
+    ours = path.read_bytes()
+    assert ours[128:] == ref.getvalue()[128:]  # every element as scipy writes it
+    assert ours[124:128] == b"\x00\x01IM" and ours.startswith(b"MATLAB 5.0 MAT-file")
+    _write("mat", tmp_path / "again.mat", t, v, chunk=128)
+    assert (tmp_path / "again.mat").read_bytes() == ours  # no date: the same points, the same bytes
+
+
+def test_parquet_row_groups_and_encoding(tmp_path):
+    import pyarrow.parquet as pq
+
+    from cosim.report.writers import ParquetWriter
+
+    t, v = _points(5003)
+    path = tmp_path / "run.parquet"
+    w = ParquetWriter(path, NAMES, UNITS, rows=1000)
+    for i in range(0, len(t), 997):
+        w.append(t[i:i + 997], v[i:i + 997])
+    w.close()
+    meta = pq.ParquetFile(path).metadata
+    assert [meta.row_group(i).num_rows for i in range(meta.num_row_groups)] == [1000] * 5 + [3]
+    encodings = meta.row_group(0).column(1).encodings
+    assert "BYTE_STREAM_SPLIT" in encodings and not any("DICTIONARY" in e for e in encodings)
+    back = pq.read_table(path).column(2).to_numpy()
+    assert np.array_equal(back.view(np.int64), v[:, 1].view(np.int64))

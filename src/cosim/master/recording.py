@@ -148,8 +148,8 @@ class Decimated:
 
 class Recorder:
     """The points of one run, handed to ``sinks`` (default: one :class:`MemorySink`)
-    in chunks of ``rows`` points (the last one shorter; a block added at once that is
-    longer goes whole). Engines write a point into :meth:`row` and :meth:`commit` it, or
+    in chunks of ``rows`` points (the last one shorter; the rest of a block added at once
+    that is longer goes whole). Engines write a point into :meth:`row` and :meth:`commit` it, or
     :meth:`add` several rows at once (points in order), both gathered in one buffer;
     :meth:`finish` closes the sinks and gives the :class:`Recording`."""
 
@@ -183,22 +183,23 @@ class Recorder:
             self._fill = 0
 
     def add(self, rows: np.ndarray) -> None:
-        """The next ``len(rows)`` points (after any committed :meth:`row`): copied into
-        the buffer (an engine's small chunks, e.g. the fused engine's 100 steps, become
-        one call per sink every ``rows`` points), or handed on whole when they do not fit."""
-        r = len(rows)
-        if not r:
-            return
+        """The next ``len(rows)`` points (after any committed :meth:`row`): gathered in
+        the buffer, so an engine's small chunks (the fused engine's 100 steps) reach the
+        sinks as full chunks of ``rows`` points; what is left of a longer block once the
+        buffer is full goes on whole."""
+        r, i = len(rows), 0
         buf = self._buf
-        if self._fill + r > len(buf):
-            self.flush()
-            if r >= len(buf):
-                self._emit(rows)
-                return
-        buf[self._fill:self._fill + r] = rows
-        self._fill += r
-        if self._fill == len(buf):
-            self.flush()
+        if self._fill:
+            i = min(len(buf) - self._fill, r)
+            buf[self._fill:self._fill + i] = rows[:i]
+            self._fill += i
+            if self._fill == len(buf):
+                self.flush()
+        if r - i >= len(buf):
+            self._emit(rows[i:])
+        elif r > i:
+            buf[self._fill:self._fill + r - i] = rows[i:]
+            self._fill += r - i
 
     def _emit(self, rows: np.ndarray, time: np.ndarray | None = None) -> None:
         if time is None:  # t_k = t0 + k h element by element, the bits of Experiment.times

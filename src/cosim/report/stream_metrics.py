@@ -39,6 +39,7 @@ class MetricSink:
         return keep
 
     def append(self, time: np.ndarray, values: np.ndarray) -> None:
+        whole = None  # the chunk's columns, shared by every metric whose window covers it
         with np.errstate(all="ignore"):
             for m in self.spec.metrics:
                 if m.terms:
@@ -46,9 +47,13 @@ class MetricSink:
                 keep = self._mask(m, time)
                 if not keep.any():
                     continue
-                t = time[keep]
-                v = values[keep] if not keep.all() else values
-                signals = {n: v[:, i] for i, n in enumerate(self.names)}
+                if keep.all():
+                    if whole is None:
+                        whole = {n: values[:, i] for i, n in enumerate(self.names)}
+                    t, signals = time, whole
+                else:
+                    t, v = time[keep], values[keep]
+                    signals = {n: v[:, i] for i, n in enumerate(self.names)}
                 y = np.broadcast_to(m.expression.evaluate(signals, t), t.shape)
                 self._acc[m.name].add(t, np.asarray(y, dtype=float))
 
