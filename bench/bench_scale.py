@@ -12,7 +12,8 @@ fresh process (peak RSS from ``wait4``, so one run's memory never counts for ano
   stepping and writing are told apart: ``steps`` (a sink that drops the points: the
   engine and the hand-over alone), ``metrics`` (``MetricSink``: the scenario's metrics
   from the chunks), then ``csv``/``parquet``/``mat`` (``MetricSink`` and the writer).
-  ``sim_s`` is the simulate call, ``wall_s`` the whole process.
+  ``sim_s`` is the simulate call (``sim_cpu_s`` its CPU time, every thread), ``wall_s``
+  and ``cpu_s`` the whole process; on a loaded machine the CPU times are the ones to read.
 * ``--level cli``: ``cosim run scenarios/uncertain.yaml --variant cmac_sd --stop-time T
   --no-figures --engine E --format F`` (``none``: left out); refused, naming the option,
   while ``cosim run`` has no ``--format``.
@@ -60,7 +61,7 @@ class _Drop:
         pass
 
 
-def _child(stop_time: float, engine: str, sinks_kind: str, out: Path) -> dict:
+def _child(stop_time: float, engine: str, sinks_kind: str, out: Path, background: bool = False) -> dict:
     import dataclasses
 
     from cosim.report.stream_metrics import MetricSink
@@ -78,18 +79,23 @@ def _child(stop_time: float, engine: str, sinks_kind: str, out: Path) -> dict:
         sinks = [MetricSink(s.metrics, names)]
         if sinks_kind != "metrics":
             writer = open_writer(sinks_kind, out / f"run.{sinks_kind}", names, a.signal_units())
+            if background:
+                from cosim.master.recording import Background
+
+                writer = Background(writer)
             sinks.append(writer)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     rec = a.simulate(None, sinks)
-    sim = time.perf_counter() - t0
+    sim, sim_cpu = time.perf_counter() - t0, time.process_time() - c0
     a.close()
     assert rec.completed, rec.failure
-    return {"sim_s": sim, "points": rec.points, "engine_used": rec.engine,
+    return {"sim_s": sim, "sim_cpu_s": sim_cpu, "points": rec.points, "engine_used": rec.engine,
             "bytes": writer.bytes_written if writer is not None else 0}
 
 
-def _run_child(cmd: list[str]) -> tuple[float, float, str]:
-    """(wall s, peak RSS MB, stdout) of ``cmd``, its own peak RSS from ``wait4``."""
+def _run_child(cmd: list[str]) -> tuple[float, float, float, str]:
+    """(wall s, CPU s, peak RSS MB, stdout) of ``cmd``, its own CPU time and peak RSS
+    from ``wait4`` (CPU time: what a loaded machine's wall time hides)."""
     t0 = time.perf_counter()
     with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
         p = subprocess.Popen(cmd, stdout=out, stderr=err, text=True)
@@ -100,16 +106,16 @@ def _run_child(cmd: list[str]) -> tuple[float, float, str]:
         err.seek(0)
         if p.returncode != 0:
             raise SystemExit(f"{' '.join(cmd)}: exit {p.returncode}\n{err.read().strip()[-2000:]}")
-        return wall, ru.ru_maxrss / 1024, out.read()
+        return wall, ru.ru_utime + ru.ru_stime, ru.ru_maxrss / 1024, out.read()
 
 
-def measure_library(stop_time: float, engine: str, sinks_kind: str) -> dict:
+def measure_library(stop_time: float, engine: str, sinks_kind: str, background: bool = False) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
-        wall, rss, out = _run_child([sys.executable, __file__, "--child", str(stop_time), engine,
-                                     sinks_kind, tmp])
+        wall, cpu, rss, out = _run_child([sys.executable, __file__, "--child", str(stop_time), engine,
+                                          sinks_kind, tmp] + (["background"] if background else []))
     row = json.loads(out.strip().splitlines()[-1])
     return {"stop_time": stop_time, "engine": engine, "sinks": sinks_kind, "wall_s": wall,
-            "peak_mb": rss, **row}
+            "cpu_s": cpu, "peak_mb": rss, **row}
 
 
 def _cli_has_format() -> bool:
@@ -125,10 +131,10 @@ def measure_cli(stop_time: float, engine: str, fmt: str) -> dict:
                "--out", tmp]
         if fmt != "none":
             cmd += ["--format", fmt]
-        wall, rss, _ = _run_child(cmd)
+        wall, cpu, rss, _ = _run_child(cmd)
         size = sum(f.stat().st_size for f in Path(tmp).rglob("*") if f.is_file())
     return {"stop_time": stop_time, "engine": engine, "sinks": fmt, "wall_s": wall,
-            "peak_mb": rss, "bytes": size}
+            "cpu_s": cpu, "peak_mb": rss, "bytes": size}
 
 
 # -- CSV per row against the writer before streaming ----------------------------------------
@@ -192,7 +198,7 @@ def slopes(rows: list[dict]) -> list[dict]:
             continue
         T = np.array([r["stop_time"] for r in group])
         fit = {"engine": key[0], "sinks": key[1]}
-        for q in ("wall_s", "sim_s", "peak_mb", "bytes"):
+        for q in ("wall_s", "cpu_s", "sim_s", "sim_cpu_s", "peak_mb", "bytes"):
             if all(q in r for r in group):
                 slope, intercept = np.polyfit(T, [r[q] for r in group], 1)
                 fit[q] = {"per_s": float(slope), "at_0": float(intercept)}
@@ -201,39 +207,44 @@ def slopes(rows: list[dict]) -> list[dict]:
 
 
 def _table(rows: list[dict]) -> str:
-    lines = [f"{'stop s':>7} {'engine':>6} {'sinks':>8} {'wall s':>8} {'sim s':>8} {'peak MB':>8} "
-             f"{'bytes':>12}"]
+    lines = [f"{'stop s':>7} {'engine':>6} {'sinks':>8} {'wall s':>8} {'cpu s':>8} {'sim s':>8} "
+             f"{'sim cpu':>8} {'peak MB':>8} {'bytes':>12}"]
     for r in rows:
-        sim = f"{r['sim_s']:8.2f}" if "sim_s" in r else f"{'':>8}"
-        lines.append(f"{r['stop_time']:7g} {r['engine']:>6} {r['sinks']:>8} {r['wall_s']:8.2f} {sim} "
-                     f"{r['peak_mb']:8.0f} {r['bytes']:12d}")
+        sim = f"{r['sim_s']:8.2f} {r['sim_cpu_s']:8.2f}" if "sim_s" in r else f"{'':>17}"
+        lines.append(f"{r['stop_time']:7g} {r['engine']:>6} {r['sinks']:>8} {r['wall_s']:8.2f} "
+                     f"{r['cpu_s']:8.2f} {sim} {r['peak_mb']:8.0f} {r['bytes']:12d}")
     return "\n".join(lines)
 
 
 def _slope_table(fits: list[dict]) -> str:
-    lines = [f"{'engine':>6} {'sinks':>8} {'wall s/s':>9} {'sim s/s':>9} {'MB/s':>9} {'MB at 0':>8} "
-             f"{'bytes/s':>10}"]
+    lines = [f"{'engine':>6} {'sinks':>8} {'wall s/s':>9} {'cpu s/s':>9} {'sim s/s':>9} {'MB/s':>9} "
+             f"{'MB at 0':>8} {'bytes/s':>10}"]
     for f in fits:
         sim = f"{f['sim_s']['per_s']:9.4f}" if "sim_s" in f else f"{'':>9}"
-        lines.append(f"{f['engine']:>6} {f['sinks']:>8} {f['wall_s']['per_s']:9.4f} {sim} "
+        lines.append(f"{f['engine']:>6} {f['sinks']:>8} {f['wall_s']['per_s']:9.4f} "
+                     f"{f['cpu_s']['per_s']:9.4f} {sim} "
                      f"{f['peak_mb']['per_s']:9.4f} {f['peak_mb']['at_0']:8.0f} "
                      f"{f['bytes']['per_s']:10.0f}")
     return "\n".join(lines)
 
 
 def _costs(rows: list[dict]) -> str:
-    """Stepping against writing at the longest stop time of each engine (library level)."""
+    """Stepping against metrics and each writer at the longest stop time of each engine
+    (library level): each as the difference from the run without it."""
     lines = []
     for engine in dict.fromkeys(r["engine"] for r in rows):
         T = max((r["stop_time"] for r in rows if r["engine"] == engine), default=None)
         at = {r["sinks"]: r for r in rows if r["engine"] == engine and r["stop_time"] == T and "sim_s" in r}
         if "steps" not in at or "metrics" not in at:
             continue
-        step, metrics = at["steps"]["sim_s"], at["metrics"]["sim_s"] - at["steps"]["sim_s"]
-        parts = [f"{engine} at {T:g} s: stepping {step:.2f} s, metrics +{metrics:.2f} s"]
-        for fmt in ("csv", "parquet", "mat"):
-            if fmt in at:
-                parts.append(f"{fmt} +{at[fmt]['sim_s'] - at['metrics']['sim_s']:.2f} s")
+        parts = [f"{engine} at {T:g} s (simulate: wall / CPU s)"]
+        for kind, base in (("steps", None), ("metrics", "steps"), ("csv", "metrics"),
+                           ("parquet", "metrics"), ("mat", "metrics")):
+            if kind in at:
+                w, c = at[kind]["sim_s"], at[kind]["sim_cpu_s"]
+                if base is not None:
+                    w, c = w - at[base]["sim_s"], c - at[base]["sim_cpu_s"]
+                parts.append(f"{kind} {'+' if base else ''}{w:.2f} / {c:.2f}")
         lines.append(", ".join(parts))
     return "\n".join(lines)
 
@@ -248,7 +259,7 @@ def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["--child"]:
         stop_time, engine, kind, out = argv[1:5]
-        print(json.dumps(_child(float(stop_time), engine, kind, Path(out))))
+        print(json.dumps(_child(float(stop_time), engine, kind, Path(out), argv[5:6] == ["background"])))
         return 0
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="stop times 10 and 100 s")
@@ -259,6 +270,9 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path, default=ROOT / "bench" / "bench_scale.json")
     ap.add_argument("--csv-before", default=CSV_BEFORE, help="git revision of the CSV writer to compare")
     ap.add_argument("--no-csv-compare", action="store_true")
+    ap.add_argument("--background", action="store_true",
+                    help="library: each writer fed from its own thread (cosim.master.recording.Background)")
+    ap.add_argument("--repeat", type=int, default=1, help="runs per point; the fastest kept")
     args = ap.parse_args(argv)
     stop_times = (tuple(float(x) for x in args.stop_times.split(",")) if args.stop_times
                   else QUICK_STOP_TIMES if args.quick else STOP_TIMES)
@@ -276,11 +290,13 @@ def main(argv=None) -> int:
     for T in stop_times:
         for engine in engines:
             for kind in kinds:
-                row = (measure_library if args.level == "library" else measure_cli)(T, engine, kind)
+                tries = [measure_library(T, engine, kind, args.background) if args.level == "library"
+                         else measure_cli(T, engine, kind) for _ in range(max(1, args.repeat))]
+                row = min(tries, key=lambda r: r["wall_s"])
                 rows.append(row)
                 print(_table([row]).splitlines()[1], flush=True)
     fits = slopes(rows)
-    result = {"level": args.level, "variant": f"{SCENARIO.name}:{VARIANT}", "rows": rows, "slopes": fits}
+    result = {"level": args.level, "background": args.background, "variant": f"{SCENARIO.name}:{VARIANT}", "rows": rows, "slopes": fits}
     print("\n" + _table(rows) + "\n\nslopes against the stop time (least squares)\n" + _slope_table(fits))
     costs = _costs(rows)
     if costs:

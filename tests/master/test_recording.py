@@ -84,3 +84,34 @@ def test_a_streamed_run_equals_the_run_in_memory(engine):
     assert np.concatenate(sink.values).tobytes() == whole.values.tobytes()
     assert np.concatenate(sink.time).tobytes() == whole.time.tobytes()
     assert streamed.points == len(whole.time) and np.ptp(whole.column("plant.q1")) > 1e-3
+
+
+def test_background_hands_the_same_chunks_in_order_and_raises_the_sinks_error():
+    from cosim.master.recording import Background
+
+    rng = np.random.default_rng(5)
+    chunks = [(np.arange(k, k + 50) * 1e-3, rng.standard_normal((50, 2))) for k in range(0, 5000, 50)]
+    inner = Chunks()
+    inner.bytes_written = 42
+    bg = Background(inner, depth=1)
+    reused = np.empty((50, 2))
+    for t, v in chunks:
+        reused[:] = v  # the caller reuses its array after the call, as the Recorder does
+        bg.append(t, reused)
+    bg.close()
+    assert inner.closed and bg.bytes_written == 42
+    assert np.array_equal(np.concatenate(inner.values), np.concatenate([v for _, v in chunks]))
+    assert np.array_equal(np.concatenate(inner.time), np.concatenate([t for t, _ in chunks]))
+
+    class Full(Chunks):
+        def append(self, time, values):
+            raise OSError("disk full")
+
+    bg = Background(Full())
+    bg.append(*chunks[0])
+    with pytest.raises(OSError, match="disk full"):
+        try:
+            for t, v in chunks[1:]:  # raised by a later append or by close, never lost
+                bg.append(t, v)
+        finally:
+            bg.close()

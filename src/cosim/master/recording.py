@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import queue
+import threading
 from dataclasses import dataclass
 from typing import Protocol, Sequence
 
@@ -11,7 +13,7 @@ from cosim.master.experiment import Experiment
 from cosim.master.schedule import Schedule
 from cosim.master.unit import StepError, UnitError
 
-__all__ = ["Recording", "Ended", "finish", "Recorder", "Sink", "MemorySink", "Decimated", "CHUNK_POINTS"]
+__all__ = ["Recording", "Ended", "finish", "Recorder", "Sink", "MemorySink", "Decimated", "Background", "CHUNK_POINTS"]
 
 #: points a Recorder hands its sinks at once: large enough that the sinks' cost per call
 #: (a metric's expression, a writer's encoding) is spread over many points, small enough
@@ -144,6 +146,58 @@ class Decimated:
             self.sink.append(*self._last)
             self._last = None
         self.sink.close()
+
+
+class Background:
+    """``sink`` fed from a thread of its own, so its work runs beside the stepping where
+    it releases the GIL (Arrow's CSV formatting and Parquet encoding do): :meth:`append`
+    copies the chunk and queues it (at most ``depth`` waiting: memory stays at that many
+    chunks), the thread hands the chunks on in order, so the sink sees what it would
+    have seen. An error of the sink is raised by the next :meth:`append` or by
+    :meth:`close`. Other attributes (``bytes_written``, ``path``) are the sink's."""
+
+    def __init__(self, sink: Sink, depth: int = 2) -> None:
+        self.sink = sink
+        self._queue: queue.Queue = queue.Queue(maxsize=depth)
+        self._error: BaseException | None = None
+        self._closed = False
+        self._thread = threading.Thread(target=self._run, name="cosim-sink", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            if self._error is None:  # after an error, drained so that append never blocks
+                try:
+                    self.sink.append(*item)
+                except BaseException as exc:  # raised in the caller's thread
+                    self._error = exc
+
+    def append(self, time: np.ndarray, values: np.ndarray) -> None:
+        if self._error is not None:
+            raise self._error
+        self._queue.put((np.array(time, dtype=float), np.array(values, dtype=float)))
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        self._queue.put(None)
+        self._thread.join()
+        if self._error is not None:
+            try:
+                self.sink.close()
+            except Exception:
+                pass  # the first error is the one to report
+            raise self._error
+        self.sink.close()
+
+    def __getattr__(self, name: str):
+        if name == "sink":  # not set yet (a failed __init__)
+            raise AttributeError(name)
+        return getattr(self.sink, name)
 
 
 class Recorder:
