@@ -250,9 +250,10 @@ def _costs(rows: list[dict]) -> str:
 
 
 def _prepare(engines) -> None:
-    """Compile (or find cached) the fused system once, outside every measurement."""
-    if "fused" in engines:
-        _child(1.0, "fused", "steps", Path(tempfile.gettempdir()))
+    """Compile the fused system and build the FMUs (or find them cached) once, outside
+    every measurement."""
+    for engine in engines:
+        _child(1.0, engine, "steps", Path(tempfile.gettempdir()))
 
 
 def main(argv=None) -> int:

@@ -55,6 +55,26 @@ def test_c_loop_equals_the_python_loop_bit_for_bit(toy_fmus, algorithm):
     assert np.ptp(py.column("ctrl.tau1")) > 0.1
 
 
+def test_calls_of_at_most_chunk_points_steps_stream_the_same_points(toy_fmus, monkeypatch):
+    import cosim.master.engines.c_loop as c_loop
+    from cosim.master.recording import MemorySink
+
+    exp = Experiment(0.0, 1e-3, 2437)
+    start = [{"m": 0.7}, {"k": 5.0}, {}]
+    args = (toy_fmus, ["plant", "ctrl", "g"], LINKS, RECORD, "gauss_seidel", exp, start)
+    whole = _run("c", *args)
+    monkeypatch.setattr(c_loop, "CHUNK_POINTS", 7)  # calls of 7 steps, not n / 100 = 24
+    calls = []
+    monkeypatch.setattr(c_loop.Recorder, "add", lambda self, rows, add=c_loop.Recorder.add:
+                        (calls.append(len(rows)), add(self, rows))[1])
+    units = [FmuUnit(toy_fmus[n], n) for n in ["plant", "ctrl", "g"]]
+    s = build_schedule([UnitInterface.of(u) for u in units], LINKS, "gauss_seidel", RECORD)
+    mem = MemorySink(exp.n_steps + 1, len(RECORD))
+    CEngine().simulate(units, s, exp, start, sinks=[mem])
+    assert calls[0] == 1 and set(calls[1:-1]) == {7} and sum(calls) == exp.n_steps + 1
+    assert mem.data.tobytes() == whole.values.tobytes() and mem.time.tobytes() == whole.time.tobytes()
+
+
 @pytest.mark.parametrize("algorithm", ["gauss_seidel", "jacobi"])
 def test_foreign_fmu_with_integer_and_boolean_ports(foreign, toy_fmus, algorithm):  # noqa: F811
     paths = {"tally": foreign["tally"], "g": toy_fmus["g"]}

@@ -9,7 +9,8 @@ version, the instance handle, the function addresses, where each variable lives)
 ``c_loop.c`` (compiled once and cached by content, :func:`cached_library`) receives
 them with the schedule's arrays split by value family, and runs the communication steps
 with the schedule's Gauss-Seidel or Jacobi semantics, returning to Python only at about a
-hundred progress points. Any unit that answers ``native_fmi`` can be stepped here; one
+hundred progress points (at most ``CHUNK_POINTS`` steps apart, so a call's points stay
+a few MB however long the run). Any unit that answers ``native_fmi`` can be stepped here; one
 that does not (in-process, isolated in a child process) is refused by name.
 
 FMI 3.0 arrays are set and got whole, as the unit's own port does; the elements of an
@@ -35,7 +36,7 @@ import numpy as np
 from cosim.master.engines.compiled import cached_library
 from cosim.master.engines.registry import Engine, UnitKind
 from cosim.master.engines.start import Ended, call_failure, record_end, start
-from cosim.master.recording import Recorder, Recording
+from cosim.master.recording import CHUNK_POINTS, Recorder, Recording
 from cosim.master.unit import NativeFmi, StepError, Unit, UnitError, value_family
 
 __all__ = ["CEngine", "c_loop_library"]
@@ -202,9 +203,10 @@ class CEngine(Engine):
         h, n = experiment.step_size, experiment.n_steps
         rec = schedule.record_slots
         recorder = Recorder(schedule, experiment, sinks)
-        every = max(1, n // 100)
-        # the loop writes the points of one call into this buffer (row 0: point k + 1),
-        # handed to the recorder after the call
+        # a hundred calls (progress points), of at most CHUNK_POINTS steps: the buffer the
+        # loop writes the points of one call into (row 0: point k + 1), handed to the
+        # recorder after the call, stays a few MB however long the run
+        every = min(max(1, n // 100), CHUNK_POINTS)
         data = np.zeros((min(every, max(n, 1)), len(rec)))
         k_done, failure, ended = -1, None, None
         try:
