@@ -149,9 +149,9 @@ def _module_at(rev: str, path: str, name: str):
     return module
 
 
-def csv_per_row(rev: str, stop_time: float = 20.0, repeats: int = 3) -> dict:
-    """us per row of the whole-recording CSV writer now, the streaming CsvWriter, and the
-    writer at ``rev``, on the points of one fused run in memory (best of ``repeats``)."""
+def csv_per_row(rev: str, stop_time: float = 20.0, repeats: int = 5) -> dict:
+    """CPU us per row of the whole-recording CSV writer now, the streaming CsvWriter, and
+    the writer at ``rev``, on the points of one fused run in memory (best of ``repeats``)."""
     import dataclasses
 
     from cosim.report.csv import CsvWriter, write_csv
@@ -173,10 +173,10 @@ def csv_per_row(rev: str, stop_time: float = 20.0, repeats: int = 3) -> dict:
         for name, fn in (("before", lambda p: old.write_csv(rec, p, units)),
                          ("now", lambda p: write_csv(rec, p, units)), ("streamed", streamed)):
             best = float("inf")
-            for _ in range(repeats):
-                t0 = time.perf_counter()
+            for _ in range(repeats):  # CPU time (one thread): what a loaded machine leaves alone
+                t0 = time.process_time()
                 fn(Path(tmp) / f"{name}.csv")
-                best = min(best, time.perf_counter() - t0)
+                best = min(best, time.process_time() - t0)
             out[f"{name}_us_per_row"] = best / len(rec.time) * 1e6
         same = (Path(tmp) / "now.csv").read_bytes() == (Path(tmp) / "streamed.csv").read_bytes()
     out["rows"] = len(rec.time)
