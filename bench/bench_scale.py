@@ -268,7 +268,7 @@ def main(argv=None) -> int:
     ap.add_argument("--stop-times", help="comma-separated, s (default 10,100,1000,3600)")
     ap.add_argument("--engines", default="fused,c")
     ap.add_argument("--formats", help="library: steps,metrics,csv,parquet,mat; cli: none,csv,parquet,mat")
-    ap.add_argument("--json", type=Path, default=ROOT / "bench" / "bench_scale.json")
+    ap.add_argument("--json", type=Path, default=ROOT / "results" / "bench_scale.json")
     ap.add_argument("--csv-before", default=CSV_BEFORE, help="git revision of the CSV writer to compare")
     ap.add_argument("--no-csv-compare", action="store_true")
     ap.add_argument("--background", action="store_true",
@@ -308,6 +308,7 @@ def main(argv=None) -> int:
               f"{c['before_us_per_row']:.2f} us, now {c['now_us_per_row']:.2f} us ({c['speedup']:.1f}x), "
               f"streamed {c['streamed_us_per_row']:.2f} us ({c['streamed_speedup']:.1f}x)"
               + ("" if c["streamed_equals_whole"] else "; STREAMED FILE DIFFERS"))
+    args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps(result, indent=1) + "\n")
     print(f"\nsaved {args.json}")
     return 0
