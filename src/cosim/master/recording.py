@@ -214,6 +214,8 @@ class Recorder:
         if sinks is None:
             self.memory: MemorySink | None = MemorySink(experiment.n_steps + 1, m)
             self.sinks: list[Sink] = [self.memory]
+            rows = min(rows, 1024)  # in memory the chunking changes nothing: a small buffer
+            # (a fused batch of 25 runs has 25 recorders)
         else:
             self.memory = next((s for s in sinks if isinstance(s, MemorySink)), None)
             self.sinks = list(sinks)
