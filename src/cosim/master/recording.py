@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import queue
+import threading
 from dataclasses import dataclass
 from typing import Protocol, Sequence
 
@@ -11,7 +13,12 @@ from cosim.master.experiment import Experiment
 from cosim.master.schedule import Schedule
 from cosim.master.unit import StepError, UnitError
 
-__all__ = ["Recording", "Ended", "finish", "Recorder", "Sink", "MemorySink", "Decimated"]
+__all__ = ["Recording", "Ended", "finish", "Recorder", "Sink", "MemorySink", "Decimated", "Background", "CHUNK_POINTS"]
+
+#: points a Recorder hands its sinks at once: large enough that the sinks' cost per call
+#: (a metric's expression, a writer's encoding) is spread over many points, small enough
+#: that the buffer stays a few MB (16384 x 22 signals: 2.9 MB)
+CHUNK_POINTS = 16384
 
 
 class Ended(Exception):
@@ -149,19 +156,74 @@ class Decimated:
         self.sink.restore(state["sink"])
 
 
+class Background:
+    """``sink`` fed from a thread of its own, so its work runs beside the stepping where
+    it releases the GIL (Arrow's CSV formatting and Parquet encoding do): :meth:`append`
+    copies the chunk and queues it (at most ``depth`` waiting: memory stays at that many
+    chunks), the thread hands the chunks on in order, so the sink sees what it would
+    have seen. An error of the sink is raised by the next :meth:`append` or by
+    :meth:`close`. Other attributes (``bytes_written``, ``path``) are the sink's."""
+
+    def __init__(self, sink: Sink, depth: int = 2) -> None:
+        self.sink = sink
+        self._queue: queue.Queue = queue.Queue(maxsize=depth)
+        self._error: BaseException | None = None
+        self._closed = False
+        self._thread = threading.Thread(target=self._run, name="cosim-sink", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            if self._error is None:  # after an error, drained so that append never blocks
+                try:
+                    self.sink.append(*item)
+                except BaseException as exc:  # raised in the caller's thread
+                    self._error = exc
+
+    def append(self, time: np.ndarray, values: np.ndarray) -> None:
+        if self._error is not None:
+            raise self._error
+        self._queue.put((np.array(time, dtype=float), np.array(values, dtype=float)))
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        self._queue.put(None)
+        self._thread.join()
+        if self._error is not None:
+            try:
+                self.sink.close()
+            except Exception:
+                pass  # the first error is the one to report
+            raise self._error
+        self.sink.close()
+
+    def __getattr__(self, name: str):
+        if name == "sink":  # not set yet (a failed __init__)
+            raise AttributeError(name)
+        return getattr(self.sink, name)
+
+
 class Recorder:
     """The points of one run, handed to ``sinks`` (default: one :class:`MemorySink`)
-    in chunks of up to ``rows`` points. Engines write a point into :meth:`row` and
-    :meth:`commit` it, or :meth:`add` several rows at once (points in order);
+    in chunks of ``rows`` points (the last one shorter; the rest of a block added at once
+    that is longer goes whole). Engines write a point into :meth:`row` and :meth:`commit` it, or
+    :meth:`add` several rows at once (points in order), both gathered in one buffer;
     :meth:`finish` closes the sinks and gives the :class:`Recording`."""
 
     def __init__(self, schedule: Schedule, experiment: Experiment, sinks: Sequence[Sink] | None = None,
-                 rows: int = 1024) -> None:
+                 rows: int = CHUNK_POINTS) -> None:
         self.schedule, self.experiment = schedule, experiment
         m = len(schedule.record_slots)
         if sinks is None:
             self.memory: MemorySink | None = MemorySink(experiment.n_steps + 1, m)
             self.sinks: list[Sink] = [self.memory]
+            rows = min(rows, 1024)  # in memory the chunking changes nothing: a small buffer
+            # (a fused batch of 25 runs has 25 recorders)
         else:
             self.memory = next((s for s in sinks if isinstance(s, MemorySink)), None)
             self.sinks = list(sinks)
@@ -185,10 +247,23 @@ class Recorder:
             self._fill = 0
 
     def add(self, rows: np.ndarray) -> None:
-        """The next ``len(rows)`` points (after any committed :meth:`row`)."""
-        self.flush()
-        if len(rows):
-            self._emit(rows)
+        """The next ``len(rows)`` points (after any committed :meth:`row`): gathered in
+        the buffer, so an engine's small chunks (the fused engine's 100 steps) reach the
+        sinks as full chunks of ``rows`` points; what is left of a longer block once the
+        buffer is full goes on whole."""
+        r, i = len(rows), 0
+        buf = self._buf
+        if self._fill:
+            i = min(len(buf) - self._fill, r)
+            buf[self._fill:self._fill + i] = rows[:i]
+            self._fill += i
+            if self._fill == len(buf):
+                self.flush()
+        if r - i >= len(buf):
+            self._emit(rows[i:])
+        elif r > i:
+            buf[self._fill:self._fill + r - i] = rows[i:]
+            self._fill += r - i
 
     def _emit(self, rows: np.ndarray, time: np.ndarray | None = None) -> None:
         if time is None:  # t_k = t0 + k h element by element, the bits of Experiment.times
