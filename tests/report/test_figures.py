@@ -31,10 +31,11 @@ def test_every_format_is_written_and_starts_with_its_magic_bytes(tmp_path):
     assert "<dc:date>" not in svg and "</svg>" in svg
 
 
-def test_png_and_svg_bytes_are_the_same_run_to_run(tmp_path):
+def test_png_and_svg_bytes_are_the_same_run_to_run(tmp_path, monkeypatch):
     one, two = tmp_path / "1", tmp_path / "2"
-    write_figures(_runs(), FIGURES, one, "demo", ("png", "svg"))
-    write_figures(_runs(), FIGURES, two, "demo", ("png", "svg"))
+    for out in (one, two):  # each drawn anew: a cache of its own
+        monkeypatch.setenv("XDG_CACHE_HOME", str(out) + "-cache")
+        write_figures(_runs(), FIGURES, out, "demo", ("png", "svg"))
     for name in ("e.png", "e.svg", "path.png", "path.svg"):
         assert (one / name).read_bytes() == (two / name).read_bytes(), name
 

@@ -8,7 +8,8 @@ one panel per signal, labelled with its unit. What each figure shows is
 :func:`cosim.report.plot_data.plot_data` (renderer-free, shared with the HTML report);
 :func:`cosim.report.figure_render.render` draws it as PNG, SVG and/or PDF. The figures
 are independent: where ``fork`` exists and there is more than one core, half of them are
-drawn in a forked child.
+drawn in a forked child. A figure whose plot data, format and dpi were drawn before is
+copied from :mod:`cosim.report.figure_cache` instead.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Sequence
 
+from cosim.report.figure_cache import from_cache, keep
 from cosim.report.figure_render import DEFAULT_DPI, render
 from cosim.report.plot_data import (
     DISPLAY_BINS, MAX_PANELS, FigureError, Plot, PlotContext, default_figures, display_points, plot_context,
@@ -56,7 +58,14 @@ def render_plots(plots: Sequence[Plot], out_dir: str | Path, formats: Sequence[s
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     jobs = [replace(p, title=f"{title}: {p.title}") if title else p for p in plots]
-    draw_in_two(jobs, lambda p: render(p, out_dir, formats, dpi))
+    todo = [(p, missing) for p in jobs if (missing := from_cache(p, out_dir, formats, dpi))]
+
+    def draw(job) -> None:
+        render(job[0], out_dir, job[1], dpi)
+        keep(job[0], out_dir, job[1], dpi)
+
+    if todo:
+        draw_in_two(todo, draw)
     return [out_dir / f"{p.name}.{f}" for p in jobs for f in formats]
 
 
