@@ -14,8 +14,7 @@ import functools
 import os
 import shutil
 import subprocess
-
-import fmpy
+import sys
 
 from cosim.errors import CosimError
 
@@ -24,8 +23,18 @@ __all__ = ["C_COMPILERS", "CROSS_COMPILERS", "HOST_PLATFORM", "ToolchainError", 
 
 C_COMPILERS = ("cc", "gcc", "clang")
 
+
+
+def _host_platform() -> str:
+    # fmpy's rule (tests/test_toolchain.py compares): importing fmpy for it costs 0.3 s
+    for prefix, name in (("win", "win"), ("linux", "linux"), ("darwin", "darwin")):
+        if sys.platform.startswith(prefix):
+            return name + ("64" if sys.maxsize > 2 ** 32 else "32")
+    return sys.platform
+
+
 #: the FMI 2.0 platform name of this process (``linux64``, ``win64``...)
-HOST_PLATFORM: str = fmpy.platform
+HOST_PLATFORM: str = _host_platform()
 
 # platform -> (environment variable naming the compiler, default program on PATH)
 CROSS_COMPILERS: dict[str, tuple[str, str]] = {

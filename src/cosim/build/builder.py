@@ -33,8 +33,6 @@ import zipfile
 from dataclasses import dataclass
 from pathlib import Path
 
-import fmpy
-
 from cosim.component import Component
 from cosim.errors import CosimError
 from cosim.build.zipped import read_guid, write_fmu
@@ -177,6 +175,8 @@ def generate_sources(component: Component, fmi_version: str = "2.0") -> FmuSourc
     table = variable_table(component)
     if fmi3:
         table = fmi3_table(table)
+    import fmpy  # its FMI headers; not imported with the module (0.3 s)
+
     fmpy_c = Path(fmpy.__file__).parent / "c-code"
     wdir = wrapper_dir()
     wrapper = (*WRAPPER_CORE, WRAPPER_ENTRY_POINTS[fmi_version])

@@ -23,16 +23,21 @@ import json
 import sys
 from pathlib import Path
 
-from cosim.report.atomic import deferred_interrupts, write_text
-from cosim.report.html.studies import write_tune_report
-from cosim.ssp.systems import load_system
-from cosim.tune.spec import write_parameter_file
-
 __all__ = ["register", "write_parameter_file"]
+
+
+def __getattr__(name: str):
+    # the library is imported by the handlers, not when the parser is built (numpy, CasADi)
+    if name == "write_parameter_file":
+        from cosim.tune.spec import write_parameter_file
+
+        return write_parameter_file
+    raise AttributeError(f"module 'cosim.cli.tune' has no attribute {name!r}")
 
 
 def _tune(args) -> int:
     from cosim.scenario.tune_section import check_tune_bounds
+    from cosim.ssp.systems import load_system
     from cosim.tune.problem import TuneError
 
     scenario = load_system(args.scenario)
@@ -65,8 +70,11 @@ def _tune(args) -> int:
 def _tune_each(scenario, variants, out: Path, args, documents: list) -> None:
     """Tune and write each variant in turn (its files and the report under
     :func:`~cosim.report.atomic.deferred_interrupts`); ``documents`` gets each result."""
+    from cosim.report.atomic import deferred_interrupts, write_text
+    from cosim.report.html.studies import write_tune_report
     from cosim.tune.optimise import derivative_free, tune
     from cosim.tune.problem import tune_problem
+    from cosim.tune.spec import write_parameter_file
 
     for v in variants:
         problem = tune_problem(scenario, v, args.stop_time)

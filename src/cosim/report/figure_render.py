@@ -13,10 +13,12 @@ six y ticks a panel.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 from cosim.errors import CosimError
-from cosim.report.plot_data import Plot
+
+if TYPE_CHECKING:  # the command line's --figure-format parser imports this module: keep it light
+    from cosim.report.plot_data import Plot
 
 __all__ = ["render", "figure", "RC", "FORMATS", "DEFAULT_DPI", "FigureFormatError", "parse_formats"]
 

@@ -67,7 +67,7 @@ def compile_fused(scenario: Scenario, variants) -> None:
     (:func:`cosim.master.engines.fused.prepare`). A variant that does not describe
     cleanly or runs on another engine is left to its run, which reports it."""
     from cosim.errors import CosimError
-    from cosim.master.engines.fused import FusedSystem, prepare
+    from cosim.master.engines.fused import prepare, system_of
     from cosim.scenario.description import describe
     from cosim.toolchain import have_c_compiler
 
@@ -80,7 +80,7 @@ def compile_fused(scenario: Scenario, variants) -> None:
             comps = [u.component for u in d.units]
             if d.problems or d.engine is None or d.engine.name != "fused" or None in comps:
                 continue
-            systems.append(FusedSystem(comps, d.schedule, d.experiment, d.initial_links))
+            systems.append(system_of(comps, d.schedule, d.experiment, d.initial_links))  # the runs reuse them
         except CosimError:
             continue
     if systems:

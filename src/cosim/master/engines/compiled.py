@@ -262,17 +262,19 @@ def composed_library(prefix: str, key_fns: Sequence[ca.Function], optimise: str 
 
 def composed_functions(prefix: str, key_fns: Sequence[ca.Function],
                        build: Callable[[], tuple[Sequence[ca.Function], Sequence[Part]]],
-                       optimise: str = COMPOSED_OPTIMISE) -> Compiled | None:
+                       optimise: str = COMPOSED_OPTIMISE, target: Path | None = None) -> Compiled | None:
     """A system composed of parts, compiled into one cached library; None without a C
     compiler. ``key_fns`` are the system's functions with the parts' own functions
     inside (they key the cache, so nothing is built on a hit); ``build()`` returns the
-    same functions calling the parts' compiled forms, and the parts to link."""
-    from cosim.toolchain import compiler_identity, find_c_compiler
+    same functions calling the parts' compiled forms, and the parts to link. ``target``:
+    :func:`composed_library` of the same arguments, where the caller has it already
+    (the key serialises every function: a tenth of a second for the plant's)."""
+    from cosim.toolchain import find_c_compiler
 
     cc = find_c_compiler()
     if cc is None:
         return None
-    target = composed_library(prefix, key_fns, optimise)
+    target = target or composed_library(prefix, key_fns, optimise)
     if not target.is_file():
         fns, parts = build()
         compile_library(prefix, _generate(prefix, fns), cc, target, optimise,

@@ -37,7 +37,10 @@ of the recorded signals in a few parameter directions (for least squares).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import threading
+from collections import OrderedDict
+from dataclasses import dataclass, fields
+from pathlib import Path
 from typing import Callable, Mapping, Sequence
 
 import casadi as ca
@@ -58,7 +61,7 @@ from cosim.master.experiment import Experiment
 from cosim.master.recording import Recorder, Recording, Sink
 from cosim.master.unit import StepError, Unit, UnitError, status_name
 
-__all__ = ["FusedEngine", "FusedSystem", "CHUNK", "fused_system", "prepare"]
+__all__ = ["FusedEngine", "FusedSystem", "CHUNK", "fused_system", "system_of", "prepare"]
 
 #: communication steps per call of the compiled rollout
 CHUNK = 100
@@ -160,6 +163,7 @@ class FusedSystem:
         self._chunk = self._chunk_function(self._step, CHUNK)
         self._one = self._chunk_function(self._step, 1)
         self._compiled: Compiled | None = None
+        self._library: Path | None = None  # composed_library(own), once: its key serialises
         self._variables: list | None = None  # each unit's UnitVariables, on first use
 
     # -- sizes and layout ------------------------------------------------------------
@@ -315,7 +319,12 @@ class FusedSystem:
         """Whether the composed library is in the cache (False without a C compiler)."""
         from cosim.toolchain import find_c_compiler
 
-        return find_c_compiler() is not None and composed_library("fused", self._own()).is_file()
+        return find_c_compiler() is not None and self._library_path().is_file()
+
+    def _library_path(self) -> Path:
+        if self._library is None:
+            self._library = composed_library("fused", self._own())
+        return self._library
 
     def _own(self) -> list[ca.Function]:
         # the functions with the components' own inside: they key the composed library
@@ -333,7 +342,11 @@ class FusedSystem:
             comps = [_Compiled(c, p) for c, p in zip(self.components, got)]
             return self._calling(comps), got
 
-        return composed_functions("fused", self._own(), build)
+        from cosim.toolchain import find_c_compiler
+
+        if find_c_compiler() is None:
+            return None
+        return composed_functions("fused", self._own(), build, target=self._library_path())
 
     @property
     def mode(self) -> str:
@@ -486,6 +499,44 @@ class FusedSystem:
 
 
 
+_SYSTEMS: "OrderedDict[tuple, FusedSystem]" = OrderedDict()  # the last few, by what they are made of
+_SYSTEMS_KEPT = 16
+_SYSTEMS_LOCK = threading.Lock()
+
+
+def _fingerprint(value):
+    """A hashable value equal for equal schedules, experiments and links (arrays by content)."""
+    if isinstance(value, np.ndarray):
+        return ("array", value.dtype.str, value.shape, value.tobytes())
+    if isinstance(value, (Schedule, Experiment)):
+        return (type(value).__name__,) + tuple(_fingerprint(getattr(value, f.name)) for f in fields(value))
+    if isinstance(value, (tuple, list)):
+        return tuple(_fingerprint(v) for v in value)
+    return value
+
+
+def system_of(components: Sequence[Component], schedule: Schedule, experiment: Experiment,
+              initial_links: Sequence[Link] = ()) -> FusedSystem:
+    """The :class:`FusedSystem` of these parts, built once per process: the same
+    component objects (components are immutable and loaded once per process) on an equal
+    schedule, experiment and initial links give the system built before, with its
+    compiled functions (:func:`cosim.scenario.execute.compile_fused` builds the systems
+    that the runs then step)."""
+    key = (tuple(map(id, components)), _fingerprint(schedule), _fingerprint(experiment),
+           tuple(initial_links))
+    with _SYSTEMS_LOCK:
+        hit = _SYSTEMS.get(key)
+        if hit is not None:
+            _SYSTEMS.move_to_end(key)
+            return hit
+    system = FusedSystem(components, schedule, experiment, initial_links)
+    with _SYSTEMS_LOCK:  # the system holds its components: their ids stay theirs
+        _SYSTEMS[key] = system
+        while len(_SYSTEMS) > _SYSTEMS_KEPT:
+            _SYSTEMS.popitem(last=False)
+    return system
+
+
 def prepare(systems: Sequence[FusedSystem]) -> None:
     """Compile ``systems`` into the cache together, as their first runs would one after
     the other, but each distinct component once and the compilers concurrent (one per
@@ -515,7 +566,7 @@ def fused_system(units: Sequence[Unit], schedule: Schedule, experiment: Experime
             raise UnitError(f"{u.name}: the fused engine composes CasADi components; "
                             f"this unit ({u.backend}) has none")
         comps.append(c)
-    return FusedSystem(comps, schedule, experiment, initial_links)
+    return system_of(comps, schedule, experiment, initial_links)
 
 
 class FusedEngine(Engine):
