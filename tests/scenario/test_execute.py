@@ -46,10 +46,10 @@ def test_every_variant_is_compiled_before_the_first_step(built, monkeypatch):
 def test_ctrl_c_while_compiling_names_every_variant_as_not_run(monkeypatch):
     import cosim.master.engines.fused as fused
 
-    def interrupted(systems):
+    def interrupted(self):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(fused, "prepare", interrupted)
+    monkeypatch.setattr(fused.Preparation, "finish", interrupted)
     monkeypatch.setattr("cosim.toolchain.have_c_compiler", lambda: True)
     scenario = load_scenario(ROOT / "scenarios" / "blocks_motor.yaml")
     with pytest.raises(Interrupted) as info:

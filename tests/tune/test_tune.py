@@ -296,10 +296,10 @@ def test_the_command_line_checks_every_variants_bounds_before_tuning_the_first(s
     assert not out.exists()  # pd was not tuned either
 
 
-def test_short_rollouts_compile_at_O0_and_long_ones_at_O2():
+def test_short_rollouts_compile_at_O0_and_long_ones_at_O1():
     """The compile-or-evaluate trade (bench/bench_tune_compile.py): a rollout of at most
-    QUICK_COMPILE_STEPS steps over the cases is compiled at -O0, a longer one at -O2."""
+    QUICK_COMPILE_STEPS steps over the cases is compiled at -O0, a longer one at -O1."""
     s = load_scenario(ROOT / "scenarios" / "tuned_nominal.yaml")
     short, full = tune_problem(s, "pd", 0.4), tune_problem(s, "pd")
     assert len(short.fv.system.experiment.times()) * len(short.case_P) <= QUICK_COMPILE_STEPS
-    assert (short.optimise(), full.optimise()) == ("-O0", "-O2")
+    assert (short.optimise(), full.optimise()) == ("-O0", "-O1")

@@ -64,27 +64,32 @@ def run_variant(
 
 def compile_fused(scenario: Scenario, variants) -> None:
     """Compile the fused systems of ``variants`` (of ``scenario``) into the cache at once
-    (:func:`cosim.master.engines.fused.prepare`). A variant that does not describe
-    cleanly or runs on another engine is left to its run, which reports it."""
+    (:class:`cosim.master.engines.fused.Preparation`: a variant's components compile
+    while the next one is described). A variant that does not describe cleanly or runs
+    on another engine is left to its run, which reports it; the runs reuse the systems
+    built here (:func:`~cosim.master.engines.fused.system_of`)."""
     from cosim.errors import CosimError
-    from cosim.master.engines.fused import prepare, system_of
+    from cosim.master.engines.fused import Preparation, system_of
     from cosim.scenario.description import describe
     from cosim.toolchain import have_c_compiler
 
     if not have_c_compiler():
         return
-    systems = []
-    for v in variants:
-        try:
-            d = describe(scenario, v)
-            comps = [u.component for u in d.units]
-            if d.problems or d.engine is None or d.engine.name != "fused" or None in comps:
+    prep = Preparation()
+    try:
+        for v in variants:
+            try:
+                d = describe(scenario, v)
+                comps = [u.component for u in d.units]
+                if d.problems or d.engine is None or d.engine.name != "fused" or None in comps:
+                    continue
+                prep.add(system_of(comps, d.schedule, d.experiment, d.initial_links))
+            except CosimError:
                 continue
-            systems.append(system_of(comps, d.schedule, d.experiment, d.initial_links))  # the runs reuse them
-        except CosimError:
-            continue
-    if systems:
-        prepare(systems)
+    except BaseException:  # Ctrl-C: the compilers running are waited for, the rest dropped
+        prep.cancel()
+        raise
+    prep.finish()
 
 
 class Interrupted(KeyboardInterrupt):

@@ -33,14 +33,18 @@ from cosim.scenario.overrides import RunOptions, apply_options
 from cosim.scenario.schema import Scenario, TuneParameter
 from cosim.scenario.tune_section import bounds_problem, check_tune_bounds, declared_values
 
-__all__ = ["TuneProblem", "TuneError", "tune_problem", "QUICK_COMPILE_STEPS"]
+__all__ = ["TuneProblem", "TuneError", "tune_problem", "QUICK_COMPILE_STEPS", "LONG_OPTIMISE"]
 
 
 #: rollouts of at most this many steps (over the cases) are compiled at -O0: at 400 steps
 #: -O2 took 19-36 s to compile against 2-6 s at -O0, for 15 against 38 ms an evaluation, with
 #: bit-identical results (bench/bench_tune_compile.py); longer tunes are dominated by their
-#: evaluations and keep -O2
+#: evaluations and get :data:`LONG_OPTIMISE`
 QUICK_COMPILE_STEPS = 2000
+#: the level of long rollouts: tuned_nominal's 10 000-step gradient compiled in 20 s of CPU
+#: at -O1 against 26 s at -O2 and evaluated as fast (0.52 against 0.65 s; -O0: 3.4 s and
+#: 1.1 s), the same bits at every level
+LONG_OPTIMISE = "-O1"
 
 
 class TuneError(CosimError, ValueError):
@@ -160,9 +164,10 @@ class TuneProblem:
 
     def optimise(self) -> str:
         """The compiler's optimisation level: ``-O0`` for rollouts of at most
-        :data:`QUICK_COMPILE_STEPS` steps over the cases (compiling dominates), else ``-O2``."""
+        :data:`QUICK_COMPILE_STEPS` steps over the cases (compiling dominates), else
+        :data:`LONG_OPTIMISE`."""
         steps = len(self.fv.system.experiment.times()) * len(self.case_P)
-        return "-O0" if steps <= QUICK_COMPILE_STEPS else "-O2"
+        return "-O0" if steps <= QUICK_COMPILE_STEPS else LONG_OPTIMISE
 
     def function(self) -> ca.Function:
         """``z -> (J, J per case, g, failed per case, dJ/dz, dg/dz)``, compiled and cached."""

@@ -40,7 +40,7 @@ from cosim.errors import CosimError
 __all__ = ["Compiled", "compiled_functions", "cached_library", "compile_library", "compiled_cache_dir",
            "CompileError", "COMPILE_FLAGS", "OPTIMISE", "COMPOSED_OPTIMISE", "Part", "compile_parts", "composed_functions",
            "compile_workers", "in_parallel",
-           "composed_library"]
+           "composed_library", "composed_key"]
 
 COMPILE_FLAGS = ("-O2", "-fPIC", "-shared", "-ffp-contract=off", "-std=c99")
 
@@ -210,13 +210,19 @@ def _part_source(tag: str, fns: Sequence[ca.Function]) -> str:
     return _generate(tag, wrapped)
 
 
+_BUILDING: dict[str, threading.Lock] = {}  # tag -> held while this process compiles it
+
+
 def _build_part(tag: str, fns: Sequence[ca.Function], cc: str, optimise: str) -> Part:
     folder = compiled_cache_dir()
     obj, lib = folder / f"{tag}.o", folder / f"{tag}.so"
-    if not obj.is_file():
-        compile_library(tag, _part_source(tag, fns), cc, obj, optimise)
-    if not lib.is_file():  # the part alone, loaded to give the composed C its calls
-        compile_library(f"{tag}-lib", "", cc, lib, optimise, objects=(obj,))
+    with _LOCK:
+        building = _BUILDING.setdefault(tag, threading.Lock())
+    with building:  # the same content asked for by two threads at once: compiled once
+        if not obj.is_file():
+            compile_library(tag, _part_source(tag, fns), cc, obj, optimise)
+        if not lib.is_file():  # the part alone, loaded to give the composed C its calls
+            compile_library(f"{tag}-lib", "", cc, lib, optimise, objects=(obj,))
     return Part(tag, {f.name(): ca.external(f"{tag}_{f.name()}", str(lib)) for f in fns}, obj)
 
 
@@ -251,13 +257,19 @@ def compile_parts(groups: Iterable[Sequence[ca.Function]], optimise: str = OPTIM
     return parts
 
 
-def composed_library(prefix: str, key_fns: Sequence[ca.Function], optimise: str = COMPOSED_OPTIMISE) -> Path:
-    """Where :func:`composed_functions` keeps the library of ``key_fns`` (it may not
-    exist yet)."""
+def composed_key(prefix: str, key_fns: Sequence[ca.Function], optimise: str = COMPOSED_OPTIMISE) -> str:
+    """The content key of :func:`composed_library` (it serialises every function: worth
+    keeping where the same system is asked for again)."""
     from cosim.toolchain import compiler_identity
 
-    key = _key(f"{prefix}/composed/{OPTIMISE}", key_fns, compiler_identity(), optimise)
-    return compiled_cache_dir() / f"{prefix}-{key}.so"
+    return _key(f"{prefix}/composed/{OPTIMISE}", key_fns, compiler_identity(), optimise)
+
+
+def composed_library(prefix: str, key_fns: Sequence[ca.Function], optimise: str = COMPOSED_OPTIMISE,
+                     key: str | None = None) -> Path:
+    """Where :func:`composed_functions` keeps the library of ``key_fns`` (it may not
+    exist yet); ``key``: their :func:`composed_key`, where the caller has it."""
+    return compiled_cache_dir() / f"{prefix}-{key or composed_key(prefix, key_fns, optimise)}.so"
 
 
 def composed_functions(prefix: str, key_fns: Sequence[ca.Function],

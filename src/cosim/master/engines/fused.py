@@ -48,7 +48,7 @@ import numpy as np
 
 from cosim.component import Component, all_finite, substep_count
 from cosim.master.engines.compiled import (
-    Compiled, Part, compile_parts, compiled_functions, composed_functions, composed_library,
+    Compiled, Part, compile_parts, compiled_functions, composed_functions, composed_key, composed_library,
     in_parallel,
 )
 from cosim.master.engines.registry import Engine, UnitKind
@@ -61,7 +61,7 @@ from cosim.master.experiment import Experiment
 from cosim.master.recording import Recorder, Recording, Sink
 from cosim.master.unit import StepError, Unit, UnitError, status_name
 
-__all__ = ["FusedEngine", "FusedSystem", "CHUNK", "fused_system", "system_of", "prepare"]
+__all__ = ["FusedEngine", "FusedSystem", "CHUNK", "fused_system", "system_of", "prepare", "Preparation"]
 
 #: communication steps per call of the compiled rollout
 CHUNK = 100
@@ -163,7 +163,7 @@ class FusedSystem:
         self._chunk = self._chunk_function(self._step, CHUNK)
         self._one = self._chunk_function(self._step, 1)
         self._compiled: Compiled | None = None
-        self._library: Path | None = None  # composed_library(own), once: its key serialises
+        self._library: tuple[str, str] | None = None  # (compiler, composed_key): its key serialises
         self._variables: list | None = None  # each unit's UnitVariables, on first use
 
     # -- sizes and layout ------------------------------------------------------------
@@ -322,9 +322,12 @@ class FusedSystem:
         return find_c_compiler() is not None and self._library_path().is_file()
 
     def _library_path(self) -> Path:
-        if self._library is None:
-            self._library = composed_library("fused", self._own())
-        return self._library
+        from cosim.toolchain import compiler_identity
+
+        ident = compiler_identity()
+        if self._library is None or self._library[0] != ident:
+            self._library = (ident, composed_key("fused", self._own()))
+        return composed_library("fused", self._own(), key=self._library[1])  # where the cache is now
 
     def _own(self) -> list[ca.Function]:
         # the functions with the components' own inside: they key the composed library
@@ -537,21 +540,62 @@ def system_of(components: Sequence[Component], schedule: Schedule, experiment: E
     return system
 
 
+class Preparation:
+    """Systems compiled into the cache as they are handed in (:meth:`add`), each
+    distinct component once, the compilers concurrent (one per core): a component's part
+    compiles while the next variant's components are still being derived in this
+    thread; :meth:`finish` then compiles every system's own code and waits. Nothing is
+    compiled for systems already cached."""
+
+    def __init__(self) -> None:
+        from concurrent.futures import ThreadPoolExecutor
+
+        from cosim.master.engines.compiled import compile_workers
+
+        self._pool = ThreadPoolExecutor(compile_workers())
+        self._parts: dict[tuple[int, ...], object] = {}  # by the functions' ids: futures of Parts
+        self._systems: list[tuple[FusedSystem, list]] = []
+
+    def add(self, system: FusedSystem) -> None:
+        if system.is_compiled():
+            return
+        futures = []
+        for group in system._component_functions():
+            key = tuple(map(id, group))
+            if key not in self._parts:
+                self._parts[key] = self._pool.submit(lambda g=group: compile_parts([g])[0])
+            futures.append(self._parts[key])
+        self._systems.append((system, futures))
+
+    def finish(self) -> None:
+        """Compile the systems' own code once their parts are in; the first error raised."""
+        try:
+            # submitted after every part: a system's job never waits on a part queued behind it
+            jobs = [self._pool.submit(lambda s=s, f=f: s.composed([x.result() for x in f]))
+                    for s, f in self._systems]
+            for job in jobs:
+                job.result()
+        finally:
+            self.cancel()
+
+    def cancel(self) -> None:
+        """Drop what has not started; wait for the compilers running (their files are
+        written atomically either way)."""
+        self._pool.shutdown(wait=True, cancel_futures=True)
+
+
 def prepare(systems: Sequence[FusedSystem]) -> None:
-    """Compile ``systems`` into the cache together, as their first runs would one after
-    the other, but each distinct component once and the compilers concurrent (one per
-    core): first every component's part, then every system's own code. Nothing is
-    compiled without a C compiler or for systems already cached."""
-    systems = [s for s in systems if not s.is_compiled()]
-    parts = compile_parts(g for s in systems for g in s._component_functions())
-    if parts is None:
+    """Compile ``systems`` into the cache together (:class:`Preparation`), as their first
+    runs would one after the other but each distinct component once and the compilers
+    concurrent. Nothing is compiled without a C compiler or for systems already cached."""
+    from cosim.toolchain import find_c_compiler
+
+    if find_c_compiler() is None:
         return
-    jobs, i = [], 0
+    prep = Preparation()
     for s in systems:
-        mine = parts[i:i + len(s.components)]
-        i += len(s.components)
-        jobs.append(lambda s=s, mine=mine: s.composed(mine))
-    in_parallel(jobs)
+        prep.add(s)
+    prep.finish()
 
 
 def fused_system(units: Sequence[Unit], schedule: Schedule, experiment: Experiment,
