@@ -3,7 +3,7 @@ XDG_CACHE_HOME only, as the XDG spec says), else ``~/.cache/cosim/<kind>``.
 
 Kinds in use: ``fmus`` (FMUs built outside a checkout), ``compiled`` (the engines'
 compiled C), ``components`` (catalog components between processes), ``archives`` (FMU
-archives extracted once per content), ``ssp`` (FMUs unpacked from SSP files). Every
+archives extracted once per content), ``ssp`` (FMUs unpacked from SSP files), ``figures`` (drawn figures, by plot data). Every
 entry is keyed by content, so a stale entry is never used and any folder may be deleted.
 """
 
