@@ -204,8 +204,25 @@ def _initial_dependencies(c: Component, rows: list[FmuVariable],
     return tuple(sorted(found))
 
 
+_TABLES: dict[int, tuple[Component, VariableTable]] = {}  # by id: the component kept, so its id stays
+_TABLES_KEPT = 64
+
+
 def variable_table(c: Component) -> VariableTable:
-    """The FMI variable table of component ``c`` (see the module docstring for the rules)."""
+    """The FMI variable table of component ``c`` (see the module docstring for the rules);
+    once per component object (components are immutable; a scenario's run describes each
+    variant several times, and the dependencies cost CasADi sparsity queries)."""
+    hit = _TABLES.get(id(c))
+    if hit is not None and hit[0] is c:
+        return hit[1]
+    table = _variable_table(c)
+    if len(_TABLES) >= _TABLES_KEPT:
+        _TABLES.pop(next(iter(_TABLES)))  # the oldest
+    _TABLES[id(c)] = (c, table)
+    return table
+
+
+def _variable_table(c: Component) -> VariableTable:
     continuous = c.is_continuous
     rows: list[FmuVariable] = []
 
