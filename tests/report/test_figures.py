@@ -69,3 +69,41 @@ def test_cli_refuses_bad_figure_options(argv, message, capsys):
         main(["run", "scenarios/uncertain.yaml", *argv])
     assert exc.value.code == 2
     assert message in capsys.readouterr().err
+
+
+
+def _split(monkeypatch, jobs, cost):
+    """(the child's jobs, this process's jobs) of draw_in_two, the child run in place."""
+    import cosim.report.figures as figures
+
+    drawn: list = []
+    child: list = []
+
+    class Done:
+        exitcode = 0
+
+        def join(self):
+            pass
+
+    def fork(work):
+        before = len(drawn)
+        work()
+        child.extend(drawn[before:])
+        return Done()
+
+    monkeypatch.setattr(figures, "_fork", fork)
+    figures.draw_in_two(jobs, drawn.append, cost=cost)
+    return child, drawn[len(child):]
+
+
+def test_draw_in_two_balances_the_halves_by_cost_and_draws_each_job_once(monkeypatch):
+    costs = [2, 8, 8, 4, 2, 8, 4, 2, 2, 8, 1]  # the uncertain scenario's panels per figure
+    theirs, mine = _split(monkeypatch, list(range(len(costs))), lambda j: costs[j])
+    assert sorted(theirs + mine) == list(range(len(costs)))
+    total = sum(costs)
+    best = min(abs(2 * sum(c for j, c in enumerate(costs) if mask >> j & 1) - total)
+               for mask in range(1 << len(costs)))
+    assert abs(2 * sum(costs[j] for j in theirs) - total) <= best + 1
+    # without costs: every other job, as before
+    theirs, mine = _split(monkeypatch, list(range(len(costs))), None)
+    assert theirs == list(range(1, len(costs), 2)) and mine == list(range(0, len(costs), 2))

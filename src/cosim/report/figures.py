@@ -64,8 +64,8 @@ def render_plots(plots: Sequence[Plot], out_dir: str | Path, formats: Sequence[s
         render(job[0], out_dir, job[1], dpi)
         keep(job[0], out_dir, job[1], dpi)
 
-    if todo:
-        draw_in_two(todo, draw)
+    if todo:  # a figure's drawing time grows with its panels: the halves balanced by them
+        draw_in_two(todo, draw, cost=lambda job: sum(len(row) for row in job[0].axes))
     return [out_dir / f"{p.name}.{f}" for p in jobs for f in formats]
 
 
@@ -88,16 +88,25 @@ def write_figures(runs: Sequence, figures: Sequence[FigureSpec] | None, out_dir:
     return render_plots(jobs, out_dir, formats, dpi, title)
 
 
-def draw_in_two(jobs: Sequence, draw) -> None:
-    """``draw(job)`` for every job, every other one in a forked child where there is
-    ``fork`` and a second core (figures are drawn by matplotlib in pure Python); a child
-    that fails (its error printed) has its jobs drawn here."""
+def draw_in_two(jobs: Sequence, draw, cost=None) -> None:
+    """``draw(job)`` for every job, half of them in a forked child where there is ``fork``
+    and a second core (figures are drawn by matplotlib in pure Python); a child that
+    fails (its error printed) has its jobs drawn here. ``cost(job)``: a job's relative
+    drawing time, to balance the halves (largest first, each to the lighter half);
+    without it every other job goes to the child."""
     jobs = list(jobs)
     from matplotlib.backends import backend_agg  # noqa: F401  (imported once, before the fork)
     from matplotlib import figure  # noqa: F401
 
-    mine, theirs = jobs[::2], jobs[1::2]
-    child = _fork(lambda: [draw(j) for j in theirs]) if len(jobs) > 1 else None
+    if cost is None:
+        mine, theirs = jobs[::2], jobs[1::2]
+    else:
+        mine, theirs, loads = [], [], [0.0, 0.0]
+        for j in sorted(jobs, key=cost, reverse=True):  # stable: equal costs keep their order
+            half = 0 if loads[0] <= loads[1] else 1
+            (mine, theirs)[half].append(j)
+            loads[half] += cost(j)
+    child = _fork(lambda: [draw(j) for j in theirs]) if len(jobs) > 1 and theirs else None
     if child is None:
         mine = jobs
     for j in mine:
