@@ -7,7 +7,7 @@ One legend for the whole figure, above the axes, so no legend covers data; event
 limit lines are grey, dotted (events) or dash-dotted (limits), labelled in the legend.
 The layout is fixed from the panel grid and the texts each margin must hold (measured,
 not drawn: ``tight_layout`` drew every figure twice), titles at a fixed height, at most
-six y ticks a panel.
+seven y ticks a panel.
 """
 
 from __future__ import annotations
@@ -33,7 +33,8 @@ RC = {"svg.hashsalt": "cosim", "svg.fonttype": "path", "pdf.compression": 6,
       "axes.titley": 1.0}  # a fixed title place: not moved per draw over the tick labels
 _DASH = {"solid": "-", "dashed": "--", "dotted": ":"}
 _ROW_HEIGHT, _COLUMN_WIDTH, _MIN_WIDTH = 2.3, 3.4, 8.0  # inches
-_Y_TICKS = 5  # at most 6 labelled values a panel: readable, and every tick costs a few ms
+_TICK_FONT, _LABEL_FONT = 7, 8  # points: tick labels; titles and axis labels (the layout measures them)
+_Y_TICKS = 6  # at most 7 labelled values a panel: readable, and every tick costs a few ms
 
 
 class FigureFormatError(CosimError, ValueError):
@@ -96,10 +97,10 @@ def _draw(fig, grid, plot: Plot):
                 ax.set_xlim(*a.xlim)
             if a.equal_aspect:
                 ax.set_aspect("equal", adjustable="datalim")
-            ax.set_title(a.title, fontsize=8)
-            ax.set_xlabel(a.xlabel, fontsize=8)
-            ax.set_ylabel(a.ylabel, fontsize=8)
-            ax.tick_params(labelsize=7)
+            ax.set_title(a.title, fontsize=_LABEL_FONT)
+            ax.set_xlabel(a.xlabel, fontsize=_LABEL_FONT)
+            ax.set_ylabel(a.ylabel, fontsize=_LABEL_FONT)
+            ax.tick_params(labelsize=_TICK_FONT)
             ax.yaxis.set_major_locator(MaxNLocator(_Y_TICKS, steps=[1, 2, 2.5, 5, 10]))
             ax.grid(True, alpha=0.3)
             row_axes.append(ax)
@@ -184,16 +185,17 @@ def _margins(ax, a, renderer) -> tuple[float, float, float, float, float, float]
     ylo, yhi = ax.get_ylim()
     ylabels, yoff, _ = _tick_labels(ax.yaxis, ylo, yhi)
     xlabels, xoff, xlocs = _tick_labels(ax.xaxis, xlo, xhi)
-    yw = max((_text_size(renderer, t, 7)[0] for t in ylabels), default=0.0)
-    xh = max((_text_size(renderer, t, 7)[1] for t in xlabels), default=0.0)
-    left = yw + _TICK + (_text_size(renderer, a.ylabel, 8)[1] + _LABEL_PAD if a.ylabel else 0.0)
+    yw = max((_text_size(renderer, t, _TICK_FONT)[0] for t in ylabels), default=0.0)
+    xh = max((_text_size(renderer, t, _TICK_FONT)[1] for t in xlabels), default=0.0)
+    left = yw + _TICK + (_text_size(renderer, a.ylabel, _LABEL_FONT)[1] + _LABEL_PAD if a.ylabel else 0.0)
     # the last x label is centred on its tick: at the axes' end half of it sticks out
-    right = _text_size(renderer, xlabels[-1], 7)[0] / 2 if xlabels and abs(xlocs[-1] - max(xlo, xhi)) < 1e-9 * (abs(xhi - xlo) or 1) else 0.0
-    right = max(right, _text_size(renderer, xoff, 7)[0] / 2)
-    top = max(_text_size(renderer, a.title, 8)[1] + _TITLE_PAD if a.title else 0.0,
-              _text_size(renderer, yoff, 7)[1] + _TITLE_PAD if yoff else 0.0)
-    bottom = xh + _TICK + (_text_size(renderer, a.xlabel, 8)[1] + _LABEL_PAD if a.xlabel else 0.0)
-    bottom += _text_size(renderer, xoff, 7)[1] if xoff else 0.0
+    at_end = bool(xlabels) and abs(xlocs[-1] - max(xlo, xhi)) <= 1e-9 * (abs(xhi - xlo) or 1.0)
+    right = max(_text_size(renderer, xlabels[-1], _TICK_FONT)[0] / 2 if at_end else 0.0,
+                _text_size(renderer, xoff, _TICK_FONT)[0] / 2)
+    top = max(_text_size(renderer, a.title, _LABEL_FONT)[1] + _TITLE_PAD if a.title else 0.0,
+              _text_size(renderer, yoff, _TICK_FONT)[1] + _TITLE_PAD if yoff else 0.0)
+    bottom = xh + _TICK + (_text_size(renderer, a.xlabel, _LABEL_FONT)[1] + _LABEL_PAD if a.xlabel else 0.0)
+    bottom += _text_size(renderer, xoff, _TICK_FONT)[1] if xoff else 0.0
     return left, right, top, bottom, yw + _TICK, xh + _TICK
 
 
