@@ -12,6 +12,7 @@ write. Entries live in :func:`cosim.cache.cache_dir` ``("figures")``; beyond
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import os
 import shutil
@@ -58,14 +59,20 @@ def _feed(digest, value) -> None:
         raise TypeError(f"figure cache: cannot key a {type(value).__name__}")
 
 
-def _plot_digest(plot: Plot) -> bytes:
+@functools.lru_cache(maxsize=1)
+def _renderer() -> bytes:
+    """matplotlib's version and the renderer's source, hashed once per process."""
     from importlib.metadata import version  # not matplotlib itself: a cache hit never imports it
 
     from cosim.report import figure_render
 
-    digest = hashlib.sha256(b"cosim-figure/1\0")
-    digest.update(f"{version('matplotlib')}\0".encode())
+    digest = hashlib.sha256(f"{version('matplotlib')}\0".encode())
     digest.update(Path(figure_render.__file__).read_bytes())
+    return digest.digest()
+
+
+def _plot_digest(plot: Plot) -> bytes:
+    digest = hashlib.sha256(b"cosim-figure/1\0" + _renderer())
     _feed(digest, plot)
     return digest.digest()
 
