@@ -34,14 +34,14 @@ def _loaded(*modules: str) -> set[str]:
 
 
 @pytest.mark.parametrize("module", [
-    pytest.param(m, marks=pytest.mark.xfail(reason="cli/run.py's imports are made lazy on its own branch (issue 24)",
+    pytest.param(m, marks=pytest.mark.xfail(reason="cli/run.py takes its choices from cosim.master and cosim.scenario, whose packages import numpy and CasADi (left for a lazy package __init__)",
                                             strict=False)) if m == "cosim.cli.run" else m
     for m in SUBCOMMANDS])
 def test_registering_a_subcommand_loads_no_heavy_library(module):
     assert not _loaded(module) & set(HEAVY), module
 
 
-@pytest.mark.xfail(reason="cli/run.py's imports are made lazy on its own branch (issue 24)", strict=False)
+@pytest.mark.xfail(reason="cli/run.py takes its choices from cosim.master and cosim.scenario, whose packages import numpy and CasADi (left for a lazy package __init__)", strict=False)
 def test_the_whole_parser_loads_no_heavy_library():
     assert not _loaded() & set(HEAVY)
 

@@ -69,6 +69,24 @@ def test_compiled_and_vm_agree_bit_for_bit():
     assert vm.engine == "fused (CasADi VM)"
 
 
+@pytest.mark.needs_cc
+def test_a_long_run_compiles_its_calling_code_at_another_level_with_the_same_bits(monkeypatch):
+    import cosim.master.engines.fused as fused
+
+    exp = Experiment(0.0, 1e-3, CHUNK * 2 + 3)
+    runs = []
+    for threshold in (10 ** 9, 1):  # this run is short, then counted as long
+        monkeypatch.setattr(fused, "LONG_RUN_STEPS", threshold)
+        units, s = _system("gauss_seidel")
+        system = FusedSystem([u.component for u in units], s, exp)
+        P, UC = system.values_of(START)
+        runs.append((system._library_path().name, system.run_batch(P, UC)[0]))
+    (short_lib, short), (long_lib, long) = runs
+    assert short_lib != long_lib  # two libraries, keyed by their level
+    assert long.engine == short.engine == "fused (compiled C)"
+    assert np.array_equal(long.values, short.values)
+
+
 @pytest.mark.parametrize("algorithm", ["gauss_seidel", "jacobi"])
 def test_a_failing_unit_stops_both_loops_at_the_same_step_with_the_same_words(algorithm):
     exp = Experiment(0.0, 1e-3, 2000)

@@ -51,7 +51,7 @@ from cosim.component import Component, all_finite, substep_count
 from cosim.master.checkpoint import CheckpointError, open_session
 from cosim.master.engines.compiled import (
     Compiled, Part, compile_parts, compiled_functions, composed_functions, composed_key, composed_library,
-    in_parallel,
+    COMPOSED_OPTIMISE,
 )
 from cosim.master.engines.registry import Engine, UnitKind
 from cosim.master.units.inprocess import (
@@ -67,6 +67,12 @@ __all__ = ["FusedEngine", "FusedSystem", "CHUNK", "fused_system", "system_of", "
 
 #: communication steps per call of the compiled rollout
 CHUNK = 100
+#: runs of at least this many steps get their calling code compiled at -O1, not
+#: :data:`~cosim.master.engines.compiled.COMPOSED_OPTIMISE`: it steps faster (see
+#: docs/output.md) and takes about a second longer to compile, which only a long run repays;
+#: the results are the same at either level
+LONG_RUN_STEPS = 100_000
+LONG_RUN_OPTIMISE = "-O1"
 
 _FMI_ERROR = 3
 
@@ -166,6 +172,7 @@ class FusedSystem:
         self._one = self._chunk_function(self._step, 1)
         self._compiled: Compiled | None = None
         self._library: tuple[str, str] | None = None  # (compiler, composed_key): its key serialises
+        self._optimise = LONG_RUN_OPTIMISE if experiment.n_steps >= LONG_RUN_STEPS else COMPOSED_OPTIMISE
         self._variables: list | None = None  # each unit's UnitVariables, on first use
 
     # -- sizes and layout ------------------------------------------------------------
@@ -328,8 +335,8 @@ class FusedSystem:
 
         ident = compiler_identity()
         if self._library is None or self._library[0] != ident:
-            self._library = (ident, composed_key("fused", self._own()))
-        return composed_library("fused", self._own(), key=self._library[1])  # where the cache is now
+            self._library = (ident, composed_key("fused", self._own(), self._optimise))
+        return composed_library("fused", self._own(), self._optimise, key=self._library[1])  # where the cache is now
 
     def _own(self) -> list[ca.Function]:
         # the functions with the components' own inside: they key the composed library
@@ -351,7 +358,7 @@ class FusedSystem:
 
         if find_c_compiler() is None:
             return None
-        return composed_functions("fused", self._own(), build, target=self._library_path())
+        return composed_functions("fused", self._own(), build, self._optimise, target=self._library_path())
 
     @property
     def mode(self) -> str:
