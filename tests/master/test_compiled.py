@@ -75,6 +75,26 @@ def test_a_component_is_compiled_once_for_every_system_that_uses_it(fresh_cache)
 
 
 @needs_cc
+def test_a_component_used_twice_in_one_system_is_linked_once(fresh_cache):
+    # two instances of one gain: one part, one object on the link line (not two definitions)
+    gain = toys.gain()
+    units = [InProcessUnit(gain, "g1"), InProcessUnit(gain, "g2"), InProcessUnit(toys.oscillator(), "plant")]
+    links = [Link(E("plant", "q1"), E("g1", "u")), Link(E("g1", "y"), E("g2", "u"))]
+    schedule = build_schedule([UnitInterface.of(u) for u in units], links, "gauss_seidel",
+                              [E("g1", "y"), E("g2", "y")])
+    def system():
+        s = FusedSystem([u.component for u in units], schedule, Experiment(0.0, 1e-3, 120))
+        s.start = [{}, {}, {"q1_0": 0.2}]
+        return s
+
+    compiled_system = system()
+    values = _run(compiled_system)
+    assert compiled_system.mode == "compiled C"
+    assert np.array_equal(values, _run(system(), compile=False))
+    assert np.ptp(values[:, 1]) > 0  # the second gain saw the first's output
+
+
+@needs_cc
 def test_prepare_compiles_every_system_and_their_runs_compile_nothing(fresh_cache):
     systems = [_system(1e-3), _system(2e-3), _system(5e-4)]
     prepare(systems)

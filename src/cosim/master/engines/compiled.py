@@ -290,5 +290,5 @@ def composed_functions(prefix: str, key_fns: Sequence[ca.Function],
     if not target.is_file():
         fns, parts = build()
         compile_library(prefix, _generate(prefix, fns), cc, target, optimise,
-                        objects=[p.object for p in parts])
+                        objects=list(dict.fromkeys(p.object for p in parts)))  # a component used twice: linked once
     return Compiled({f.name(): ca.external(f.name(), str(target)) for f in key_fns}, True)
