@@ -133,3 +133,16 @@ def test_bad_names_and_picks_name_them(tmp_path):
         load_result(tmp_path)
     with pytest.raises(CompareError, match=r"no variant 'pd'.*it has x, y"):
         load_result(f"{tmp_path}::pd")
+
+
+def test_only_in_lists_the_signals_without_a_counterpart_not_those_left_out_by_choice(tmp_path):
+    ours = load_result(_ours(tmp_path / "a.csv", "csv"))
+    t_b = T
+    v = _signals(t_b)
+    lines = ["time,plant.q1,extra.z"] + [f"{float(a)!r},{float(b)!r},0" for a, b in zip(t_b, v[:, 0])]
+    (tmp_path / "b.csv").write_text("\n".join(lines) + "\n")
+    c = compare_results(ours, load_result(tmp_path / "b.csv"), ["plant.q1"])
+    assert [r.name for r in c.results] == ["plant.q1"] and c.passed
+    assert c.only_a == ("controller.tau1",) and c.only_b == ("extra.z",)
+    both = compare_results(ours, ours, ["plant.q1"])  # controller.tau1 is in both: not "only in"
+    assert both.only_a == () and both.only_b == ()

@@ -255,7 +255,7 @@ def compare_results(a: Result, b: Result, signals: Sequence[str] = (), mapping: 
         results.append(check_tube(n if to_b[n] == n else f"{n}={to_b[n]}", t, b.signals[to_b[n]][inside],
                                   a.time, a.signals[n], tol))
         units[results[-1].name] = unit
-    used_b = {to_b[n] for n in chosen}
-    return Comparison(tuple(results), units, tuple(n for n in a.signals if n not in chosen),
-                      tuple(n for n in b.signals if n not in used_b), not same_grid, (float(t0), float(t1)),
+    matched = set(to_b.values()) & set(b.signals)  # only_a/only_b: no counterpart (not: not chosen)
+    return Comparison(tuple(results), units, tuple(n for n in a.signals if to_b[n] not in b.signals),
+                      tuple(n for n in b.signals if n not in matched), not same_grid, (float(t0), float(t1)),
                       len(t), mapping)
