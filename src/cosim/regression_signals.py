@@ -26,7 +26,6 @@ The check: :func:`cosim.signals.tube.check_tube` per variant and signal, one
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -182,7 +181,7 @@ def write_signal_baseline(path: Path | str, baseline: SignalBaseline) -> Path:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from cosim.report.atomic import deferred_interrupts
+    from cosim.report.atomic import write_bytes
 
     cols = {"time [s]": baseline.time}
     for v, signals in baseline.values.items():
@@ -194,20 +193,7 @@ def write_signal_baseline(path: Path | str, baseline: SignalBaseline) -> Path:
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink, compression="zstd", compression_level=19, use_dictionary=False,
                    use_byte_stream_split=True, write_statistics=False)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        with deferred_interrupts():  # a kill leaves the old file or the new one
-            with open(tmp, "wb") as f:
-                f.write(sink.getvalue().to_pybytes())
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-    return path
+    return write_bytes(Path(path), sink.getvalue().to_pybytes())  # a kill leaves the old file or the new one
 
 
 def load_signal_baseline(path: Path | str) -> SignalBaseline:

@@ -43,7 +43,7 @@ from typing import Iterator
 from cosim.errors import CosimError
 
 __all__ = ["ResultsFolderError", "WriteInterrupted", "deferred_interrupts", "write_text", "staging_folder",
-           "swap_in", "recover", "RESULT_SUFFIXES", "foreign_entries", "arm_test_signal"]
+           "swap_in", "recover", "write_bytes", "RESULT_SUFFIXES", "foreign_entries", "arm_test_signal"]
 
 #: what a results folder holds: CSVs, JSON, the table, the report, figures (a sweep's at the top)
 RESULT_SUFFIXES = (".csv", ".json", ".txt", ".md", ".parquet", ".mat", ".html", ".png", ".svg", ".pdf")
@@ -91,21 +91,27 @@ def deferred_interrupts() -> Iterator[None]:
 
 
 def write_text(path: Path, text: str) -> None:
-    """Replace the file ``path`` with ``text`` whole: a kill at any moment leaves the old
+    """Replace the file ``path`` with ``text`` whole (UTF-8; see :func:`write_bytes`)."""
+    write_bytes(path, text.encode("utf-8"))
+
+
+def write_bytes(path: Path, data: bytes) -> Path:
+    """Replace the file ``path`` with ``data`` whole: a kill at any moment leaves the old
     file or the new one (a temporary name beside it, fsync, ``os.replace``)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with deferred_interrupts():
-            with open(tmp, "w", encoding="utf-8") as f:
-                f.write(text)
+            with open(tmp, "wb") as f:
+                f.write(data)
                 f.flush()
                 os.fsync(f.fileno())
             os.replace(tmp, path)
     finally:
         if tmp.exists():
             tmp.unlink()
+    return path
 
 
 def foreign_entries(out: Path) -> list[str]:
