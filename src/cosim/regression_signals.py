@@ -181,6 +181,7 @@ def write_signal_baseline(path: Path | str, baseline: SignalBaseline) -> Path:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
+    from cosim.report.arrow import float64_column
     from cosim.report.atomic import write_bytes
 
     cols = {"time [s]": baseline.time}
@@ -188,7 +189,7 @@ def write_signal_baseline(path: Path | str, baseline: SignalBaseline) -> Path:
         for s, x in signals.items():
             unit = baseline.units.get(s, "")
             cols[f"{v}/{s} [{unit}]" if unit else f"{v}/{s}"] = x
-    table = pa.table({k: pa.array(np.asarray(x, dtype=float)) for k, x in cols.items()})
+    table = pa.table({k: float64_column(x) for k, x in cols.items()})
     table = table.replace_schema_metadata({"cosim.every": str(baseline.every)})
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink, compression="zstd", compression_level=19, use_dictionary=False,

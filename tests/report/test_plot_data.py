@@ -85,6 +85,31 @@ def test_decimation_keeps_every_extreme():
     assert td[0] == t[0] and td[-1] == t[-1]
 
 
+def _display_points_by_runs(t, y, bins):
+    """An independent form: each run's argmin and argmax, run by run."""
+    n = len(y)
+    edges = np.linspace(0, n, bins + 1).astype(int)
+    keep = {0, n - 1}
+    for a, b in zip(edges[:-1], edges[1:]):
+        keep |= {a + int(np.argmin(y[a:b])), a + int(np.argmax(y[a:b]))}
+    idx = np.array(sorted(keep))
+    return t[idx], y[idx]
+
+
+@pytest.mark.parametrize("n, bins", [(10_007, 1000), (5_000, 7), (2_003, 1000)])
+def test_decimation_keeps_the_points_argmin_and_argmax_pick_in_each_run(n, bins):
+    rng = np.random.default_rng(n)
+    t = np.arange(n) * 1e-3
+    y = np.round(rng.normal(size=n), 1)  # many ties: the first of equal extremes is kept
+    y[100:400] = 0.0  # a plateau
+    y[500], y[501] = -0.0, 0.0
+    got, want = display_points(t, y, bins), _display_points_by_runs(t, y, bins)
+    assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])
+    y[600] = np.nan  # NaN: as argmin/argmax treat it
+    got, want = display_points(t, y, bins), _display_points_by_runs(t, y, bins)
+    assert np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1], equal_nan=True)
+
+
 def test_event_markers_at_each_variants_parameter_value():
     spec = FigureSpec("f", panels=(_panel(),), events=("d.t_on", 0.25))
     (row,) = plot_data(RUNS, spec, CONTEXT).axes

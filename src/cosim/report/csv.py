@@ -51,8 +51,10 @@ def format_rows(time: np.ndarray, values: np.ndarray) -> bytes:
     import pyarrow as pa
     import pyarrow.csv as pacsv
 
+    from cosim.report.arrow import float64_column
+
     values = np.asarray(values, dtype=float).reshape(len(time), -1)
-    cols = [pa.array(np.asarray(time, dtype=float))] + [pa.array(values[:, j]) for j in range(values.shape[1])]
+    cols = [float64_column(time)] + [float64_column(values[:, j]) for j in range(values.shape[1])]
     table = pa.Table.from_arrays(cols, names=[str(i) for i in range(len(cols))])
     sink = pa.BufferOutputStream()
     pacsv.write_csv(table, sink, pacsv.WriteOptions(include_header=False, quoting_style="none"))

@@ -153,11 +153,20 @@ def display_points(t: np.ndarray, y: np.ndarray, bins: int = DISPLAY_BINS) -> tu
     if n <= 2 * bins + 2:
         return t, y
     edges = np.linspace(0, n, bins + 1).astype(int)
-    keep = [0, n - 1]
-    for a, b in zip(edges[:-1], edges[1:]):
-        seg = y[a:b]
-        keep += [a + int(np.argmin(seg)), a + int(np.argmax(seg))]
-    idx = np.unique(keep)
+    if np.isnan(y).any():  # argmin/argmax pick the first NaN of a run: kept as they do
+        keep = [0, n - 1]
+        for a, b in zip(edges[:-1], edges[1:]):
+            seg = y[a:b]
+            keep += [a + int(np.argmin(seg)), a + int(np.argmax(seg))]
+        idx = np.unique(keep)
+        return t[idx], y[idx]
+    # each run's first minimum and first maximum, as argmin/argmax give them: a stable
+    # sort by (run, value) puts them first in their run (one sort, not a loop of runs)
+    run = np.repeat(np.arange(bins), np.diff(edges))
+    first = edges[:-1] - edges[0]
+    lowest = np.lexsort((y, run))[first]
+    highest = np.lexsort((-y, run))[first]
+    idx = np.unique(np.concatenate(([0, n - 1], lowest, highest)))
     return t[idx], y[idx]
 
 

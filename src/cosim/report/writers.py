@@ -28,6 +28,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from cosim.errors import CosimError
+from cosim.report.arrow import float64_column
 from cosim.report.csv import CsvWriter, header_cell
 
 __all__ = ["FORMATS", "FormatError", "ParquetWriter", "MatWriter", "open_writer", "reopen_writer", "suffix_of"]
@@ -92,7 +93,7 @@ class ParquetWriter:
     def _flush(self) -> None:
         if not self._n:
             return
-        arrays = [self._pa.array(c[:self._n]) for c in self._cols]
+        arrays = [float64_column(c[:self._n]) for c in self._cols]
         self._writer.write_table(self._pa.Table.from_arrays(arrays, schema=self._schema))
         self._n = 0
 
