@@ -29,3 +29,12 @@ def test_unit_grammar_only_or_with_a_known_dimension():
     assert r.unit(_node("N.m/s"), "b.unit", known_dimension=True) == "N.m/s"
     assert r.unit(_node("m^^2"), "c.unit") is None
     assert len(r.problems) == 1 and r.problems[0].where.key == "c.unit"
+
+
+def test_window_is_two_numbers_that_end_after_they_start():
+    r = _reader()
+    assert r.window(_node("[0, 1e-3]"), "w") == (0.0, 1e-3)
+    assert r.window(_node("[2, 1]"), "a") is None and r.window(_node("[1, 2, 3]"), "b") is None
+    assert [(p.where.key, p.message) for p in r.problems] == [
+        ("a", "the window must end after it starts, got [2, 1]"),
+        ("b", "expected [from, to] in s, got 3 values")]

@@ -136,20 +136,10 @@ def _xy(r: NodeReader, node: yaml.Node, key: str) -> XYSpec | None:
 def _zoom(r: NodeReader, node: yaml.Node, key: str) -> tuple[tuple[float, float], ...] | None:
     out = []
     for i, item in enumerate(r.sequence(node, key) or []):
-        k = f"{key}[{i}]"
-        pair = r.sequence(item, k)
-        if pair is None:
+        window = r.window(item, f"{key}[{i}]")
+        if window is None:
             return None
-        if len(pair) != 2:
-            r.problem(item, k, f"expected [from, to] in s, got {len(pair)} values")
-            return None
-        a, b = r.number(pair[0], f"{k}[0]"), r.number(pair[1], f"{k}[1]")
-        if a is None or b is None:
-            return None
-        if not b > a:
-            r.problem(item, k, f"the window must end after it starts, got [{a:g}, {b:g}]")
-            return None
-        out.append((a, b))
+        out.append(window)
     return tuple(out) if isinstance(node, yaml.SequenceNode) or out else ()
 
 

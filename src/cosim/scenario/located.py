@@ -247,6 +247,22 @@ class NodeReader:
             return None
         return text
 
+    def window(self, node: yaml.Node, key: str) -> tuple[float, float] | None:
+        """A time window ``[from, to]`` in s that ends after it starts."""
+        items = self.sequence(node, key)
+        if items is None:
+            return None
+        if len(items) != 2:
+            self.problem(node, key, f"expected [from, to] in s, got {len(items)} values")
+            return None
+        a, b = self.number(items[0], f"{key}[0]"), self.number(items[1], f"{key}[1]")
+        if a is None or b is None:
+            return None
+        if not b > a:
+            self.problem(node, key, f"the window must end after it starts, got [{a:g}, {b:g}]")
+            return None
+        return a, b
+
     def number(self, node: yaml.Node, key: str, positive: bool = False) -> float | None:
         v = self._numeric(node)
         if isinstance(v, bool) or not isinstance(v, (int, float)):

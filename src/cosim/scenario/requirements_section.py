@@ -164,32 +164,15 @@ def _comparison(r: NodeReader, node: yaml.Node, key: str):
 
 
 def _event(r: NodeReader, node: yaml.Node, key: str) -> float | str | None:
+    if r.is_number(node):
+        return r.number(node, key)
     v = r.value(node) if isinstance(node, yaml.ScalarNode) else None
-    if isinstance(v, str) and parse_endpoint(v) is not None and node.style is None:
-        return v
     if isinstance(v, str) and node.style is None:
-        try:
-            float(v)
-        except ValueError:
-            r.problem(node, key, f"expected a time in s or unit.parameter, got {v!r}")
-            return None
-    return r.number(node, key)
-
-
-def _window(r: NodeReader, node: yaml.Node, key: str) -> tuple[float, float] | None:
-    items = r.sequence(node, key)
-    if items is None:
+        if parse_endpoint(v) is not None:
+            return v
+        r.problem(node, key, f"expected a time in s or unit.parameter, got {v!r}")
         return None
-    if len(items) != 2:
-        r.problem(node, key, f"expected [from, to] in s, got {len(items)} values")
-        return None
-    a, b = r.number(items[0], f"{key}[0]"), r.number(items[1], f"{key}[1]")
-    if a is None or b is None:
-        return None
-    if not b > a:
-        r.problem(node, key, f"the window must end after it starts, got [{a:g}, {b:g}]")
-        return None
-    return a, b
+    return r.number(node, key)  # files "expected a number, got ..."
 
 
 def _requirement(r: NodeReader, node: yaml.Node, key: str, metrics: tuple[str, ...]) -> RequirementSpec | None:
@@ -243,7 +226,7 @@ def _requirement(r: NodeReader, node: yaml.Node, key: str, metrics: tuple[str, .
             return None
         return RequirementSpec(rid, text, metric=name, low=low, high=high, unit=unit, where=where)
     cmp = _comparison(r, m[kind][1], f"{key}.{kind}")
-    window = _window(r, m["window"][1], f"{key}.window") if "window" in m else (None, None)
+    window = r.window(m["window"][1], f"{key}.window") if "window" in m else (None, None)
     after = within = None
     if kind == "settle":
         for k in ("after", "within"):
