@@ -31,6 +31,24 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(skip)
 
 
+@pytest.fixture
+def compiled_names(tmp_path, monkeypatch):
+    """An empty compile cache, and the names of the C files compiled from here on."""
+    import cosim.master.engines.compiled as compiled
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.setattr(compiled, "_PARTS", {})
+    names: list[str] = []
+    real = compiled.compile_library
+
+    def counting(name, *args, **kwargs):
+        names.append(name)
+        return real(name, *args, **kwargs)
+
+    monkeypatch.setattr(compiled, "compile_library", counting)
+    return names
+
+
 @pytest.fixture(autouse=True, scope="session")
 def _fmus_outside_the_checkout(tmp_path_factory):
     old = os.environ.get("COSIM_FMU_DIR")

@@ -17,20 +17,6 @@ LINKS = [Link(E("plant", v), E("ctrl", v)) for v in ("q1", "q2", "dq1", "dq2")] 
     Link(E("ctrl", v), E("plant", v)) for v in ("tau1", "tau2")]
 
 
-@pytest.fixture
-def fresh_cache(tmp_path, monkeypatch):
-    """An empty cache, and the names of the C files compiled from here on."""
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
-    monkeypatch.setattr(compiled, "_PARTS", {})
-    built: list[str] = []
-    real = compiled.compile_library
-
-    def counting(name, *args, **kwargs):
-        built.append(name)
-        return real(name, *args, **kwargs)
-
-    monkeypatch.setattr(compiled, "compile_library", counting)
-    return built
 
 
 def _system(h: float = 1e-3, n: int = 130) -> FusedSystem:
@@ -51,7 +37,7 @@ def _run(system: FusedSystem, compile: bool = True) -> np.ndarray:
 
 
 @needs_cc
-def test_parts_named_alike_with_other_content_link_into_one_library(fresh_cache):
+def test_parts_named_alike_with_other_content_link_into_one_library(compiled_names):
     # every toy names its functions step, output, status: the content tags keep them apart
     system = _system()
     parts = compile_parts(system._component_functions())
@@ -64,18 +50,18 @@ def test_parts_named_alike_with_other_content_link_into_one_library(fresh_cache)
 
 
 @needs_cc
-def test_a_component_is_compiled_once_for_every_system_that_uses_it(fresh_cache):
+def test_a_component_is_compiled_once_for_every_system_that_uses_it(compiled_names):
     _run(_system(1e-3))
-    assert len(fresh_cache) == 5  # two parts (object, library each) and the system's own code
-    fresh_cache.clear()
+    assert len(compiled_names) == 5  # two parts (object, library each) and the system's own code
+    compiled_names.clear()
     _run(_system(1e-3, n=170))  # the same system, run longer: nothing to compile
-    assert fresh_cache == []
+    assert compiled_names == []
     _run(_system(2e-3))  # another step: another system of the same components
-    assert fresh_cache == ["fused"]
+    assert compiled_names == ["fused"]
 
 
 @needs_cc
-def test_a_component_used_twice_in_one_system_is_linked_once(fresh_cache):
+def test_a_component_used_twice_in_one_system_is_linked_once(compiled_names):
     # two instances of one gain: one part, one object on the link line (not two definitions)
     gain = toys.gain()
     units = [InProcessUnit(gain, "g1"), InProcessUnit(gain, "g2"), InProcessUnit(toys.oscillator(), "plant")]
@@ -95,16 +81,16 @@ def test_a_component_used_twice_in_one_system_is_linked_once(fresh_cache):
 
 
 @needs_cc
-def test_prepare_compiles_every_system_and_their_runs_compile_nothing(fresh_cache):
+def test_prepare_compiles_every_system_and_their_runs_compile_nothing(compiled_names):
     systems = [_system(1e-3), _system(2e-3), _system(5e-4)]
     prepare(systems)
-    assert sorted(fresh_cache).count("fused") == 3
-    assert len(fresh_cache) == 3 + 4  # each part once, though three systems use them
-    fresh_cache.clear()
+    assert sorted(compiled_names).count("fused") == 3
+    assert len(compiled_names) == 3 + 4  # each part once, though three systems use them
+    compiled_names.clear()
     again = [_system(1e-3, 130), _system(2e-3, 170), _system(5e-4, 210)]
     prepare(again)  # all cached: nothing
     values = [_run(s) for s in again]
-    assert fresh_cache == []
+    assert compiled_names == []
     assert [len(v) for v in values] == [131, 171, 211]
     assert np.array_equal(values[1], _run(_system(2e-3, 170), compile=False))
 

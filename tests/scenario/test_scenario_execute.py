@@ -6,39 +6,24 @@ from pathlib import Path
 
 import pytest
 
-import cosim.master.engines.compiled as compiled
 from cosim.scenario import load_scenario
 from cosim.scenario.execute import Interrupted, compile_fused, run_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
-@pytest.fixture
-def built(tmp_path, monkeypatch):
-    """An empty cache, and the names of the C files compiled from here on."""
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
-    monkeypatch.setattr(compiled, "_PARTS", {})
-    names: list[str] = []
-    real = compiled.compile_library
-
-    def counting(name, *args, **kwargs):
-        names.append(name)
-        return real(name, *args, **kwargs)
-
-    monkeypatch.setattr(compiled, "compile_library", counting)
-    return names
 
 
 @pytest.mark.needs_cc
-def test_every_variant_is_compiled_before_the_first_step(built, monkeypatch):
+def test_every_variant_is_compiled_before_the_first_step(compiled_names, monkeypatch):
     scenario = load_scenario(ROOT / "scenarios" / "blocks_motor.yaml")
     variants = scenario.comparison()
     assert len(variants) >= 2
     compile_fused(scenario, variants)
-    assert built.count("fused") == len(variants)  # one library per variant
-    built.clear()
+    assert compiled_names.count("fused") == len(variants)  # one library per variant
+    compiled_names.clear()
     runs = run_scenario(scenario)
-    assert built == []  # all found in the cache
+    assert compiled_names == []  # all found in the cache
     assert [r.name for r in runs] == [v.name for v in variants]
     assert all(r.engine == "fused (compiled C)" and r.recording.completed for r in runs)
 
