@@ -204,25 +204,3 @@ def test_abort_leaves_nothing_beside_the_folder(tmp_path):
     stream.abort()
     assert not (tmp_path / "out").exists() and not list(tmp_path.glob(".out.*"))
 
-
-def test_batched_chunks_reach_the_sink_whole_and_in_order():
-    from cosim.report.folder import _Batched
-
-    seen = []
-
-    class Sink:
-        def append(self, t, v):
-            seen.append((t.copy(), v.copy()))
-
-        def close(self):
-            seen.append(None)
-
-    b = _Batched(Sink(), 7, 2)
-    t = np.arange(30.0)
-    v = np.column_stack([t, -t])
-    for a, z in ((0, 3), (3, 6), (6, 9), (9, 19), (19, 20), (20, 30)):  # one chunk larger than a block
-        b.append(t[a:z], v[a:z])
-    b.close()
-    assert seen[-1] is None and all(len(c[0]) <= 10 for c in seen[:-1])
-    assert np.array_equal(np.concatenate([c[0] for c in seen[:-1]]), t)
-    assert np.array_equal(np.concatenate([c[1] for c in seen[:-1]]), v)

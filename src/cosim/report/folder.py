@@ -56,51 +56,10 @@ __all__ = ["write_results", "run_document", "scenario_title", "ResultsStream", "
 
 #: the most points over a whole run that the figures and report.html get per variant
 FIGURE_POINTS = 20_000
-_METRIC_ROWS = 16_384  # points a MetricSink gets a call (a 10 s run at 1 ms: one call)
 
 
 def scenario_title(scenario) -> str:
     return f"{scenario.name}: {scenario.description}" if scenario.description else scenario.name
-
-
-class _Batched:
-    """Chunks gathered into blocks of ``rows`` points before ``sink`` sees them: a
-    MetricSink's cost is per call (an expression evaluated per metric), and its values do
-    not depend on the chunking (:mod:`cosim.report.stream_metrics`)."""
-
-    def __init__(self, sink, rows: int, columns: int) -> None:
-        self.sink = sink
-        self._t = np.empty(rows)
-        self._v = np.empty((rows, columns))
-        self._n = 0
-
-    def append(self, time: np.ndarray, values: np.ndarray) -> None:
-        r, rows = len(time), len(self._t)
-        if self._n + r > rows:
-            self.flush()
-        if r >= rows:  # a chunk as large as a block: passed on as it is
-            self.sink.append(time, values)
-            return
-        self._t[self._n:self._n + r] = time
-        self._v[self._n:self._n + r] = values
-        self._n += r
-
-    def flush(self) -> None:
-        if self._n:
-            self.sink.append(self._t[:self._n], self._v[:self._n])
-            self._n = 0
-
-    def close(self) -> None:
-        self.flush()
-        self.sink.close()
-
-    def checkpoint(self):
-        self.flush()  # the sinks behind give the same values whatever the chunking
-        return self.sink.checkpoint()
-
-    def restore(self, state) -> None:
-        self._n = 0
-        self.sink.restore(state)
 
 
 class _Windows:
@@ -222,9 +181,8 @@ class ResultsStream:
         copy = FigureCopy(layout.points, len(layout.names), self.figure_points, self.windows)
         requirements = _requirement_sink(self.scenario, variant.name, layout)
         self.variants[variant.name] = _Streamed(file, writer, metrics, copy, requirements)
-        rows = min(_METRIC_ROWS, layout.points)
-        batched = [_Batched(x, rows, len(layout.names)) for x in (metrics, requirements) if x is not None]
-        return [data, *batched, *copy.sinks]
+        # the recorder hands chunks of CHUNK_POINTS: a MetricSink's cost is per call
+        return [data, metrics, *([requirements] if requirements is not None else []), *copy.sinks]
 
     def verdicts(self, runs) -> dict:
         """Per streamed variant of ``runs``, its signal requirements' verdicts (fed every point)."""
