@@ -61,9 +61,9 @@ def start_work(out: Path, argv: list[str], every_s: float) -> Path:
     return work
 
 
-def resume_argv(folder: str | Path) -> tuple[Path, list[str]]:
-    """The work folder of ``folder`` (a results folder or its ``.running`` folder) and the
-    ``cosim run`` arguments its run was started with."""
+def resume_argv(folder: str | Path) -> tuple[Path, list[str], str | None]:
+    """The work folder of ``folder`` (a results folder or its ``.running`` folder), the
+    ``cosim run`` arguments its run was started with, and the folder it was started in."""
     folder = Path(folder)
     candidates = [folder, work_folder(folder)] if not folder.name.endswith(".running") else [folder]
     work = next((c for c in candidates if (c / RESUME_FILE).is_file()), None)
@@ -74,10 +74,10 @@ def resume_argv(folder: str | Path) -> tuple[Path, list[str]]:
         doc = json.loads((work / RESUME_FILE).read_text(encoding="utf-8"))
         if doc.get("format") != _RESUME_FORMAT:
             raise ValueError(f"format {doc.get('format')!r}, this cosim reads {_RESUME_FORMAT}")
-        argv = [str(a) for a in doc["argv"]]
+        argv, cwd = [str(a) for a in doc["argv"]], doc.get("cwd")
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise CheckpointOptionError(f"--resume {folder}: {work / RESUME_FILE} unreadable: {exc}") from None
-    return work, argv
+    return work, argv, cwd
 
 
 def run_identity_of(scenario_path, variant: str, argv: list[str]) -> tuple[tuple[str, str], ...]:

@@ -118,21 +118,12 @@ def _resume(args) -> int:
     if args.scenario is not None:
         raise CheckpointOptionError(f"--resume {args.resume} continues a run with its own command line; "
                                     f"give no scenario file ({args.scenario}) and no other options")
-    work, argv = resume_argv(args.resume)
-    cwd = _saved_cwd(work)
+    work, argv, cwd = resume_argv(args.resume)
     if cwd is not None and Path(cwd) != Path.cwd():
         os.chdir(cwd)  # its paths are relative to where it was started
     again = build_parser().parse_args(["run", *argv])
     again.argv = argv
     return _run_once(again, work)
-
-
-def _saved_cwd(work: Path) -> str | None:
-    import json
-
-    from cosim.cli.checkpoint_options import RESUME_FILE
-
-    return json.loads((work / RESUME_FILE).read_text(encoding="utf-8")).get("cwd")
 
 
 def _run_once(args, resume_work: Path | None = None) -> int:
